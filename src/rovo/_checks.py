@@ -1,0 +1,70 @@
+"""Argument checks shared by the public API.
+
+Every public entry point turns bad input into a ``ValueError`` whose message
+names the argument and says what is wrong, instead of letting a shape error or
+a NaN surface later from deep inside the numerics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def finite_array(value, name: str, *, last_dim: int | None = None) -> np.ndarray:
+    """Return ``value`` as a float array, rejecting non-finite entries.
+
+    Parameters
+    ----------
+    value : array_like
+        The argument to check.
+    name : str
+        Argument name used in the error message.
+    last_dim : int, optional
+        Required length of the last axis (the joint axis), if any.
+    """
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be numeric, got {value!r}") from exc
+    if last_dim is not None and (arr.ndim == 0 or arr.shape[-1] != last_dim):
+        raise ValueError(
+            f"{name} must have {last_dim} entries on its last axis, got shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr!r}")
+    return arr
+
+
+def positive_gain(value, name: str, n: int) -> np.ndarray:
+    """Return a per-joint gain as a float array broadcast to ``(..., n)``.
+
+    A scalar is applied to every joint; a sequence must have ``n`` entries on
+    its last axis (leading axes are a batch of gain sets). Every entry must be
+    finite and strictly positive.
+    """
+    arr = finite_array(value, name)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape[-1] != n:
+        raise ValueError(f"{name} must have {n} entries (one per joint), got shape {arr.shape}")
+    if np.any(arr <= 0):
+        raise ValueError(f"{name} must be positive on every joint, got {arr.tolist()}")
+    return arr
+
+
+def positive_scalar(value, name: str) -> float:
+    """Return ``value`` as a finite float > 0, or raise naming ``name``."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a number, got {value!r}") from exc
+    if not np.isfinite(x) or x <= 0:
+        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+    return x
+
+
+def choice(value: str, name: str, options) -> str:
+    """Return ``value`` if it is one of ``options``, else raise naming ``name``."""
+    if value not in options:
+        raise ValueError(f"{name} must be one of {sorted(options)}, got {value!r}")
+    return value

@@ -1,0 +1,50 @@
+"""Arm models: parameters plus pure functions of the state, batched over leading axes.
+
+``load(name)`` returns a model by its registry name: ``"puma560-2dof"``
+(3.5.1), ``"two-link-point-mass"`` (2.2), ``"servo"`` (1.1).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from .base import ArmModel
+from .parameterisation import LinearParameterisation
+from .planar_two_link import PlanarTwoLink
+from .puma560_2dof import Puma560TwoDofParams, puma560_2dof
+from .servo import LinearServo, ServoParams
+from .two_link_point_mass import TwoLinkPointMassParams, two_link_point_mass
+
+REGISTRY: dict[str, Callable[[], ArmModel]] = {
+    "puma560-2dof": puma560_2dof,
+    "two-link-point-mass": two_link_point_mass,
+    "servo": LinearServo,
+}
+
+
+def load(name: str) -> ArmModel:
+    """Return the model registered under ``name`` with its thesis parameters.
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a registered model; the message lists the names.
+    """
+    if not isinstance(name, str) or name not in REGISTRY:
+        raise ValueError(f"model must be one of {sorted(REGISTRY)}, got {name!r}")
+    return REGISTRY[name]()
+
+
+__all__ = [
+    "ArmModel",
+    "LinearParameterisation",
+    "LinearServo",
+    "PlanarTwoLink",
+    "Puma560TwoDofParams",
+    "ServoParams",
+    "TwoLinkPointMassParams",
+    "load",
+    "puma560_2dof",
+    "two_link_point_mass",
+    "REGISTRY",
+]

@@ -1,0 +1,74 @@
+r"""Linear parameterisations: physical parameters mapped to a model's coefficients.
+
+The dynamics of a rigid arm are linear in a set of lumped coefficients
+:math:`c` (Property 5). Physical parameter sets — the thesis's
+:math:`a = [m_1 l_1^2, \dots]` of 2.2, the masses :math:`(m_1, m_2)` of its
+known/unknown split, the :math:`a_1 \dots a_9` of 4.4.1 — enter those
+coefficients linearly, :math:`c = M\theta`. So one coefficient regressor
+:math:`Y_c` serves every parameterisation, :math:`Y_\theta = Y_c M`, and the
+known/unknown split of 2.2 is a column selection of :math:`Y_\theta`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class LinearParameterisation:
+    """Coefficients ``c = matrix @ theta`` of a model in named parameters.
+
+    Parameters
+    ----------
+    names : tuple of str
+        Names of the entries of ``theta``.
+    theta : ndarray, shape (p,)
+        Nominal (true) parameter values, in the units the model documents.
+    matrix : ndarray, shape (n_coef, p)
+        Constant map from ``theta`` to the model's lumped coefficients.
+    unknown : tuple of str
+        Names of the parameters an adaptive law treats as unknown; the rest
+        are known.
+    """
+
+    names: tuple[str, ...]
+    theta: np.ndarray
+    matrix: np.ndarray
+    unknown: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        theta = np.asarray(self.theta, dtype=float)
+        matrix = np.asarray(self.matrix, dtype=float)
+        if theta.shape != (len(self.names),):
+            raise ValueError(f"theta must have one entry per name ({len(self.names)}), got {theta.shape}")
+        if matrix.ndim != 2 or matrix.shape[1] != len(self.names):
+            raise ValueError(f"matrix must be (n_coef, {len(self.names)}), got {matrix.shape}")
+        missing = set(self.unknown) - set(self.names)
+        if missing:
+            raise ValueError(f"unknown names {sorted(missing)} are not parameters {self.names}")
+        object.__setattr__(self, "theta", theta)
+        object.__setattr__(self, "matrix", matrix)
+
+    @property
+    def unknown_index(self) -> np.ndarray:
+        """Indices of the unknown parameters in ``theta``."""
+        return np.array([self.names.index(u) for u in self.unknown], dtype=int)
+
+    @property
+    def known_index(self) -> np.ndarray:
+        """Indices of the known parameters in ``theta``."""
+        return np.array([i for i, n in enumerate(self.names) if n not in self.unknown], dtype=int)
+
+    def coefficients(self, theta: np.ndarray | None = None) -> np.ndarray:
+        """Lumped coefficients ``matrix @ theta`` (``theta`` may be batched, ``(..., p)``)."""
+        theta = self.theta if theta is None else np.asarray(theta, dtype=float)
+        return theta @ self.matrix.T
+
+    def with_unknown(self, theta_unknown: np.ndarray) -> np.ndarray:
+        """Full ``theta`` with its unknown entries replaced (batched, ``(..., p_u)``)."""
+        theta_unknown = np.asarray(theta_unknown, dtype=float)
+        full = np.broadcast_to(self.theta, theta_unknown.shape[:-1] + self.theta.shape).copy()
+        full[..., self.unknown_index] = theta_unknown
+        return full

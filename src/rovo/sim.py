@@ -1,0 +1,191 @@
+r"""Closed-loop simulation of a sampled controller on a continuous arm (SPEC 0).
+
+At sample *i* (:math:`t = i\Delta`) the sensor returns :math:`q_n(i)`, the
+estimator turns it (with the torque :math:`\tau(i-1)` held since the last
+sample) into :math:`\hat v(i)`, the controller computes :math:`\tau(i)`,
+optionally saturated at the model's limits, and the plant integrates the arm
+over :math:`[i\Delta, (i+1)\Delta)` with :math:`\tau(i)` held (zero-order
+hold). A batch of seeds — or of gain sets, with gains shaped ``(B, n)`` — runs
+as one vectorised simulation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._checks import finite_array, positive_scalar
+from .models.base import ArmModel
+from .noise import PositionSensor
+
+
+@dataclass
+class RK4Plant:
+    """The "true" robot: fixed-step RK4 of the model with the torque held over each period.
+
+    Parameters
+    ----------
+    model : ArmModel
+        Dynamics integrated (may differ from the controller's model).
+    substeps : int
+        RK4 steps per sampling period (at least 8, SPEC 0).
+    """
+
+    model: ArmModel
+    substeps: int = 8
+
+    def __post_init__(self):
+        if int(self.substeps) != self.substeps or self.substeps < 1:
+            raise ValueError(f"substeps must be a positive integer, got {self.substeps!r}")
+
+    def advance(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, dt: float):
+        """State after ``dt`` seconds under constant ``tau``: ``(q, v)``."""
+        h = dt / self.substeps
+        f = self.model.fdyn
+        for _ in range(self.substeps):
+            a1 = f(q, v, tau)
+            v2 = v + 0.5 * h * a1
+            a2 = f(q + 0.5 * h * v, v2, tau)
+            v3 = v + 0.5 * h * a2
+            a3 = f(q + 0.5 * h * v2, v3, tau)
+            v4 = v + h * a3
+            a4 = f(q + h * v3, v4, tau)
+            q = q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
+            v = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        return q, v
+
+
+@dataclass
+class Trace:
+    """Result of :func:`simulate`; arrays are batch x time x joint, ``(B, N, n)``.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Sample times (s).
+    q, v : ndarray
+        True position (rad) and velocity (rad/s) of the plant at each sample.
+    q_meas : ndarray
+        Measured position (rad).
+    v_hat : ndarray
+        Velocity estimate used by the controller (rad/s).
+    tau : ndarray
+        Torque applied from each sample to the next (N m).
+    q_ref, v_ref, a_ref : ndarray, shape (N, n)
+        The true desired trajectory at each sample (not the held set point).
+    dt : float
+        Sampling period (s).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    q_meas: np.ndarray
+    v_hat: np.ndarray
+    tau: np.ndarray
+    q_ref: np.ndarray
+    v_ref: np.ndarray
+    a_ref: np.ndarray
+    dt: float
+
+    def __getitem__(self, b) -> "Trace":
+        """The runs ``b`` of the batch (an int keeps a batch axis of one)."""
+        b = [b] if isinstance(b, (int, np.integer)) else b
+        pick = {k: getattr(self, k)[b] for k in ("q", "v", "q_meas", "v_hat", "tau")}
+        return Trace(self.t, q_ref=self.q_ref, v_ref=self.v_ref, a_ref=self.a_ref, dt=self.dt, **pick)
+
+
+def simulate(
+    model: ArmModel,
+    controller,
+    estimator,
+    trajectory,
+    *,
+    dt: float,
+    duration: float,
+    q0,
+    v0=None,
+    v_hat0=None,
+    sensor: PositionSensor = PositionSensor(),
+    seeds=(0,),
+    plant=None,
+    reference=None,
+    saturate: bool = False,
+) -> Trace:
+    r"""Run the sampled closed loop for ``duration`` seconds.
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm; its torque limits are used when ``saturate``.
+    controller : callable
+        ``controller(q_n, v_hat, ref) -> tau`` (see :mod:`rovo.control`).
+    estimator
+        A functional estimator (``init``/``step``, see :mod:`rovo.observers`).
+    trajectory : callable
+        ``trajectory(t) -> Reference``: the desired motion, used for the
+        trace and, unless ``reference`` is given, handed to the controller.
+    dt : float
+        Sampling period Δ (s).
+    duration : float
+        Length of the run (s); samples are ``t = 0, Δ, ..., duration``.
+    q0, v0 : array_like, shape (n,) or (B, n)
+        True initial position (rad) and velocity (rad/s, default 0).
+    v_hat0 : array_like, optional
+        The estimator's initial velocity guess (default 0).
+    sensor : PositionSensor
+        Noise and quantisation of the position measurement.
+    seeds : sequence of int
+        One noise seed per run of the batch; ``B = len(seeds)``.
+    plant : object, optional
+        ``plant.advance(q, v, tau, dt) -> (q, v)``; default
+        :class:`RK4Plant` of ``model`` with 8 sub-steps.
+    reference : callable, optional
+        What the controller is handed instead of ``trajectory`` (e.g.
+        :class:`~rovo.trajectories.HeldSetPoints`).
+    saturate : bool
+        Clip the torque to ``±model.tau_max``.
+
+    Returns
+    -------
+    Trace
+    """
+    dt = positive_scalar(dt, "dt")
+    duration = positive_scalar(duration, "duration")
+    seeds = [int(s) for s in np.atleast_1d(seeds)]
+    if not seeds:
+        raise ValueError("seeds must hold at least one seed")
+    n, B = model.n_dof, len(seeds)
+    q = np.broadcast_to(finite_array(q0, "q0", last_dim=n), (B, n)).copy()
+    v = np.zeros((B, n)) if v0 is None else np.broadcast_to(finite_array(v0, "v0", last_dim=n), (B, n)).copy()
+    v_hat = np.zeros((B, n)) if v_hat0 is None else np.broadcast_to(finite_array(v_hat0, "v_hat0", last_dim=n), (B, n)).copy()
+    plant = RK4Plant(model) if plant is None else plant
+    reference = trajectory if reference is None else reference
+
+    N = int(round(duration / dt)) + 1
+    t = np.arange(N) * dt
+    desired = trajectory(t)
+    handed = desired if reference is trajectory else reference(t)
+    noise = sensor.draw(seeds, N, n)
+    out = {k: np.empty((B, N, n)) for k in ("q", "v", "q_meas", "v_hat", "tau")}
+    lim = model.tau_max
+
+    state = None
+    tau = np.zeros((B, n))
+    for i in range(N):
+        q_n = sensor.measure(q, noise[:, i])
+        if state is None:
+            state = estimator.init(q_n, v_hat)
+        else:
+            state, v_hat = estimator.step(state, q_n, tau, dt)
+        ref = type(handed)(*(x[i] for x in handed))
+        tau = controller(q_n, v_hat, ref)
+        if saturate:
+            tau = np.clip(tau, -lim, lim)
+        for k, x in (("q", q), ("v", v), ("q_meas", q_n), ("v_hat", v_hat), ("tau", tau)):
+            out[k][:, i] = x
+        if not np.all(np.isfinite(tau)):
+            raise FloatingPointError(f"the closed loop diverged at t = {t[i]:.4g} s (non-finite torque)")
+        q, v = plant.advance(q, v, tau, dt)
+    return Trace(t, q_ref=desired.q, v_ref=desired.v, a_ref=desired.a, dt=dt, **out)
