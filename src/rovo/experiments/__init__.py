@@ -1,0 +1,22 @@
+"""The thesis's studies as named, runnable experiments.
+
+Each module has ``NAME``, ``TITLE`` and ``run(seeds) -> ExperimentResult``;
+``REGISTRY`` maps names to modules in the order ``rovo run all`` runs them.
+"""
+
+from __future__ import annotations
+
+from . import hardware_gains, pd_step, step_size, tracking
+from .result import ExperimentResult, FigureSpec, ThesisValue
+
+REGISTRY = {m.NAME: m for m in (pd_step, tracking, step_size, hardware_gains)}
+
+
+def get(name: str):
+    """The experiment module registered as ``name`` (``ValueError`` listing the names otherwise)."""
+    if name not in REGISTRY:
+        raise ValueError(f"experiment must be one of {list(REGISTRY)} or 'all', got {name!r}")
+    return REGISTRY[name]
+
+
+__all__ = ["REGISTRY", "ExperimentResult", "FigureSpec", "ThesisValue", "get"]

@@ -1,0 +1,91 @@
+"""Figures in the thesis's layout: stacked panels against time, drawn from traces.
+
+Plotting is kept apart from the numerics: these functions only read a
+:class:`~rovo.sim.Trace` and return a matplotlib ``Figure``.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..sim import Trace  # noqa: E402
+
+
+def panel_figure(title: str, panels: list[tuple[str, list[tuple]]]):
+    """A column of panels sharing the time axis.
+
+    ``panels`` is a list of ``(ylabel, curves)`` with each curve
+    ``(t, y, label, style)``; panels are lettered (a), (b), ... as in the thesis.
+    """
+    fig, axes = plt.subplots(len(panels), 1, figsize=(7.0, 1.9 * len(panels) + 0.6), sharex=True, squeeze=False)
+    for k, (ax, (ylabel, curves)) in enumerate(zip(axes[:, 0], panels)):
+        for t, y, label, style in curves:
+            ax.plot(t, y, style, label=label, linewidth=1.0)
+        ax.set_ylabel(ylabel)
+        ax.text(0.01, 0.85, f"({chr(97 + k)})", transform=ax.transAxes)
+        ax.grid(True, alpha=0.3)
+        if any(c[2] for c in curves):
+            ax.legend(loc="best", fontsize=8)
+    axes[-1, 0].set_xlabel("time (s)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def joint_response(trace: Trace, joint: int, title: str, *, tracking: bool, seed_index: int = 0):
+    """Position, errors, velocity against its estimate, and torque of one joint (Figs. 3.3–3.8, 3.10–3.11).
+
+    ``tracking`` selects the trajectory layout (position, position error,
+    velocity, velocity error, torque) over the step layout (position,
+    velocity and estimate, torque, estimate error).
+    """
+    t, j, b = trace.t, joint, seed_index
+    deg = np.rad2deg
+    q, q_d = deg(trace.q[b, :, j]), deg(trace.q_ref[:, j])
+    v, v_d, v_hat = deg(trace.v[b, :, j]), deg(trace.v_ref[:, j]), deg(trace.v_hat[b, :, j])
+    tau = trace.tau[b, :, j]
+    if tracking:
+        panels = [
+            ("position (deg)", [(t, q_d, "desired", "k--"), (t, q, "actual", "b-")]),
+            ("position error (deg)", [(t, q - q_d, "", "b-")]),
+            ("velocity (deg/s)", [(t, v_d, "desired", "k--"), (t, v, "actual", "b-")]),
+            ("velocity error (deg/s)", [(t, v - v_d, "", "b-")]),
+            ("torque (N m)", [(t, tau, "", "b-")]),
+        ]
+    else:
+        panels = [
+            ("position (deg)", [(t, q_d, "set point", "k--"), (t, q, "actual", "b-")]),
+            ("velocity (deg/s)", [(t, v, "actual", "k-"), (t, v_hat, "estimate", "r-")]),
+            ("torque (N m)", [(t, tau, "", "b-")]),
+            ("error v - v_hat (deg/s)", [(t, v - v_hat, "", "r-")]),
+        ]
+    return panel_figure(title, panels)
+
+
+def estimate_error(traces: dict[str, Trace], joint_names=("joint one", "joint two"), title: str = "", seed_index: int = 0):
+    """Actual minus estimated velocity per joint, one curve per trace (Figs. 3.9, 3.12)."""
+    styles = ("b-", "r-", "g-", "m-")
+    first = next(iter(traces.values()))
+    panels = []
+    for j, name in enumerate(joint_names[: first.q.shape[-1]]):
+        curves = [
+            (tr.t, np.rad2deg(tr.v[seed_index, :, j] - tr.v_hat[seed_index, :, j]), label, style)
+            for (label, tr), style in zip(traces.items(), styles)
+        ]
+        panels.append((f"{name}: v - v_hat (deg/s)", curves))
+    return panel_figure(title, panels)
+
+
+def velocity_and_error(traces: dict[str, Trace], joint: int, title: str, seed_index: int = 0):
+    """Actual against estimated velocity and the estimate's error, a pair of panels per trace (Fig. 3.17)."""
+    deg = np.rad2deg
+    panels = []
+    for label, tr in traces.items():
+        v, v_hat = deg(tr.v[seed_index, :, joint]), deg(tr.v_hat[seed_index, :, joint])
+        panels.append((f"{label}: velocity (deg/s)", [(tr.t, v, "actual", "k-"), (tr.t, v_hat, "observed", "r--")]))
+        panels.append((f"{label}: error (deg/s)", [(tr.t, v - v_hat, "", "r-")]))
+    return panel_figure(title, panels)

@@ -1,0 +1,65 @@
+"""The gains of the PUMA-560 experiments, thesis 3.7, run in simulation.
+
+* ``p2p-3.7.1`` — the step of 3.6.2 with PD + gravity and the observer,
+  K = 100, K_p = (1000, 750), K_d = (200, 150), from rest (x̂(0) = 0).
+* ``tracking-3.7.2`` — the quintic (3.10) with the law (3.8) and the
+  observer, K = 100, K_p = 500, K_d = 2√500, set points every 12 ms, started
+  on the trajectory.
+
+Both at 250 Hz with 0.0818° position noise and the torque saturated at the
+PUMA's limits (156, 63.3) N m, as on the real arm. The thesis reports them as
+stable with errors below 1° after the transient.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .. import metrics
+from ..control import ModelBasedTracking, PDGravity
+from ..observers import ReducedOrder
+from ..trajectories import HeldSetPoints, Step, quintic_test_trajectory
+from . import figures
+from .chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, step_study_metrics
+from .result import ExperimentResult, FigureSpec
+from ..sim import simulate
+
+NAME = "hardware-gains"
+TITLE = "The PUMA-560 experiment gains in simulation (3.7)"
+SET_POINT_PERIOD_S = 0.012
+
+
+def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
+    """Run each gain set over ``seeds``."""
+    model, sensor = puma(), noisy_sensor()
+    observer = ReducedOrder(model, [100.0, 100.0], "euler")
+    p2p = simulate(
+        model, PDGravity(model, [1000.0, 750.0], [200.0, 150.0]), observer, Step(deg(np.array(STEP_TARGET_DEG))),
+        dt=DT, duration=3.0, q0=deg(np.array(STEP_START_DEG)), sensor=sensor, seeds=seeds, saturate=True,
+    )
+    trajectory = quintic_test_trajectory()
+    kd = 2.0 * np.sqrt(500.0)
+    tracking = simulate(
+        model, ModelBasedTracking(model, [500.0, 500.0], [kd, kd]), observer, trajectory,
+        reference=HeldSetPoints(trajectory, SET_POINT_PERIOD_S), dt=DT, duration=6.0, q0=trajectory(0.0).q,
+        sensor=sensor, seeds=seeds, saturate=True,
+    )
+    traces = {"p2p-3.7.1": p2p, "tracking-3.7.2": tracking}
+    table = {**step_study_metrics({"p2p-3.7.1": p2p}), "tracking-3.7.2": metrics.trace_metrics(tracking)}
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, table)
+    for name in traces:
+        worst = result.median(name, "pos_err_max_deg")
+        verdict = "below" if np.all(worst < 1.0) else "not below"
+        result.findings.append(
+            f"{name}: largest position error after 1 s {worst[0]:.2f}°, {worst[1]:.2f}° ({verdict} the thesis's 1°); "
+            f"chatter {result.median(name, 'chatter_nm')[0]:.1f}, {result.median(name, 'chatter_nm')[1]:.1f} N m."
+        )
+    result.notes = __doc__.split("\n\n", 1)[1]
+    result.figures = [
+        FigureSpec(f"hw_{name}_joint{j + 1}.png", f"{name}, joint {j + 1}",
+                   (lambda r, name=name, j=j, tr=tr: figures.joint_response(r.traces[name], j, f"{name}: joint {j + 1}", tracking=tr)))
+        for name, tr in (("p2p-3.7.1", False), ("tracking-3.7.2", True)) for j in range(2)
+    ]
+    return result

@@ -1,0 +1,84 @@
+"""What an experiment returns: traces, metrics per method, and the thesis's values beside them."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..sim import Trace
+
+
+@dataclass(frozen=True)
+class ThesisValue:
+    """A number printed in the thesis: one value per joint of ``metric`` for ``method``."""
+
+    method: str
+    metric: str
+    values: tuple[float, ...]
+    source: str  # e.g. "Table 3.2"
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """A figure to draw from the result: ``draw(result) -> matplotlib Figure``."""
+
+    filename: str
+    caption: str
+    draw: Callable
+
+
+@dataclass
+class ExperimentResult:
+    """Outcome of one experiment over a batch of seeds.
+
+    Attributes
+    ----------
+    name : str
+        Registry name of the experiment.
+    seeds : list of int
+        Noise seeds; metric arrays have one row per seed.
+    traces : dict
+        Method name -> :class:`~rovo.sim.Trace` of the batch.
+    metrics : dict
+        Method name -> metric name -> array ``(B, n)`` (degrees, s, N m).
+    thesis : list of ThesisValue
+        The thesis's numbers for comparison.
+    findings : list of str
+        Sentences computed from the numbers (e.g. which loop settles faster).
+    notes : str
+        Set-up choices and known differences from the thesis (Markdown).
+    figures : list of FigureSpec
+    """
+
+    name: str
+    title: str
+    seeds: list[int]
+    traces: dict[str, Trace]
+    metrics: dict[str, dict[str, np.ndarray]]
+    thesis: list[ThesisValue] = field(default_factory=list)
+    findings: list[str] = field(default_factory=list)
+    notes: str = ""
+    figures: Sequence[FigureSpec] = ()
+
+    def median(self, method: str, metric: str) -> np.ndarray:
+        """Median over seeds of one metric, per joint."""
+        return np.median(self.metrics[method][metric], axis=0)
+
+    def to_json(self, seed_index: int = 0) -> dict:
+        """``{"experiment", "seed", "methods": {METHOD: {METRIC: [per joint]}}}`` for one seed."""
+        return {
+            "experiment": self.name,
+            "seed": self.seeds[seed_index],
+            "methods": {
+                method: {k: [_json_number(x) for x in v[seed_index]] for k, v in metrics.items()}
+                for method, metrics in self.metrics.items()
+            },
+        }
+
+
+def _json_number(x) -> float | None:
+    """A float for JSON; ``None`` (null) where a metric is undefined (NaN, e.g. never settled)."""
+    x = float(x)
+    return x if np.isfinite(x) else None

@@ -1,0 +1,79 @@
+"""Trajectory tracking, thesis 3.6.4–3.6.5 (Tables 3.2 and 3.3, Figs. 3.7–3.12).
+
+Computed torque with a filtered difference (K_f = (10, 20), K_p = (80, 100),
+K_d = (18, 20)) against the model-based law (3.8) with the reduced-order
+observer (K = (2.0, 1.5), K_p = (1000, 300), K_d = (120, 30)), on the quintic
+(3.10) from an initial error of (-5, -5)°, with 0.0818° position noise at
+250 Hz. The observer uses the thesis's Euler update (3.4). The desired
+trajectory is handed to the controllers at every sample (the 12 ms set
+points of 3.5.2 belong to the hardware runs: held set points would add a
+lag of up to 0.7° that Table 3.3's 0.011° rules out).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .. import metrics
+from ..control import ComputedTorque, ModelBasedTracking
+from ..observers import FilteredDifference, ReducedOrder
+from ..trajectories import quintic_test_trajectory
+from . import figures
+from .chapter3 import DT, deg, noisy_sensor, puma, run_methods
+from .result import ExperimentResult, FigureSpec, ThesisValue
+
+NAME = "tracking"
+TITLE = "Trajectory tracking: computed torque vs. observer-based control (3.6.4-3.6.5)"
+DURATION_S = 6.0
+INITIAL_ERROR_DEG = (-5.0, -5.0)
+
+THESIS = [
+    ThesisValue("computed-torque", "pos_err_mean_deg", (0.59, 0.32), "Table 3.2"),
+    ThesisValue("computed-torque", "vel_err_mean_deg_s", (0.96, 0.55), "Table 3.2"),
+    ThesisValue("observer", "pos_err_mean_deg", (0.011, 0.015), "Table 3.3"),
+    ThesisValue("observer", "vel_err_mean_deg_s", (0.12, 0.20), "Table 3.3"),
+]
+
+
+def setups(model):
+    """The two methods: ``{name: (controller, estimator, options)}``."""
+    return {
+        "computed-torque": (ComputedTorque(model, [80.0, 100.0], [18.0, 20.0]), FilteredDifference(model, [10.0, 20.0]), {}),
+        "observer": (ModelBasedTracking(model, [1000.0, 300.0], [120.0, 30.0]), ReducedOrder(model, [2.0, 1.5], "euler"), {}),
+    }
+
+
+def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
+    """Run both methods over ``seeds`` as one batch."""
+    model, trajectory = puma(), quintic_test_trajectory()
+    q0 = trajectory(0.0).q + deg(np.array(INITIAL_ERROR_DEG))
+    traces = run_methods(
+        model, setups(model), seeds, trajectory=trajectory, dt=DT, duration=DURATION_S, q0=q0, sensor=noisy_sensor()
+    )
+    result = ExperimentResult(
+        NAME, TITLE, list(seeds), traces, {k: metrics.trace_metrics(tr) for k, tr in traces.items()}, THESIS
+    )
+    ratio = result.median("computed-torque", "pos_err_mean_deg") / result.median("observer", "pos_err_mean_deg")
+    result.findings.append(
+        "The observer loop's mean position error is "
+        + " and ".join(f"{r:.0f}x" for r in ratio)
+        + " below computed torque's on joints one and two."
+    )
+    result.notes = __doc__.split("\n\n", 1)[1]
+    result.figures = [
+        FigureSpec("fig3_7_ct_joint1.png", "Fig. 3.7: computed torque, joint one",
+                   lambda r: figures.joint_response(r.traces["computed-torque"], 0, "Numerical differentiation + computed torque: joint one", tracking=True)),
+        FigureSpec("fig3_8_ct_joint2.png", "Fig. 3.8: computed torque, joint two",
+                   lambda r: figures.joint_response(r.traces["computed-torque"], 1, "Numerical differentiation + computed torque: joint two", tracking=True)),
+        FigureSpec("fig3_9_ct_velocity_error.png", "Fig. 3.9: actual minus filtered-difference velocity",
+                   lambda r: figures.estimate_error({"filtered difference": r.traces["computed-torque"]}, title="Actual - estimated velocity (computed torque)")),
+        FigureSpec("fig3_10_observer_joint1.png", "Fig. 3.10: observer-based control, joint one",
+                   lambda r: figures.joint_response(r.traces["observer"], 0, "Observer + model-based control: joint one", tracking=True)),
+        FigureSpec("fig3_11_observer_joint2.png", "Fig. 3.11: observer-based control, joint two",
+                   lambda r: figures.joint_response(r.traces["observer"], 1, "Observer + model-based control: joint two", tracking=True)),
+        FigureSpec("fig3_12_observer_velocity_error.png", "Fig. 3.12: actual minus observed velocity",
+                   lambda r: figures.estimate_error({"observer": r.traces["observer"]}, title="Actual - observed velocity (observer control)")),
+    ]
+    return result
