@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import typer
+from rich import box
 from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
@@ -18,13 +19,14 @@ from rich.table import Table
 from . import experiments
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Reduced-order velocity observers for robot arms.")
-console = Console()
+# a fixed width when piped, so tables are not squeezed to 80 columns
+console = Console() if sys.stdout.isatty() else Console(width=120)
 errors = Console(stderr=True)
 
 
 def fail(message: str) -> None:
     """Print a one-line error and exit with code 2."""
-    errors.print(f"error: {message}", markup=False, highlight=False)
+    sys.stderr.write(f"error: {message}\n")
     raise typer.Exit(code=2)
 
 
@@ -49,7 +51,7 @@ def _print_result(result) -> None:
     from .report import table_cells
 
     header, body = table_cells(result)
-    table = Table(title=result.title, title_justify="left")
+    table = Table(title=result.title, title_justify="left", box=box.SIMPLE_HEAD)
     for h in header:
         table.add_column(h, justify="left" if h in ("method", "metric", "source") else "right")
     for row in body:
@@ -92,3 +94,30 @@ def run(
         report = write_run(results, folder)
         if not as_json:
             console.print(f"report: {report}", highlight=False)
+
+
+@app.command()
+def estimate(
+    log: Path = typer.Argument(..., help="CSV log with header t,q1..qn,tau1..taun (s, rad, N m)."),
+    model: str = typer.Option(..., "--model", help="Model name (see rovo.models.load)."),
+    method: str = typer.Option("observer", help="observer | filtered-difference | difference."),
+    K: str = typer.Option(None, "--K", help="Observer gains, comma-separated (1/s)."),
+    K_f: str = typer.Option(None, "--Kf", help="Filter gains for filtered-difference, comma-separated (1/s)."),
+    discretisation: str = typer.Option("zoh", help="Observer update: zoh | euler."),
+    output: Path = typer.Option(..., "-o", "--output", help="Output CSV t,v1..vn (rad/s)."),
+) -> None:
+    """Estimate joint velocities from a logged run and write them as CSV."""
+    from . import models
+    from .logs import LogError, read_log, write_velocities
+    from .offline import estimate_velocities
+
+    try:
+        arm = models.load(model)
+        data = read_log(log, arm.n_dof)
+        v = estimate_velocities(
+            arm, data, method, K=parse_floats(K, "--K"), K_f=parse_floats(K_f, "--Kf"), discretisation=discretisation
+        )
+        write_velocities(output, data.t, v)
+    except (LogError, ValueError, FloatingPointError) as exc:
+        fail(str(exc))
+    console.print(f"wrote {len(data.t)} estimates to {output}", highlight=False)

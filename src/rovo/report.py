@@ -48,18 +48,17 @@ def comparison_rows(result: ExperimentResult) -> list[Row]:
     return rows
 
 
-def _fmt(values) -> list[str]:
-    return [f"{x:.4g}" if np.isfinite(x) else "—" for x in values]
+def _fmt(values) -> str:
+    return ", ".join(f"{x:.4g}" if np.isfinite(x) else "—" for x in values)
 
 
 def table_cells(result: ExperimentResult) -> tuple[list[str], list[list[str]]]:
-    """Header and body cells of an experiment's comparison table."""
-    n = next(iter(result.traces.values())).q.shape[-1]
-    header = ["method", "metric"] + [f"joint {j + 1}" for j in range(n)] + [f"thesis {j + 1}" for j in range(n)] + ["source"]
-    body = []
-    for r in comparison_rows(result):
-        thesis = _fmt(r.thesis) if r.thesis else [""] * n
-        body.append([r.method, r.metric, *_fmt(r.ours), *thesis, r.source])
+    """Header and body cells of an experiment's comparison table (joints joined in one cell)."""
+    header = ["method", "metric", "rovo", "thesis", "source"]
+    body = [
+        [r.method, r.metric, _fmt(r.ours), _fmt(r.thesis) if r.thesis else "", r.source]
+        for r in comparison_rows(result)
+    ]
     return header, body
 
 

@@ -1,0 +1,386 @@
+r"""Reading and writing the CSV logs of offline velocity estimation.
+
+Two kinds of file, both comma-separated with one header line:
+
+* a **log** of a run, header ``t,q1,...,qn,tau1,...,taun``: time ``t`` (s),
+  joint positions ``q`` (rad) and joint torques ``tau`` (N·m). The torque on
+  row *i* is the torque applied from :math:`t_i` to :math:`t_{i+1}` (the
+  zero-order hold of SPEC 0), so the observer update at row *i* uses the
+  torque of row *i − 1*;
+* a **velocity file**, header ``t,v1,...,vn``: the estimate (rad/s) at each
+  time of the log it came from.
+
+Choices the thesis leaves open, made here:
+
+* columns are found by name, in any order; columns other than ``t``,
+  ``q<k>`` and ``tau<k>`` (for instance a logged ground-truth velocity) are
+  ignored. Joint columns beyond the model's joint count are an error, since
+  they mean the log is of another arm;
+* a leading ``#`` on the header line is allowed (``np.savetxt`` writes one);
+  blank lines are skipped; there are no other comment lines;
+* row numbers in messages count data rows from 1 and are followed by the
+  line number in the file (the header is line 1).
+
+Every problem with a file raises :class:`LogError` (a ``ValueError``) with a
+one-line message that starts with the file's path. Files are written
+atomically: the text goes to a temporary file in the target's directory,
+which then replaces the target (``os.replace``), so an error never leaves a
+half-written file behind.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["Log", "LogError", "read_log", "read_velocities", "write_log", "write_velocities"]
+
+
+class LogError(ValueError):
+    """A log or velocity file cannot be read or written; the message names the file."""
+
+
+@dataclass(frozen=True)
+class Log:
+    """A logged run: sample times, measured positions and applied torques.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Sample times (s), finite and strictly increasing.
+    q : array_like, shape (N, n)
+        Measured joint positions (rad).
+    tau : array_like, shape (N, n)
+        Torque applied from ``t[i]`` to ``t[i + 1]`` (N·m); the last row's
+        torque is not used by an estimator.
+
+    Raises
+    ------
+    ValueError
+        If the shapes disagree, a value is not finite or ``t`` does not
+        strictly increase. (:func:`read_log` reports the same problems as a
+        :class:`LogError` naming the file, row and column.)
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    tau: np.ndarray
+
+    def __post_init__(self):
+        t = np.array(self.t, dtype=float)
+        q = np.array(self.q, dtype=float)
+        tau = np.array(self.tau, dtype=float)
+        if t.ndim != 1 or t.size == 0:
+            raise ValueError(f"t must have shape (N,) with N >= 1, got shape {t.shape}")
+        N = t.shape[0]
+        if q.ndim != 2 or q.shape[0] != N or q.shape[1] == 0:
+            raise ValueError(f"q must have shape ({N}, n) to match t, got shape {q.shape}")
+        if tau.shape != q.shape:
+            raise ValueError(f"tau must have the shape of q {q.shape}, got shape {tau.shape}")
+        for name, arr in (("t", t), ("q", q), ("tau", tau)):
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"{name} must be finite")
+        if N > 1 and not np.all(np.diff(t) > 0):
+            i = int(np.argmax(np.diff(t) <= 0)) + 1
+            raise ValueError(f"t must strictly increase, but t[{i}] = {t[i]!r} follows t[{i - 1}] = {t[i - 1]!r}")
+        for name, arr in (("t", t), ("q", q), ("tau", tau)):
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
+
+    @property
+    def n_dof(self) -> int:
+        """Number of joints ``n``."""
+        return self.q.shape[1]
+
+    def __len__(self) -> int:
+        return self.t.shape[0]
+
+
+_JOINT_COLUMN = re.compile(r"^([A-Za-z_]+?)(\d+)$")
+
+
+def _n_dof(n_dof) -> int:
+    if isinstance(n_dof, bool) or not isinstance(n_dof, (int, np.integer)) or n_dof < 1:
+        raise ValueError(f"n_dof must be a positive integer, got {n_dof!r}")
+    return int(n_dof)
+
+
+def _joint_span(prefix: str, k: int) -> str:
+    return f"{prefix}1" if k == 1 else f"{prefix}1..{prefix}{k}"
+
+
+def _columns(path: Path, header: list[str], prefixes: tuple[str, ...], n: int) -> list[int]:
+    """Indices in the header of ``t`` then ``<prefix>1..n`` for each prefix."""
+    names = [h.strip() for h in header]
+    if names and names[0].startswith("#"):
+        names[0] = names[0][1:].strip()
+    seen: dict[str, int] = {}
+    for j, name in enumerate(names):
+        if name in seen:
+            raise LogError(f"{path}: duplicate column {name} in the header")
+        seen[name] = j
+    # Joint columns beyond the model: the log is of an arm with more joints.
+    extra = []
+    found = dict.fromkeys(prefixes, 0)
+    for name in names:
+        m = _JOINT_COLUMN.match(name)
+        if m and m.group(1) in found:
+            k = int(m.group(2))
+            if k < 1:
+                raise LogError(f"{path}: unknown column {name}: joints are numbered from 1")
+            found[m.group(1)] = max(found[m.group(1)], k)
+            if k > n:
+                extra.append(name)
+    if extra:
+        spans = ", ".join(_joint_span(p, found[p]) for p in prefixes if found[p] > 0)
+        raise LogError(
+            f"{path}: wrong number of joints: the model has {n} joint{'s' if n > 1 else ''} "
+            f"but the log has {spans} (extra columns: {', '.join(extra)})"
+        )
+    wanted = ["t"] + [f"{p}{k}" for p in prefixes for k in range(1, n + 1)]
+    missing = [w for w in wanted if w not in seen]
+    if missing:
+        # Fewer joints than the model, consistently: say so rather than "missing q3".
+        m = max(found.values())
+        complete = "t" in seen and all(f"{p}{k}" in seen for p in prefixes for k in range(1, m + 1))
+        if 0 < m < n and complete and all(found[p] == m for p in prefixes):
+            raise LogError(
+                f"{path}: wrong number of joints: the log has {m} joint{'s' if m > 1 else ''} "
+                f"({', '.join(_joint_span(p, m) for p in prefixes)}) but the model has {n} "
+                f"(missing column {missing[0]})"
+            )
+        what = "column" if len(missing) == 1 else "columns"
+        raise LogError(f"{path}: missing {what} {', '.join(missing)} (header: {','.join(names)})")
+    return [seen[w] for w in wanted]
+
+
+def _read_table(path, prefixes: tuple[str, ...], n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Read ``t`` and the ``(N, n * len(prefixes))`` joint columns, checked."""
+    path = Path(path)
+    try:
+        f = open(path, newline="", encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise LogError(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise LogError(f"{path}: is a directory, not a CSV file") from None
+    except OSError as exc:
+        raise LogError(f"{path}: cannot open the file ({exc.strerror or exc})") from None
+    with f:
+        reader = csv.reader(f)
+        try:
+            header = next(reader, None)
+            while header is not None and not any(h.strip() for h in header):
+                header = next(reader, None)
+            if header is None:
+                raise LogError(f"{path}: the file is empty (no header line)")
+            cols = _columns(path, header, prefixes, n)
+            names = ["t"] + [f"{p}{k}" for p in prefixes for k in range(1, n + 1)]
+            width = len(header)
+            rows: list[list[float]] = []
+            for fields in reader:
+                if not any(x.strip() for x in fields):
+                    continue  # blank line
+                row = len(rows) + 1
+                where = f"row {row} (line {reader.line_num})"
+                if len(fields) != width:
+                    raise LogError(f"{path}: {where} has {len(fields)} fields but the header has {width}")
+                values = []
+                for name, j in zip(names, cols):
+                    raw = fields[j].strip()
+                    try:
+                        x = float(raw)
+                    except ValueError:
+                        shown = "an empty value" if not raw else f"non-numeric value {raw!r}"
+                        raise LogError(f"{path}: {where}, column {name}: {shown}") from None
+                    if not np.isfinite(x):
+                        raise LogError(f"{path}: {where}, column {name}: non-finite value {raw!r}")
+                    values.append(x)
+                if rows and not values[0] > rows[-1][0]:
+                    raise LogError(
+                        f"{path}: {where}: time does not strictly increase "
+                        f"(t = {values[0]!r} after t = {rows[-1][0]!r})"
+                    )
+                rows.append(values)
+        except csv.Error as exc:
+            raise LogError(f"{path}: line {reader.line_num}: malformed CSV ({exc})") from None
+        except UnicodeDecodeError:
+            raise LogError(f"{path}: not a text (UTF-8) file") from None
+    if len(rows) < 2:
+        raise LogError(f"{path}: has {len(rows)} data row{'' if len(rows) == 1 else 's'}; need at least 2")
+    data = np.array(rows, dtype=float)
+    return data[:, 0], data[:, 1:]
+
+
+def read_log(path, n_dof: int) -> Log:
+    """Read a log ``t,q1..qn,tau1..taun`` for a model with ``n_dof`` joints.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file (format in the module docstring).
+    n_dof : int
+        The model's number of joints ``n``.
+
+    Returns
+    -------
+    Log
+        ``t`` (N,), ``q`` (N, n) and ``tau`` (N, n) as floats, ``N >= 2``.
+
+    Raises
+    ------
+    LogError
+        With the file's path and the problem: file not found, missing column
+        (named), a number of joints other than ``n_dof``, a non-numeric or
+        non-finite value (row and column), fewer than 2 rows, or a time that
+        does not strictly increase (row).
+    ValueError
+        If ``n_dof`` is not a positive integer.
+    """
+    n = _n_dof(n_dof)
+    t, data = _read_table(path, ("q", "tau"), n)
+    return Log(t, data[:, :n], data[:, n:])
+
+
+def read_velocities(path, n_dof: int) -> tuple[np.ndarray, np.ndarray]:
+    """Read a velocity file ``t,v1..vn`` as written by :func:`write_velocities`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file.
+    n_dof : int
+        Number of joints ``n``.
+
+    Returns
+    -------
+    t : ndarray, shape (N,)
+        Times (s).
+    v : ndarray, shape (N, n)
+        Velocities (rad/s).
+
+    Raises
+    ------
+    LogError
+        For the same problems as :func:`read_log`.
+    """
+    n = _n_dof(n_dof)
+    return _read_table(path, ("v",), n)
+
+
+def _format_rows(t: np.ndarray, columns: np.ndarray) -> str:
+    # repr of a Python float is the shortest text that reads back to the same
+    # double, so a write/read round trip is exact.
+    return "".join(",".join(map(repr, row)) + "\n" for row in np.column_stack([t, columns]).tolist())
+
+
+def _write_atomic(path, text: str) -> None:
+    path = Path(path)
+    directory = path.parent
+    if not directory.is_dir():
+        raise LogError(f"{path}: cannot write: directory {str(directory)!r} does not exist")
+    if path.is_dir():
+        raise LogError(f"{path}: cannot write: it is a directory")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    except OSError as exc:
+        raise LogError(f"{path}: cannot write to {str(directory)!r} ({exc.strerror or exc})") from None
+    try:
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        # mkstemp makes the file private (0600); give it the mode a plain
+        # open() would have: that of the file it replaces, else 0666 & ~umask.
+        try:
+            mode = path.stat().st_mode & 0o7777
+        except OSError:
+            umask = os.umask(0)
+            os.umask(umask)
+            mode = 0o666 & ~umask
+        os.chmod(tmp, mode)
+        os.replace(tmp, path)
+    except BaseException as exc:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        if isinstance(exc, OSError):
+            raise LogError(f"{path}: cannot write ({exc.strerror or exc})") from exc
+        raise
+
+
+def _check_columns(t, x, name: str) -> tuple[np.ndarray, np.ndarray]:
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    if t.ndim != 1 or t.size == 0:
+        raise ValueError(f"t must have shape (N,) with N >= 1, got shape {t.shape}")
+    if x.ndim != 2 or x.shape[0] != t.shape[0] or x.shape[1] == 0:
+        raise ValueError(f"{name} must have shape ({t.shape[0]}, n) to match t, got shape {x.shape}")
+    for label, arr in (("t", t), (name, x)):
+        if not np.all(np.isfinite(arr)):
+            bad = np.argwhere(~np.isfinite(arr))[0]
+            raise ValueError(f"{label} must be finite; first bad entry at index {tuple(int(i) for i in bad)}")
+    return t, x
+
+
+def write_velocities(path, t, v) -> None:
+    """Write velocity estimates as CSV ``t,v1..vn``, atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Output file; replaced if it exists. Its directory must exist.
+    t : array_like, shape (N,)
+        Times (s), one per row.
+    v : array_like, shape (N, n)
+        Velocities (rad/s).
+
+    Raises
+    ------
+    ValueError
+        If the shapes disagree or a value is not finite (nothing is written).
+    LogError
+        If the file cannot be written; the previous file, if any, is left as
+        it was and no temporary file remains.
+
+    Notes
+    -----
+    Numbers are written with Python's shortest round-trip representation,
+    so :func:`read_velocities` returns exactly the arrays written.
+    """
+    t, v = _check_columns(t, v, "v")
+    n = v.shape[1]
+    header = ",".join(["t"] + [f"v{k}" for k in range(1, n + 1)]) + "\n"
+    _write_atomic(path, header + _format_rows(t, v))
+
+
+def write_log(path, log: Log) -> None:
+    """Write ``log`` as CSV ``t,q1..qn,tau1..taun``, atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Output file; replaced if it exists. Its directory must exist.
+    log : Log
+        The run to write.
+
+    Raises
+    ------
+    LogError
+        If the file cannot be written (the previous file is left as it was).
+
+    Notes
+    -----
+    :func:`read_log` of the file returns exactly ``log``.
+    """
+    if not isinstance(log, Log):
+        raise ValueError(f"log must be a rovo.logs.Log, got {type(log).__name__}")
+    n = log.n_dof
+    header = ",".join(["t"] + [f"q{k}" for k in range(1, n + 1)] + [f"tau{k}" for k in range(1, n + 1)]) + "\n"
+    _write_atomic(path, header + _format_rows(log.t, np.column_stack([log.q, log.tau])))
