@@ -174,7 +174,7 @@ def test_unknown_method_lists_the_methods(model, log):
         ({"K": [2.0, 1.5, 1.0]}, "K must have 2 entries"),
         ({"K": K_OBS, "discretisation": "rk4"}, "discretisation must be one of"),
         ({"K": K_OBS, "v0": [0.0, np.nan]}, "v0 must be finite"),
-        ({"K": K_OBS, "v0": [0.0]}, "v0 must have 2 entries"),
+        ({"K": K_OBS, "v0": [0.0]}, r"v0 must have shape \(2,\)"),
     ],
 )
 def test_bad_options(model, log, kwargs, words):

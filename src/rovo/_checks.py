@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def finite_array(value, name: str, *, last_dim: int | None = None) -> np.ndarray:
+def finite_array(value, name: str, *, last_dim: int | None = None, shape: tuple | None = None) -> np.ndarray:
     """Return ``value`` as a float array, rejecting non-finite entries.
 
     Parameters
@@ -21,6 +21,8 @@ def finite_array(value, name: str, *, last_dim: int | None = None) -> np.ndarray
         Argument name used in the error message.
     last_dim : int, optional
         Required length of the last axis (the joint axis), if any.
+    shape : tuple, optional
+        Required exact shape, if any.
     """
     try:
         arr = np.asarray(value, dtype=float)
@@ -30,6 +32,8 @@ def finite_array(value, name: str, *, last_dim: int | None = None) -> np.ndarray
         raise ValueError(
             f"{name} must have {last_dim} entries on its last axis, got shape {arr.shape}"
         )
+    if shape is not None and arr.shape != tuple(shape):
+        raise ValueError(f"{name} must have shape {tuple(shape)}, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite, got {arr!r}")
     return arr
@@ -61,6 +65,17 @@ def positive_scalar(value, name: str) -> float:
     if not np.isfinite(x) or x <= 0:
         raise ValueError(f"{name} must be finite and > 0, got {value!r}")
     return x
+
+
+def explicit_step_stable(gain, dt: float, gain_name: str, remedy: str) -> None:
+    r"""Reject an explicit (Euler) update with ``gain * dt >= 2`` on some joint, where it diverges.
+
+    The linear part :math:`x(i) = (1 - k\Delta)x(i-1) + \dots` of such an
+    update is stable only for :math:`0 < k\Delta < 2`.
+    """
+    worst = float(np.max(np.asarray(gain) * dt))
+    if worst >= 2.0:
+        raise ValueError(f"{gain_name} * dt must be < 2 on every joint (got {worst:.3g} with dt = {dt:g}); {remedy}")
 
 
 def choice(value: str, name: str, options) -> str:

@@ -51,13 +51,18 @@ def chatter(tau, t, dt: float, t_from: float = TRANSIENT_S, cutoff_hz: float = C
     """Torque chatter (3.6.1): max ``|tau - lowpass(tau)|`` over ``t >= t_from``.
 
     The low-pass is a 4th-order Butterworth at ``cutoff_hz``, run forward and
-    backward (zero phase) over the whole record.
+    backward (zero phase) over the whole record. The record is extended at
+    both ends by odd reflection over ten periods of the cut-off (or the whole
+    record if shorter), so that the filter's start-up transient does not show
+    as chatter where the torque is still changing at the ends.
     """
     fs = 1.0 / dt
     if cutoff_hz >= fs / 2:
         raise ValueError(f"cutoff_hz ({cutoff_hz}) must be below the Nyquist frequency {fs / 2} Hz")
     sos = butter(4, cutoff_hz, fs=fs, output="sos")
-    smooth = sosfiltfilt(sos, tau, axis=-2)
+    n_samples = np.shape(tau)[-2]
+    padlen = min(n_samples - 1, int(round(10 * fs / cutoff_hz)))
+    smooth = sosfiltfilt(sos, tau, axis=-2, padlen=padlen)
     return max_abs(np.asarray(tau) - smooth, t, t_from)
 
 

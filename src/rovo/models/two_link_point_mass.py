@@ -16,6 +16,8 @@ Two parameterisations are offered, both linear:
   (its row 1, column 4 printed with :math:`+s_2`; the correct sign is
   :math:`-s_2`, since :math:`C\dot q` contributes
   :math:`-m_2l_1l_2s_2(2\dot\theta_1\dot\theta_2 + \dot\theta_2^2)`).
+  Every entry but :math:`a_1` involves :math:`m_2`, so with 2.2's unknown
+  payload mass only :math:`a_1` is known.
 * ``"masses"`` — :math:`\theta = (m_1, m_2)` with lengths known and
   :math:`m_2` unknown: the known/unknown split :math:`Y_k a_k + Y_u a_u` of
   2.2. (The printed :math:`Y_k = [\ddot\theta_1 + gl_1c_1, 0]^T` lacks the
@@ -62,7 +64,7 @@ def two_link_point_mass(
         matrix[0, [0, 1, 2]] = 1.0  # alpha = a1 + a2 + a3
         matrix[1, 3] = matrix[2, 2] = matrix[3, 2] = 1.0  # beta = a4, delta = epsilon = a3
         matrix[6, 4] = matrix[7, 5] = 1.0  # gamma1 = a5, gamma2 = a6
-        param = LinearParameterisation(names, np.array(theta), matrix, unknown=("m2*l1^2", "m2*l2^2", "m2*l1*l2", "m2*g*l2"))
+        param = LinearParameterisation(names, np.array(theta), matrix, unknown=names[1:])
     else:
         matrix = np.zeros((8, 2))
         matrix[0] = [l1**2, l1**2 + l2**2]

@@ -26,6 +26,9 @@ class BackwardDifference:
     def init(self, q0, v0=None) -> BackwardDifferenceState:
         return BackwardDifferenceState(np.array(q0, dtype=float))
 
+    def check_dt(self, dt: float) -> None:
+        """Every period > 0 is admissible."""
+
     def step(self, state: BackwardDifferenceState, q, tau_prev, dt: float):
         """Returns ``(new_state, (q - q_prev) / dt)``; ``tau_prev`` is unused."""
         q = np.array(q, dtype=float)

@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import positive_gain
+from .._checks import explicit_step_stable, positive_gain
 from ..models.base import ArmModel
 from .streaming import StreamingEstimator
 
@@ -47,10 +47,13 @@ class FilteredDifference:
         q_f = q0.copy() if v0 is None else q0 - np.asarray(v0, dtype=float) / self.K_f
         return FilteredDifferenceState(q_f, q0.copy())
 
+    def check_dt(self, dt: float) -> None:
+        """Reject a period at which the Euler filter (3.11c) diverges (``K_f dt >= 2``)."""
+        explicit_step_stable(self.K_f, dt, "K_f", "use a smaller K_f or dt")
+
     def step(self, state: FilteredDifferenceState, q, tau_prev, dt: float):
         """One step of (3.11c); ``tau_prev`` is unused. Returns ``(new_state, qdot_f)``."""
-        if np.max(self.K_f * dt) >= 2.0:
-            raise ValueError(f"K_f * dt must be < 2 on every joint for (3.11c) to be stable, got {self.K_f * dt}")
+        self.check_dt(dt)
         q_f = state.q_f - dt * self.K_f * (state.q_f - state.q_prev)
         return FilteredDifferenceState(q_f, np.array(q, dtype=float)), (q_f - state.q_f) / dt
 

@@ -34,7 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import choice, finite_array, positive_gain
+from .._checks import choice, explicit_step_stable, positive_gain
 from ..models.base import ArmModel
 from .streaming import StreamingEstimator
 
@@ -52,15 +52,6 @@ def update_coefficients(K, dt, discretisation: str):
         return 1.0 - kdt, np.full_like(K, dt), K
     phi = -np.expm1(-kdt) / kdt
     return np.exp(-kdt), dt * phi, K * phi
-
-
-def check_euler_stable(K, dt, discretisation: str) -> None:
-    """Reject Euler settings with ``k dt >= 2``, where (3.4) diverges."""
-    if discretisation == "euler" and np.max(np.asarray(K) * dt) >= 2.0:
-        raise ValueError(
-            f"K * dt must be < 2 on every joint for discretisation='euler' (got max "
-            f"{np.max(np.asarray(K) * dt):.3g}); use discretisation='zoh' or a smaller K or dt"
-        )
 
 
 class ReducedOrderState(NamedTuple):
@@ -98,9 +89,14 @@ class ReducedOrder:
         v0 = np.zeros_like(q0) if v0 is None else np.broadcast_to(np.asarray(v0, dtype=float), q0.shape).copy()
         return ReducedOrderState(v0, q0.copy())
 
+    def check_dt(self, dt: float) -> None:
+        """Reject a period at which the Euler update (3.4) diverges (``K dt >= 2``)."""
+        if self.discretisation == "euler":
+            explicit_step_stable(self.K, dt, "K", "use discretisation='zoh' or a smaller K or dt")
+
     def step(self, state: ReducedOrderState, q, tau_prev, dt: float):
         """One update (3.4a) or its ZOH form; returns ``(new_state, x_hat)``."""
-        check_euler_stable(self.K, dt, self.discretisation)
+        self.check_dt(dt)
         psi = self.model.fdyn(state.q_prev, state.x_hat, tau_prev)
         a, b_psi, b_q = update_coefficients(self.K, dt, self.discretisation)
         x_hat = a * state.x_hat + b_psi * psi + b_q * (q - state.q_prev)
@@ -142,7 +138,6 @@ class ReducedOrderObserver(StreamingEstimator):
         if functional.K.ndim != 1:
             raise ValueError(f"K must have shape ({model.n_dof},) for a streaming observer, got {functional.K.shape}")
         super().__init__(functional, dt)
-        check_euler_stable(functional.K, self.dt, discretisation)
         self._K = functional.K.tolist()
         self._coef_dt = None
         self._x: list[float] = []
@@ -162,9 +157,8 @@ class ReducedOrderObserver(StreamingEstimator):
 
     def _coefficients(self, dt: float):
         if dt != self._coef_dt:
-            disc = self.estimator.discretisation
-            check_euler_stable(self._K, dt, disc)
-            a, b_psi, b_q = update_coefficients(self._K, dt, disc)
+            self.estimator.check_dt(dt)
+            a, b_psi, b_q = update_coefficients(self._K, dt, self.estimator.discretisation)
             self._coef = list(zip(a.tolist(), b_psi.tolist(), b_q.tolist()))
             self._coef_dt = dt
         return self._coef

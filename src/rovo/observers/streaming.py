@@ -44,7 +44,7 @@ class StreamingEstimator:
     Parameters
     ----------
     estimator
-        A functional estimator (``init``/``step`` and attribute ``model``).
+        A functional estimator: ``init``, ``step``, ``check_dt`` and attribute ``model``.
     dt : float
         Sampling period Δ in seconds; ``update(..., dt=...)`` overrides it
         for one sample (variable Δ from log timestamps).
@@ -56,6 +56,7 @@ class StreamingEstimator:
         self.estimator = estimator
         self.n_dof = estimator.model.n_dof
         self.dt = positive_scalar(dt, "dt")
+        estimator.check_dt(self.dt)
         self._state = None
         self._ready = False
 
@@ -69,8 +70,9 @@ class StreamingEstimator:
 
         Returns the estimate of the first sample (``v0``).
         """
-        q0 = finite_array(q0, "q0", last_dim=self.n_dof).reshape(self.n_dof)
-        v0 = np.zeros(self.n_dof) if v0 is None else finite_array(v0, "v0", last_dim=self.n_dof).reshape(self.n_dof)
+        n = (self.n_dof,)
+        q0 = finite_array(q0, "q0", shape=n)
+        v0 = np.zeros(n) if v0 is None else finite_array(v0, "v0", shape=n)
         self._state = self.estimator.init(q0, v0)
         self._ready = True
         return v0.copy()
