@@ -67,14 +67,16 @@ def test_step_size_smaller_error_at_quarter_millisecond():
 
 def test_hardware_gains_stay_below_one_degree():
     r = hardware_gains.run([0])
-    assert set(r.metrics) == {"p2p-3.7.1", "tracking-3.7.2"}
+    assert set(r.metrics) == {"p2p-3.7.1", "tracking-3.7.2", "adaptive-4.5"}
     for method in r.metrics:
         assert np.all(r.metrics[method]["pos_err_max_deg"] < 1.0)
         assert np.all(np.abs(r.traces[method].tau) <= np.array([156.0, 63.3]) + 1e-12)
+    a9 = r.metrics["adaptive-4.5"]["a9_final_kg"][0, 0]
+    assert 0.0 <= a9 <= 5.0
 
 
 def test_registry_and_json_shape(tracking_result):
-    assert list(REGISTRY) == ["pd-step", "tracking", "step-size", "hardware-gains"]
+    assert list(REGISTRY) == ["pd-step", "tracking", "step-size", "hardware-gains", "adaptive", "adaptive-noise", "servo"]
     with pytest.raises(ValueError, match="experiment must be one of"):
         get("nope")
     payload = tracking_result.to_json(1)

@@ -12,6 +12,7 @@ Order Velocity Observers*, and use them for control.
 from . import control, metrics, models, observers, trajectories
 from .noise import PositionSensor
 from .observers import (
+    AdaptiveObserver,
     BackwardDifferenceEstimator,
     FilteredDifferenceEstimator,
     ReducedOrderObserver,
@@ -21,6 +22,7 @@ from .sim import RK4Plant, Trace, simulate
 __version__ = "0.1.0"
 
 __all__ = [
+    "AdaptiveObserver",
     "BackwardDifferenceEstimator",
     "FilteredDifferenceEstimator",
     "PositionSensor",

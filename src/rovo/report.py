@@ -73,13 +73,18 @@ def _trace_csv(path: Path, trace, seed_index: int = 0) -> None:
     np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt="%.9g")
 
 
+def _file_stem(method: str) -> str:
+    """A method name as a file-name stem (``"published/sigma=0"`` -> ``"published_sigma-0"``)."""
+    return method.replace("/", "_").replace("=", "-")
+
+
 def write_experiment(result: ExperimentResult, folder: Path) -> list[tuple[str, str]]:
     """Write one experiment's metrics, traces and figures; returns ``(filename, caption)`` of the figures."""
     folder.mkdir(parents=True, exist_ok=True)
     payload = {"seeds": result.seeds, "per_seed": [result.to_json(i) for i in range(len(result.seeds))]}
     (folder / "metrics.json").write_text(json.dumps(payload, indent=1))
     for method, trace in result.traces.items():
-        _trace_csv(folder / f"{method}_trace.csv", trace)
+        _trace_csv(folder / f"{_file_stem(method)}_trace.csv", trace)
     written = []
     for spec in result.figures:
         fig = spec.draw(result)

@@ -11,7 +11,7 @@ as one vectorised simulation.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -76,6 +76,12 @@ class Trace:
         The true desired trajectory at each sample (not the held set point).
     dt : float
         Sampling period (s).
+    diverged : ndarray, shape (B,)
+        Runs whose loop produced a non-finite torque (``simulate(...,
+        allow_divergence=True)``); their records are meaningless from then on.
+    extras : dict
+        Further outputs of the estimator per sample, ``(B, N, k)`` each (e.g.
+        ``"a_hat"``, the parameter estimate of an adaptive estimator).
     """
 
     t: np.ndarray
@@ -88,12 +94,20 @@ class Trace:
     v_ref: np.ndarray
     a_ref: np.ndarray
     dt: float
+    diverged: np.ndarray | None = None
+    extras: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.diverged is None:
+            self.diverged = np.zeros(self.q.shape[0], dtype=bool)
 
     def __getitem__(self, b) -> "Trace":
         """The runs ``b`` of the batch (an int keeps a batch axis of one)."""
         b = [b] if isinstance(b, (int, np.integer)) else b
         pick = {k: getattr(self, k)[b] for k in ("q", "v", "q_meas", "v_hat", "tau")}
-        return Trace(self.t, q_ref=self.q_ref, v_ref=self.v_ref, a_ref=self.a_ref, dt=self.dt, **pick)
+        extras = {k: x[b] for k, x in self.extras.items()}
+        return Trace(self.t, q_ref=self.q_ref, v_ref=self.v_ref, a_ref=self.a_ref, dt=self.dt,
+                     diverged=self.diverged[b], extras=extras, **pick)
 
 
 def simulate(
@@ -112,6 +126,7 @@ def simulate(
     plant=None,
     reference=None,
     saturate: bool = False,
+    allow_divergence: bool = False,
 ) -> Trace:
     r"""Run the sampled closed loop for ``duration`` seconds.
 
@@ -120,9 +135,12 @@ def simulate(
     model : ArmModel
         The arm; its torque limits are used when ``saturate``.
     controller : callable
-        ``controller(q_n, v_hat, ref) -> tau`` (see :mod:`rovo.control`).
+        ``controller(q_n, estimate, ref) -> tau`` (see :mod:`rovo.control`).
     estimator
         A functional estimator (``init``/``step``, see :mod:`rovo.observers`).
+        Its estimate is the velocity array, or a named tuple with a
+        ``v_hat`` field and further fields (recorded in ``Trace.extras``);
+        such an estimator gives its first estimate by ``estimate_of(state)``.
     trajectory : callable
         ``trajectory(t) -> Reference``: the desired motion, used for the
         trace and, unless ``reference`` is given, handed to the controller.
@@ -146,6 +164,11 @@ def simulate(
         :class:`~rovo.trajectories.HeldSetPoints`).
     saturate : bool
         Clip the torque to ``±model.tau_max``.
+    allow_divergence : bool
+        If false (default), a non-finite torque raises ``FloatingPointError``.
+        If true, the runs concerned are marked in ``Trace.diverged``, their
+        torque is set to zero from then on, and the others go on (for
+        Monte-Carlo studies where some seeds may fail).
 
     Returns
     -------
@@ -172,20 +195,36 @@ def simulate(
     lim = model.tau_max
 
     state = None
+    extras: dict[str, np.ndarray] = {}
+    diverged = np.zeros(B, dtype=bool)
     tau = np.zeros((B, n))
-    for i in range(N):
-        q_n = sensor.measure(q, noise[:, i])
-        if state is None:
-            state = estimator.init(q_n, v_hat)
-        else:
-            state, v_hat = estimator.step(state, q_n, tau, dt)
-        ref = type(handed)(*(x[i] for x in handed))
-        tau = controller(q_n, v_hat, ref)
-        if saturate:
-            tau = np.clip(tau, -lim, lim)
-        for k, x in (("q", q), ("v", v), ("q_meas", q_n), ("v_hat", v_hat), ("tau", tau)):
-            out[k][:, i] = x
-        if not np.all(np.isfinite(tau)):
-            raise FloatingPointError(f"the closed loop diverged at t = {t[i]:.4g} s (non-finite torque)")
-        q, v = plant.advance(q, v, tau, dt)
-    return Trace(t, q_ref=desired.q, v_ref=desired.v, a_ref=desired.a, dt=dt, **out)
+    errstate = np.errstate(all="ignore") if allow_divergence else np.errstate()
+    with errstate:
+        for i in range(N):
+            q_n = sensor.measure(q, noise[:, i])
+            if state is None:
+                state = estimator.init(q_n, v_hat)
+                estimate = estimator.estimate_of(state) if hasattr(estimator, "estimate_of") else v_hat
+            else:
+                state, estimate = estimator.step(state, q_n, tau, dt)
+            ref = type(handed)(*(x[i] for x in handed))
+            tau = controller(q_n, estimate, ref)
+            if saturate:
+                tau = np.clip(tau, -lim, lim)
+            bad = ~np.all(np.isfinite(tau), axis=-1)
+            if bad.any():
+                if not allow_divergence:
+                    raise FloatingPointError(f"the closed loop diverged at t = {t[i]:.4g} s (non-finite torque)")
+                diverged |= bad
+            tau = np.where(diverged[:, None], 0.0, tau)
+            if isinstance(estimate, np.ndarray):
+                v_hat = estimate
+            else:
+                v_hat = estimate.v_hat
+                for k, x in estimate._asdict().items():
+                    if k != "v_hat":
+                        extras.setdefault(k, np.empty((B, N) + np.shape(x)[1:]))[:, i] = x
+            for k, x in (("q", q), ("v", v), ("q_meas", q_n), ("v_hat", v_hat), ("tau", tau)):
+                out[k][:, i] = x
+            q, v = plant.advance(q, v, tau, dt)
+    return Trace(t, q_ref=desired.q, v_ref=desired.v, a_ref=desired.a, dt=dt, diverged=diverged, extras=extras, **out)

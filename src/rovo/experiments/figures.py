@@ -89,3 +89,27 @@ def velocity_and_error(traces: dict[str, Trace], joint: int, title: str, seed_in
         panels.append((f"{label}: velocity (deg/s)", [(tr.t, v, "actual", "k-"), (tr.t, v_hat, "observed", "r--")]))
         panels.append((f"{label}: error (deg/s)", [(tr.t, v - v_hat, "", "r-")]))
     return panel_figure(title, panels)
+
+
+def torques(traces: dict[str, Trace], title: str, seed_index: int = 0):
+    """Applied torque per joint, one curve per method (Fig. 4.5)."""
+    styles = ("b-", "r-", "g-", "m-")
+    n = next(iter(traces.values())).tau.shape[-1]
+    panels = [
+        (f"joint {j + 1} torque (N m)", [(tr.t, tr.tau[seed_index, :, j], label, style) for (label, tr), style in zip(traces.items(), styles)])
+        for j in range(n)
+    ]
+    return panel_figure(title, panels)
+
+
+def parameter_estimate(traces: dict[str, Trace], index: int, true_value: float, ylabel: str, seed_index: int = 0):
+    """One entry of the parameter estimate against time for each method, with its true value (Fig. 4.6)."""
+    styles = ("b-", "r-", "g-", "m-", "c-")
+    first = next(iter(traces.values()))
+    curves = [(first.t, np.full_like(first.t, true_value), "true", "k--")]
+    curves += [
+        (tr.t, tr.extras["a_hat"][seed_index, :, index], label, style)
+        for (label, tr), style in zip(traces.items(), styles)
+        if "a_hat" in tr.extras
+    ]
+    return panel_figure(ylabel, [(ylabel, curves)])

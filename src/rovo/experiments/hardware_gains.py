@@ -5,6 +5,10 @@
 * ``tracking-3.7.2`` — the quintic (3.10) with the law (3.8) and the
   observer, K = 100, K_p = 500, K_d = 2√500, set points every 12 ms, started
   on the trajectory.
+* ``adaptive-4.5`` — the adaptive observer-controller of 4.4 (recommended
+  law, â9 projected onto [0, 5] kg, â9(0) = 0) with the experiment's gains
+  K = 100, γ = 1.5, K_p = 500, K_d = 50, on the 4.4.1 model with its
+  1.25 kg payload.
 
 Both at 250 Hz with 0.0818° position noise and the torque saturated at the
 PUMA's limits (156, 63.3) N m, as on the real arm. The thesis reports them as
@@ -18,11 +22,13 @@ from collections.abc import Sequence
 import numpy as np
 
 from .. import metrics
-from ..control import ModelBasedTracking, PDGravity
+from ..control import AdaptiveTracking, ModelBasedTracking, PDGravity
+from ..models import load
 from ..observers import ReducedOrder
 from ..trajectories import HeldSetPoints, Step, quintic_test_trajectory
 from . import figures
 from .chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, step_study_metrics
+from .adaptive import adaptive_metrics, observer_controller
 from .result import ExperimentResult, FigureSpec
 from ..sim import simulate
 
@@ -46,8 +52,19 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
         reference=HeldSetPoints(trajectory, SET_POINT_PERIOD_S), dt=DT, duration=6.0, q0=trajectory(0.0).q,
         sensor=sensor, seeds=seeds, saturate=True,
     )
-    traces = {"p2p-3.7.1": p2p, "tracking-3.7.2": tracking}
-    table = {**step_study_metrics({"p2p-3.7.1": p2p}), "tracking-3.7.2": metrics.trace_metrics(tracking)}
+    payload_arm = load("puma560-2dof-payload")
+    adaptive = simulate(
+        payload_arm, AdaptiveTracking(payload_arm, [500.0, 500.0], [50.0, 50.0]),
+        observer_controller(payload_arm, trajectory, law="decorrelated", gamma=1.5, K=(100.0, 100.0)), trajectory,
+        reference=HeldSetPoints(trajectory, SET_POINT_PERIOD_S), dt=DT, duration=6.0, q0=trajectory(0.0).q,
+        sensor=sensor, seeds=seeds, saturate=True,
+    )
+    traces = {"p2p-3.7.1": p2p, "tracking-3.7.2": tracking, "adaptive-4.5": adaptive}
+    table = {
+        **step_study_metrics({"p2p-3.7.1": p2p}),
+        "tracking-3.7.2": metrics.trace_metrics(tracking),
+        "adaptive-4.5": adaptive_metrics(adaptive, payload_arm),
+    }
     result = ExperimentResult(NAME, TITLE, list(seeds), traces, table)
     for name in traces:
         worst = result.median(name, "pos_err_max_deg")
@@ -60,6 +77,6 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
     result.figures = [
         FigureSpec(f"hw_{name}_joint{j + 1}.png", f"{name}, joint {j + 1}",
                    (lambda r, name=name, j=j, tr=tr: figures.joint_response(r.traces[name], j, f"{name}: joint {j + 1}", tracking=tr)))
-        for name, tr in (("p2p-3.7.1", False), ("tracking-3.7.2", True)) for j in range(2)
+        for name, tr in (("p2p-3.7.1", False), ("tracking-3.7.2", True), ("adaptive-4.5", True)) for j in range(2)
     ]
     return result

@@ -1,7 +1,8 @@
 """Arm models: parameters plus pure functions of the state, batched over leading axes.
 
 ``load(name)`` returns a model by its registry name: ``"puma560-2dof"``
-(3.5.1), ``"two-link-point-mass"`` (2.2), ``"servo"`` (1.1).
+(3.5.1), ``"puma560-2dof-payload"`` (4.4.1, payload mass unknown),
+``"two-link-point-mass"`` (2.2), ``"servo"`` (1.1).
 """
 
 from __future__ import annotations
@@ -12,11 +13,13 @@ from .base import ArmModel
 from .parameterisation import LinearParameterisation
 from .planar_two_link import PlanarTwoLink
 from .puma560_2dof import Puma560TwoDofParams, puma560_2dof
+from .puma560_payload import Puma560PayloadParams, puma560_payload
 from .servo import LinearServo, ServoParams
 from .two_link_point_mass import TwoLinkPointMassParams, two_link_point_mass
 
 REGISTRY: dict[str, Callable[[], ArmModel]] = {
     "puma560-2dof": puma560_2dof,
+    "puma560-2dof-payload": puma560_payload,
     "two-link-point-mass": two_link_point_mass,
     "servo": LinearServo,
 }
@@ -40,11 +43,13 @@ __all__ = [
     "LinearParameterisation",
     "LinearServo",
     "PlanarTwoLink",
+    "Puma560PayloadParams",
     "Puma560TwoDofParams",
     "ServoParams",
     "TwoLinkPointMassParams",
     "load",
     "puma560_2dof",
+    "puma560_payload",
     "two_link_point_mass",
     "REGISTRY",
 ]

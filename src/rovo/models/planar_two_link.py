@@ -123,7 +123,7 @@ class PlanarTwoLink(ArmModel):
         v1, v2 = v[..., 0], v[..., 1]
         zero = np.zeros(np.broadcast_shapes(bs2.shape, v1.shape))
         return bs2[..., None, None] * np.stack(
-            (np.stack((-v2 + zero, -(v1 + v2)), -1), np.stack((v1 + zero, zero), -1)), -2
+            (np.stack((-v2 + zero, -(v1 + v2) + zero), -1), np.stack((v1 + zero, zero), -1)), -2
         )
 
     def g(self, q):

@@ -1,0 +1,127 @@
+"""Adaptive observer-controller against Slotine–Li, thesis 4.4 (Table 4.1, Figs. 4.1–4.6).
+
+The PUMA-560 2-DOF arm of 4.4.1 carries a payload a9 = 1.25 kg that both
+controllers treat as unknown (â9(0) = 0, γ = 5), on the quintic (3.10) from
+q(0) = q_d(0), set points every 12 ms (4.4.4), 250 Hz, 0.0818° position
+noise, K_p = (500, 500), K_d = (50, 50). Methods:
+
+* ``observer`` — the adaptive observer-controller (4.11)–(4.13) with the
+  recommended parameter law (``law="decorrelated"``: regressor one sample
+  earlier, unbiased under noise) and projection of â9 onto [0, 5] kg;
+  K = (30, 20), x̂(0) = (10, -10)°/s.
+* ``observer-published`` — the same with the thesis's discrete law (every
+  factor at i - 1, sign of the Y_obsᵀx̂ term as (4.10) requires) and no
+  projection. Under noise its estimate drifts (see ``adaptive-noise``); a
+  run whose loop diverges is reported as such.
+* ``slotine-li`` — Slotine–Li with the filtered difference K_f = (30, 20),
+  the filtered position in the control law (the variant whose numbers match
+  Table 4.1).
+* ``slotine-li-raw-position`` — the same with the raw measured position.
+
+Table 4.1's "∞-norms" are the maxima after the first second, its
+"‖τ‖₁" the mean |τ| after the first second.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .. import metrics
+from ..control import AdaptiveTracking
+from ..models import load
+from ..observers import AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
+from ..sim import Trace, simulate
+from ..trajectories import HeldSetPoints, quintic_test_trajectory
+from . import figures
+from .chapter3 import DT, deg, noisy_sensor
+from .result import ExperimentResult, FigureSpec, ThesisValue
+
+NAME = "adaptive"
+TITLE = "Adaptive observer-controller vs. Slotine-Li with an unknown payload (4.4)"
+DURATION_S = 6.0
+SET_POINT_PERIOD_S = 0.012
+A9_TRUE_KG = 1.25
+A9_BOUNDS_KG = (0.0, 5.0)
+GAMMA = 5.0
+OBSERVER_V0_DEG_S = (10.0, -10.0)
+
+_PROPOSED = [
+    ("pos_err_max_deg", (0.3, 0.4)),
+    ("vel_err_max_deg_s", (0.63, 1.7)),
+    ("torque_mean_nm", (27.0, 6.4)),
+    ("a9_final_kg", (A9_TRUE_KG,)),
+]
+_SLOTINE_LI = [("pos_err_max_deg", (1.8, 3.4)), ("vel_err_max_deg_s", (2.5, 5.2)), ("torque_mean_nm", (29.0, 6.5))]
+THESIS = (
+    [ThesisValue(m, k, v, "Table 4.1 (proposed)") for m in ("observer", "observer-published") for k, v in _PROPOSED]
+    + [ThesisValue("slotine-li", k, v, "Table 4.1 (Slotine-Li)") for k, v in _SLOTINE_LI]
+)
+
+
+def observer_controller(model, trajectory, *, law: str, gamma=GAMMA, K=(30.0, 20.0), projected: bool = True):
+    """The adaptive observer-controller's estimator for ``law`` (set points held every 12 ms)."""
+    bounds = A9_BOUNDS_KG if projected else None
+    held = HeldSetPoints(trajectory, SET_POINT_PERIOD_S)
+    return AdaptiveReducedOrder(ParameterAdaptation(model, gamma, bounds), K, "euler", law, held)
+
+
+def adaptive_metrics(trace: Trace, model) -> dict[str, np.ndarray]:
+    """Table 4.1's metrics and the payload estimate's final, minimum and maximum value, per seed.
+
+    Also ``H_hat_min_eig``: the smallest eigenvalue of Ĥ(q) along the run,
+    so that Remark 2's requirement Ĥ ≻ 0 can be checked. Runs that
+    diverged get NaN.
+    """
+    table = metrics.trace_metrics(trace)
+    a9 = trace.extras["a_hat"][..., 0]
+    theta = model.parameterisation.with_unknown(trace.extras["a_hat"])
+    eig = np.linalg.eigvalsh(model.with_theta(theta).H(trace.q_meas))[..., 0]
+    table.update(
+        a9_final_kg=a9[:, -1:], a9_min_kg=a9.min(axis=1, keepdims=True), a9_max_kg=a9.max(axis=1, keepdims=True),
+        H_hat_min_eig=eig.min(axis=1, keepdims=True),
+    )
+    return {k: np.where(trace.diverged[:, None], np.nan, v) for k, v in table.items()}
+
+
+def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
+    """Run the four methods over ``seeds``."""
+    model, trajectory = load("puma560-2dof-payload"), quintic_test_trajectory()
+    held = HeldSetPoints(trajectory, SET_POINT_PERIOD_S)
+    law = AdaptiveTracking(model, [500.0, 500.0], [50.0, 50.0])
+    setups = {
+        "observer": (observer_controller(model, trajectory, law="decorrelated"), deg(np.array(OBSERVER_V0_DEG_S))),
+        "observer-published": (observer_controller(model, trajectory, law="euler", projected=False), deg(np.array(OBSERVER_V0_DEG_S))),
+        "slotine-li": (SlotineLiAdaptation(ParameterAdaptation(model, GAMMA), [30.0, 20.0], held, True), None),
+        "slotine-li-raw-position": (SlotineLiAdaptation(ParameterAdaptation(model, GAMMA), [30.0, 20.0], held, False), None),
+    }
+    traces = {
+        name: simulate(model, law, est, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
+                       v_hat0=v_hat0, sensor=noisy_sensor(), seeds=seeds, allow_divergence=True)
+        for name, (est, v_hat0) in setups.items()
+    }
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: adaptive_metrics(tr, model) for k, tr in traces.items()}, THESIS)
+    for name, tr in traces.items():
+        n_div = int(tr.diverged.sum())
+        a9 = np.nanmedian(result.metrics[name]["a9_final_kg"]) if n_div < len(seeds) else np.nan
+        err = np.nanmedian(result.metrics[name]["pos_err_max_deg"], axis=0) if n_div < len(seeds) else [np.nan] * 2
+        result.findings.append(
+            f"{name}: max position error after 1 s {err[0]:.2f}°, {err[1]:.2f}°; final â9 {a9:.2f} kg (true 1.25)"
+            + (f"; the loop diverged on {n_div} of {len(seeds)} seeds" if n_div else "")
+            + "."
+        )
+    result.notes = __doc__.split("\n\n", 1)[1]
+    result.figures = [
+        FigureSpec(f"fig4_{k}_{m}_joint{j + 1}.png", f"Fig. 4.{k}: {label}, joint {j + 1}",
+                   (lambda r, m=m, j=j, label=label: figures.joint_response(r.traces[m], j, f"{label}: joint {j + 1}", tracking=True)))
+        for k, (m, label, j) in enumerate(
+            [("observer", "Adaptive observer-controller", 0), ("observer", "Adaptive observer-controller", 1),
+             ("slotine-li", "Slotine-Li", 0), ("slotine-li", "Slotine-Li", 1)], start=1)
+    ] + [
+        FigureSpec("fig4_5_torques.png", "Fig. 4.5: applied torques",
+                   lambda r: figures.torques({k: r.traces[k] for k in ("observer", "slotine-li")}, "Applied torques")),
+        FigureSpec("fig4_6_payload_estimate.png", "Fig. 4.6: payload estimate â9(t) (dashed: true 1.25 kg)",
+                   lambda r: figures.parameter_estimate(r.traces, 0, A9_TRUE_KG, "Payload estimate a9 (kg)")),
+    ]
+    return result

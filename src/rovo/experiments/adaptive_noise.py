@@ -1,0 +1,171 @@
+"""Why the published adaptive law drifts under position noise, and a law that does not.
+
+The set-up of ``adaptive`` (4.4) swept over the noise level σ and the
+adaptation gain γ, 20 seeds each (the same noise realisations for every γ
+and law), for two parameter laws of the observer-controller:
+
+* ``published`` — the thesis's discrete law (every factor at sample i - 1),
+  no projection;
+* ``recommended`` — the regressor taken one sample earlier
+  (``law="decorrelated"``), with â9 projected onto [0, 5] kg.
+
+At σ = 0.0818°, γ = 5 the two halves of the recommended law are also run
+apart (``published+projection``, ``decorrelated-unprojected``) to show which
+one removes the drift.
+
+Mechanism. In the published law the increment q(i) - q(i-1) carries the
+noise -n(i-1), and the regressor that multiplies it is evaluated at q(i-1),
+x̂(i-1) (which holds +K n(i-1)) and ψ(i-1) (through τ(i-1), which the
+controller computed from q(i-1)). Their product has a mean of order σ² at
+every sample — an Itô-type bias of the left-point sum ∫Yᵀdq — which
+integrates into a drift of â. Its signature is a bias that grows as σ²
+(doubling σ quadruples it) and with γ, until the estimate leaves the region
+where the loop is stable. Evaluating the regressor on quantities known one
+sample earlier removes the correlation with the increment's noise, so the
+law keeps the thesis's structure (the same integral of Yᵀdq, the same
+drift term) without the bias; the projection keeps Ĥ ≻ 0 (Remark 2).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..control import AdaptiveTracking
+from ..models import load
+from ..noise import PositionSensor
+from ..sim import simulate
+from ..trajectories import HeldSetPoints, quintic_test_trajectory
+from . import figures
+from .adaptive import A9_BOUNDS_KG, A9_TRUE_KG, DURATION_S, OBSERVER_V0_DEG_S, SET_POINT_PERIOD_S, adaptive_metrics, observer_controller
+from .chapter3 import DT, deg
+from .result import ExperimentResult, FigureSpec
+
+NAME = "adaptive-noise"
+TITLE = "Adaptive law under position noise: published vs. recommended (sweep of sigma and gamma)"
+SIGMAS_DEG = (0.0, 0.02, 0.04, 0.0818, 0.12)
+GAMMAS = (1.5, 5.0, 15.0)
+N_SEEDS = 20
+LAWS = {"published": ("euler", False), "recommended": ("decorrelated", True)}
+# the two halves of the recommended law apart, at the thesis's sigma and gamma
+ABLATIONS = {"published+projection": ("euler", True), "decorrelated-unprojected": ("decorrelated", False)}
+BIAS_WINDOW_S = 3.0  # the payload estimate's bias: mean of â9 - 1.25 over the last 3 s
+
+
+def method_name(law: str, sigma_deg: float, gamma: float) -> str:
+    return f"{law}/sigma={sigma_deg:g}/gamma={gamma:g}"
+
+
+def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
+    """Run the sweep; ``seeds[0]`` is the first of ``N_SEEDS`` consecutive seeds."""
+    model, trajectory = load("puma560-2dof-payload"), quintic_test_trajectory()
+    held = HeldSetPoints(trajectory, SET_POINT_PERIOD_S)
+    law = AdaptiveTracking(model, [500.0, 500.0], [50.0, 50.0])
+    run_seeds = [seeds[0] + k for k in range(N_SEEDS)]
+    batch_seeds = run_seeds * len(GAMMAS)  # common random numbers across gamma
+    gamma = np.repeat(GAMMAS, N_SEEDS)[:, None]
+    traces, table = {}, {}
+    for law_name, (update, projected) in LAWS.items():
+        estimator = observer_controller(model, trajectory, law=update, gamma=gamma, projected=projected)
+        for sigma in SIGMAS_DEG:
+            batch = simulate(
+                model, law, estimator, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
+                v_hat0=deg(np.array(OBSERVER_V0_DEG_S)), sensor=PositionSensor(float(deg(sigma))), seeds=batch_seeds,
+                allow_divergence=True,
+            )
+            for g_index, g in enumerate(GAMMAS):
+                name = method_name(law_name, sigma, g)
+                tr = batch[list(range(g_index * N_SEEDS, (g_index + 1) * N_SEEDS))]
+                m = adaptive_metrics(tr, model)
+                late = tr.t >= tr.t[-1] - BIAS_WINDOW_S
+                bias = tr.extras["a_hat"][:, late, 0].mean(axis=1, keepdims=True) - A9_TRUE_KG
+                m["a9_bias_kg"] = np.where(tr.diverged[:, None], np.nan, bias)
+                m["diverged"] = tr.diverged[:, None].astype(float)
+                traces[name], table[name] = tr, m
+    for law_name, (update, projected) in ABLATIONS.items():
+        estimator = observer_controller(model, trajectory, law=update, projected=projected)
+        tr = simulate(
+            model, law, estimator, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
+            v_hat0=deg(np.array(OBSERVER_V0_DEG_S)), sensor=PositionSensor(float(deg(0.0818))), seeds=run_seeds,
+            allow_divergence=True,
+        )
+        name = method_name(law_name, 0.0818, 5.0)
+        traces[name], table[name] = tr, adaptive_metrics(tr, model)
+        table[name]["diverged"] = tr.diverged[:, None].astype(float)
+    result = ExperimentResult(NAME, TITLE, run_seeds, traces, table)
+    result.findings += _findings(result)
+    result.notes = __doc__.split("\n\n", 1)[1]
+    result.figures = [
+        FigureSpec("a9_final_vs_sigma.png", "Final payload estimate against noise (median and quartiles over seeds)",
+                   lambda r: _sweep_figure(r, "a9_final_kg", "final a9 estimate (kg)", truth=A9_TRUE_KG, ylim=(-1.0, 5.0))),
+        FigureSpec("pos_err_vs_sigma.png", "Largest position error after 1 s (worse joint) against noise",
+                   lambda r: _sweep_figure(r, "pos_err_max_deg", "max position error (deg)")),
+        FigureSpec("a9_time_sigma0.0818_gamma5.png", "a9(t) for seed 0 at sigma = 0.0818 deg, gamma = 5",
+                   lambda r: figures.parameter_estimate(
+                       {law: r.traces[method_name(law, 0.0818, 5.0)] for law in LAWS}, 0, A9_TRUE_KG, "a9 estimate (kg)")),
+    ]
+    return result
+
+
+def _stat(result, name, metric, fn=np.nanmedian):
+    values = result.metrics[name][metric]
+    return fn(np.nanmax(values, axis=1)) if np.isfinite(values).any() else np.nan
+
+
+def _findings(result) -> list[str]:
+    out = []
+    bias = {s: _stat(result, method_name("published", s, 5.0), "a9_bias_kg") for s in SIGMAS_DEG}
+    out.append(
+        "Published law, γ = 5: median bias of â9 over the last 3 s "
+        + ", ".join(f"{b:+.3f} kg at σ = {s:g}°" for s, b in bias.items())
+        + f"; the bias at 0.04° is {bias[0.04] - bias[0.0]:+.3f} kg against {bias[0.02] - bias[0.0]:+.3f} kg at 0.02° "
+        f"(×{(bias[0.04] - bias[0.0]) / (bias[0.02] - bias[0.0]):.1f} for ×2 in σ; σ² scaling gives ×4)."
+    )
+    for law in (*LAWS, *ABLATIONS):
+        name = method_name(law, 0.0818, 5.0)
+        m = result.metrics[name]
+        div = int(np.nansum(m["diverged"]))
+        err = np.nanmedian(m["pos_err_max_deg"], axis=0) if div < N_SEEDS else [np.nan, np.nan]
+        a9 = np.nanmedian(m["a9_final_kg"]) if div < N_SEEDS else np.nan
+        in_box = bool(np.all((m["a9_min_kg"] >= A9_BOUNDS_KG[0]) & (m["a9_max_kg"] <= A9_BOUNDS_KG[1])))
+        pd = bool(np.all(m["H_hat_min_eig"] > 0))
+        out.append(
+            f"{law} law at σ = 0.0818°, γ = 5 ({N_SEEDS} seeds): diverged on {div}; median max position error after 1 s "
+            f"{err[0]:.2f}°, {err[1]:.2f}°; median final â9 {a9:.2f} kg ({abs(a9 / A9_TRUE_KG - 1) * 100:.0f} % from 1.25); "
+            f"â9 in [0, 5] kg on every seed: {'yes' if in_box and div == 0 else 'no'}; Ĥ ≻ 0 on every seed: {'yes' if pd and div == 0 else 'no'}."
+        )
+    return out
+
+
+def _sweep_figure(result, metric: str, ylabel: str, truth: float | None = None, ylim=None):
+    """Median and quartiles of ``metric`` (worse joint) against σ, one panel per γ.
+
+    Points where the loop diverged on more than half of the seeds are left
+    out and marked with an ×; ``ylim`` crops the axis.
+    """
+    fig, axes = plt.subplots(1, len(GAMMAS), figsize=(11, 3.6), sharey=True)
+    for ax, g in zip(axes, GAMMAS):
+        for law, style in zip(LAWS, ("r", "b")):
+            stats = []
+            for s in SIGMAS_DEG:
+                v = np.max(result.metrics[method_name(law, s, g)][metric], axis=1)  # NaN where diverged
+                ok = np.isfinite(v)
+                stats.append(np.percentile(v[ok], [25, 50, 75]) if ok.mean() >= 0.5 else [np.nan] * 3)
+                if ok.mean() < 0.5:
+                    ax.plot([s], [truth if truth is not None else 0.0], style + "x", ms=10)
+            lo, med, hi = np.array(stats).T
+            ax.plot(SIGMAS_DEG, med, style + "o-", label=law)
+            ax.fill_between(SIGMAS_DEG, lo, hi, color=style, alpha=0.2)
+        if truth is not None:
+            ax.axhline(truth, color="k", ls="--", lw=0.8)
+        if ylim is not None:
+            ax.set_ylim(*ylim)
+        ax.set_title(f"γ = {g:g}")
+        ax.set_xlabel("noise σ (deg)")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel(ylabel)
+    axes[0].legend(title="× : diverged on most seeds", fontsize=8)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,357 @@
+r"""The adaptive reduced-order observer of thesis chapter 4, and the Slotine–Li baseline.
+
+**Adaptive observer** (4.2), (4.3): the observer (3.2) with the model's
+unknown parameters :math:`a` replaced by estimates,
+
+.. math::
+
+    \dot{\hat x} = \hat\psi + K(\dot q - \hat x), \quad
+    \hat\psi = \hat H^{-1}(q)[\tau - \hat C(q, \hat x)\hat x - \hat F\hat x - \hat g(q)],
+    \quad \dot{\hat a} = -\Gamma\,Y^T(q, \hat x, \hat\psi)\,\tilde x ,
+
+:math:`\tilde x = \dot q - \hat x`. The unmeasured :math:`\dot q` enters only
+through :math:`dq`, so one sample gives (4.9), (4.10)
+
+.. math::
+
+    \hat x(i) = (I - \Delta K)\hat x(i-1) + \Delta\hat\psi(i-1) + K[q(i) - q(i-1)], \\
+    \hat a(i) = \hat a(i-1) + \Gamma\,Y^T(i-1)\,[\Delta\hat x(i-1) - q(i) + q(i-1)].
+
+**Adaptive observer-controller** (4.12): with a desired trajectory the law
+gains the controller's term, :math:`\dot{\hat a} = -\Gamma[Y_{ctr}^T s +
+Y_{obs}^T\tilde x]`, :math:`s = \dot q - x_r`, :math:`x_r = \dot q_d -
+\tilde q`, :math:`Y_{ctr} = Y(q, \hat x, x_r, \dot{\hat x}_r)`,
+:math:`\dot{\hat x}_r = \ddot q_d - (\hat x - \dot q_d)`. Integrated over one
+period with :math:`\dot q\,dt = dq`:
+
+.. math::
+
+    \hat a(i) = \hat a(i-1) - \Gamma[Y_{ctr} + Y_{obs}]^T[q(i) - q(i-1)]
+                - \Delta\Gamma[Y_{ctr}^T(\tilde q - \dot q_d) - Y_{obs}^T\hat x] ,
+
+all evaluated at :math:`i-1`. The thesis prints :math:`+Y_{obs}^T\hat x`
+inside the last bracket; (4.10) and the integral of (4.12) give the minus
+sign used here (the printed sign makes :math:`\hat a` integrate
+:math:`2Y_{obs}^T\dot q` and drift even without noise).
+
+**Laws.** ``law="euler"`` is the discrete law above, every factor at
+:math:`i-1` (the thesis's). It is biased under position noise: the
+increment :math:`q(i) - q(i-1)` carries :math:`-n(i-1)`, and the regressor
+it multiplies is evaluated at :math:`q(i-1)`, :math:`\hat x(i-1)` (which holds
+:math:`+K n(i-1)`) and :math:`\hat\psi(i-1)` (through :math:`\tau(i-1)`,
+computed from :math:`q(i-1)`), so the product has a non-zero mean of order
+:math:`\sigma^2` per sample — the difference between an Itô and a
+Stratonovich reading of :math:`\int Y^T dq`. ``law="decorrelated"``
+(recommended) evaluates the regressor one sample earlier, at quantities
+known at :math:`i-2`, which are independent of :math:`n(i-1)` and
+:math:`n(i)`; since both the increment and the drift term then multiply a
+regressor that is uncorrelated with their noise, the update is unbiased to
+first order, at the price of a one-sample lag in a slowly varying factor.
+See :mod:`rovo.experiments.adaptive_noise` for the study.
+
+**Projection** (Remark 2 of 4.2.1): ``bounds=(lo, hi)`` clips the estimate
+to a box after every update, and an update that would make :math:`\hat H(q)`
+not positive definite is rejected (the previous estimate is kept).
+
+**Slotine–Li** (baseline of 4.4.5): velocity from the filtered difference
+(3.11), :math:`\dot{\hat a} = -\Gamma Y_{ctr}^T\hat s`, :math:`\hat s = \dot q_f
+- x_r`; the control law uses the filtered position :math:`q_f` (the variant
+whose numbers match Table 4.1) or the raw measurement.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from .._checks import choice, explicit_step_stable, finite_array, positive_gain
+from ..control.reference import Reference
+from ..models.base import ArmModel
+from .reduced_order import DISCRETISATIONS, update_coefficients
+from .streaming import StreamingEstimator
+
+LAWS = ("euler", "decorrelated", "euler-printed-sign")
+
+
+class AdaptiveEstimate(NamedTuple):
+    """What an adaptive estimator hands the controller at one sample.
+
+    ``v_hat`` velocity estimate (rad/s), ``a_hat`` unknown-parameter
+    estimate, ``q_ctrl`` the position the control law is to use (the
+    measurement, or the filtered position of the Slotine–Li thesis variant).
+    """
+
+    v_hat: np.ndarray
+    a_hat: np.ndarray
+    q_ctrl: np.ndarray
+
+
+class AdaptiveState(NamedTuple):
+    """Observer state at sample i; ``y_obs``, ``y_ctr`` are the last regressors (for the decorrelated law)."""
+
+    x_hat: np.ndarray
+    q_prev: np.ndarray
+    a_hat: np.ndarray
+    t_prev: np.ndarray
+    y_obs: np.ndarray
+    y_ctr: np.ndarray
+
+
+def _tvec(Y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Batched ``Y^T x`` for ``Y`` of shape ``(..., n, p)`` and ``x`` of ``(..., n)``."""
+    return np.einsum("...ij,...i->...j", Y, x)
+
+
+def tracking_reference(q: np.ndarray, v_hat: np.ndarray, ref: Reference):
+    r"""Error and reference signals of (4.11) with :math:`\Lambda = I`.
+
+    Returns ``(q_err, x_r, xdot_r)``: :math:`\tilde q = q - q_d`,
+    :math:`x_r = \dot q_d - \tilde q`, :math:`\dot{\hat x}_r = \ddot q_d - (\hat x - \dot q_d)`.
+    """
+    q_err = q - ref.q
+    return q_err, ref.v - q_err, ref.a - (v_hat - ref.v)
+
+
+@dataclass(frozen=True)
+class ParameterAdaptation:
+    """The parameter part shared by the adaptive estimators: gains, box and the Ĥ ≻ 0 guard.
+
+    Parameters
+    ----------
+    model : ArmModel
+        A model with a linear parameterisation (``parameterisation``,
+        ``with_theta``, ``split_regressor``); its ``unknown`` parameters are
+        estimated.
+    gamma : array_like
+        Adaptation gains Γ (diagonal), one per unknown parameter.
+    bounds : (array_like, array_like), optional
+        Box ``lo <= a_hat <= hi`` enforced after every update.
+    """
+
+    model: ArmModel
+    gamma: np.ndarray
+    bounds: tuple | None = None
+
+    def __post_init__(self):
+        p_u = len(self.model.unknown)
+        if p_u == 0:
+            raise ValueError(f"model {self.model.name!r} has no unknown parameters to adapt")
+        object.__setattr__(self, "gamma", positive_gain(self.gamma, "gamma", p_u))
+        if self.bounds is not None:
+            lo, hi = (np.broadcast_to(finite_array(b, "bounds"), (p_u,)) for b in self.bounds)
+            if np.any(lo >= hi):
+                raise ValueError(f"bounds must have lo < hi, got {self.bounds}")
+            object.__setattr__(self, "bounds", (lo, hi))
+
+    def estimated_model(self, a_hat):
+        """The model with its unknown parameters set to ``a_hat`` (batched)."""
+        return self.model.with_theta(self.model.parameterisation.with_unknown(a_hat))
+
+    def unknown_regressor(self, q, x, a, xi=None):
+        """Columns of the regressor (2.14b) that multiply the unknown parameters."""
+        return self.model.split_regressor(q, x, a, xi)[1]
+
+    def project(self, a_old, a_new, q):
+        """Box projection, then keep ``a_old`` wherever ``Ĥ(q)`` would not be positive definite."""
+        if self.bounds is not None:
+            a_new = np.clip(a_new, *self.bounds)
+        pd = np.linalg.eigvalsh(self.estimated_model(a_new).H(q))[..., 0] > 0
+        return np.where(pd[..., None], a_new, a_old)
+
+
+@dataclass(frozen=True)
+class AdaptiveReducedOrder:
+    """Functional form of the adaptive observer (4.9)–(4.10), or of the observer-controller law (4.12).
+
+    Parameters
+    ----------
+    adaptation : ParameterAdaptation
+        Model, Γ and projection.
+    K : array_like
+        Observer gains (1/s).
+    discretisation : {"euler", "zoh"}
+        Update of x̂: the thesis's (4.9) or the ZOH form of
+        :mod:`rovo.observers.reduced_order`.
+    law : {"euler", "decorrelated", "euler-printed-sign"}
+        Parameter update (module docstring). ``"euler-printed-sign"`` is the
+        observer-controller law with the printed sign of the Y_obsᵀx̂ term,
+        kept to show its drift.
+    reference : callable, optional
+        The desired trajectory ``reference(t) -> Reference``; when given,
+        the law is the observer-controller's (4.12), else the observer's (4.3).
+    a0 : array_like, optional
+        Initial parameter estimate (default 0).
+    """
+
+    adaptation: ParameterAdaptation
+    K: np.ndarray
+    discretisation: str = "euler"
+    law: str = "decorrelated"
+    reference: object = None
+    a0: np.ndarray | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "K", positive_gain(self.K, "K", self.model.n_dof))
+        choice(self.discretisation, "discretisation", DISCRETISATIONS)
+        choice(self.law, "law", LAWS)
+        if self.law == "euler-printed-sign" and self.reference is None:
+            raise ValueError("law 'euler-printed-sign' is the observer-controller law: give a reference")
+
+    @property
+    def model(self) -> ArmModel:
+        return self.adaptation.model
+
+    def check_dt(self, dt: float) -> None:
+        if self.discretisation == "euler":
+            explicit_step_stable(self.K, dt, "K", "use discretisation='zoh' or a smaller K or dt")
+
+    def init(self, q0, v0=None) -> AdaptiveState:
+        q0 = np.asarray(q0, dtype=float)
+        x0 = np.zeros_like(q0) if v0 is None else np.broadcast_to(np.asarray(v0, dtype=float), q0.shape).copy()
+        p_u = len(self.model.unknown)
+        a0 = np.zeros(p_u) if self.a0 is None else finite_array(self.a0, "a0", last_dim=p_u)
+        a0 = np.broadcast_to(a0, q0.shape[:-1] + (p_u,)).copy()
+        empty = np.full(q0.shape + (p_u,), np.nan)  # no regressor before the first sample
+        return AdaptiveState(x0, q0.copy(), a0, np.zeros(q0.shape[:-1]), empty, empty.copy())
+
+    def estimate_of(self, state: AdaptiveState) -> AdaptiveEstimate:
+        return AdaptiveEstimate(state.x_hat, state.a_hat, state.q_prev)
+
+    def step(self, state: AdaptiveState, q, tau_prev, dt: float):
+        """One sample: returns ``(new_state, AdaptiveEstimate)``."""
+        self.check_dt(dt)
+        ad = self.adaptation
+        q = np.asarray(q, dtype=float)
+        q1, x1, a1 = state.q_prev, state.x_hat, state.a_hat
+        psi = ad.estimated_model(a1).fdyn(q1, x1, tau_prev)
+        coef_a, coef_psi, coef_q = update_coefficients(self.K, dt, self.discretisation)
+        dq = q - q1
+        x_hat = coef_a * x1 + coef_psi * psi + coef_q * dq
+
+        y_obs = ad.unknown_regressor(q1, x1, psi)
+        if self.reference is not None:
+            ref = self.reference(state.t_prev)
+            q_err, x_r, xdot_r = tracking_reference(q1, x1, ref)
+            y_ctr = ad.unknown_regressor(q1, x1, xdot_r, x_r)
+            ctr_drift = q_err - ref.v
+        else:
+            y_ctr, ctr_drift = np.zeros_like(y_obs), np.zeros_like(q1)
+        if self.law == "decorrelated" and not np.isnan(state.y_obs).any():
+            # regressors of the previous sample: independent of the noise in dq
+            ya_obs, ya_ctr = state.y_obs, state.y_ctr
+        else:
+            ya_obs, ya_ctr = y_obs, y_ctr
+        obs_sign = -1.0 if self.law == "euler-printed-sign" else 1.0
+        drive = _tvec(ya_obs, obs_sign * dt * x1 - dq) - _tvec(ya_ctr, dq + dt * ctr_drift)
+        a_hat = ad.project(a1, a1 + ad.gamma * drive, q)
+        new = AdaptiveState(x_hat, q.copy(), a_hat, state.t_prev + dt, y_obs, y_ctr)
+        return new, AdaptiveEstimate(x_hat, a_hat, q)
+
+
+class AdaptiveObserver(StreamingEstimator):
+    """Streaming adaptive observer (4.9)–(4.10): ``update(q, tau_prev)`` returns v̂; ``a_hat`` holds â.
+
+    >>> import rovo
+    >>> model = rovo.models.load("puma560-2dof-payload")
+    >>> obs = rovo.AdaptiveObserver(model, K=[30, 20], gamma=5.0, dt=0.004)
+    >>> obs.reset([1.5, 0.0])
+    array([0., 0.])
+
+    Parameters
+    ----------
+    model : ArmModel
+        Model with a linear parameterisation; its ``unknown`` parameters are estimated.
+    K : array_like
+        Observer gains (1/s).
+    gamma : float or array_like
+        Adaptation gains Γ, one per unknown parameter.
+    dt : float
+        Sampling period (s).
+    law : str
+        ``"decorrelated"`` (default, unbiased under position noise) or
+        ``"euler"`` (the thesis's (4.10)); see the module docstring.
+    discretisation : {"euler", "zoh"}
+        Update of the velocity estimate.
+    bounds : (lo, hi), optional
+        Box for the parameter estimate.
+    a0 : array_like, optional
+        Initial parameter estimate (default 0).
+    """
+
+    needs_torque = True
+
+    def __init__(self, model: ArmModel, K, gamma, dt: float, *, law: str = "decorrelated",
+                 discretisation: str = "euler", bounds=None, a0=None):
+        super().__init__(
+            AdaptiveReducedOrder(ParameterAdaptation(model, gamma, bounds), K, discretisation, law, None, a0), dt
+        )
+
+    @property
+    def a_hat(self) -> np.ndarray | None:
+        """The current estimate of the unknown parameters (``model.unknown``)."""
+        return None if self._state is None else self._state.a_hat.copy()
+
+    def update(self, q, tau_prev=None, *, dt: float | None = None) -> np.ndarray:
+        return super().update(q, tau_prev, dt=dt).v_hat
+
+
+class SlotineLiState(NamedTuple):
+    """Filter state of (3.11c) and the parameter estimate."""
+
+    q_f: np.ndarray
+    q_prev: np.ndarray
+    a_hat: np.ndarray
+    t: np.ndarray
+
+
+@dataclass(frozen=True)
+class SlotineLiAdaptation:
+    r"""Slotine–Li's adaptation with a filtered-difference velocity (baseline of 4.4.5).
+
+    At sample *i*: :math:`q_f, \dot q_f` from (3.11c), then
+    :math:`\hat a(i) = \hat a(i-1) - \Delta\Gamma\,Y_{ctr}^T\hat s` with
+    :math:`Y_{ctr}`, :math:`\hat s = \dot q_f - x_r` evaluated at sample *i*
+    from the position the law uses (``filtered_position``: :math:`q_f`, the
+    thesis's variant; else the measurement).
+    """
+
+    adaptation: ParameterAdaptation
+    K_f: np.ndarray
+    reference: object
+    filtered_position: bool = True
+    a0: np.ndarray | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "K_f", positive_gain(self.K_f, "K_f", self.model.n_dof))
+
+    @property
+    def model(self) -> ArmModel:
+        return self.adaptation.model
+
+    def check_dt(self, dt: float) -> None:
+        explicit_step_stable(self.K_f, dt, "K_f", "use a smaller K_f or dt")
+
+    def init(self, q0, v0=None) -> SlotineLiState:
+        q0 = np.asarray(q0, dtype=float)
+        p_u = len(self.model.unknown)
+        a0 = np.zeros(p_u) if self.a0 is None else finite_array(self.a0, "a0", last_dim=p_u)
+        return SlotineLiState(q0.copy(), q0.copy(), np.broadcast_to(a0, q0.shape[:-1] + (p_u,)).copy(), np.zeros(q0.shape[:-1]))
+
+    def estimate_of(self, state: SlotineLiState) -> AdaptiveEstimate:
+        q_ctrl = state.q_f if self.filtered_position else state.q_prev
+        return AdaptiveEstimate(np.zeros_like(state.q_f), state.a_hat, q_ctrl)
+
+    def step(self, state: SlotineLiState, q, tau_prev, dt: float):
+        self.check_dt(dt)
+        ad = self.adaptation
+        q = np.asarray(q, dtype=float)
+        q_f = state.q_f - dt * self.K_f * (state.q_f - state.q_prev)
+        v_f = (q_f - state.q_f) / dt
+        t = state.t + dt
+        q_ctrl = q_f if self.filtered_position else q
+        q_err, x_r, xdot_r = tracking_reference(q_ctrl, v_f, self.reference(t))
+        y_ctr = ad.unknown_regressor(q_ctrl, v_f, xdot_r, x_r)
+        a_hat = ad.project(state.a_hat, state.a_hat - dt * ad.gamma * _tvec(y_ctr, v_f - x_r), q_ctrl)
+        return SlotineLiState(q_f, q, a_hat, t), AdaptiveEstimate(v_f, a_hat, q_ctrl)
