@@ -160,7 +160,7 @@ def _columns(path: Path, header: list[str], prefixes: tuple[str, ...], n: int) -
     return [seen[w] for w in wanted]
 
 
-def _read_table(path, prefixes: tuple[str, ...], n: int) -> tuple[np.ndarray, np.ndarray]:
+def read_table(path, prefixes: tuple[str, ...], n: int) -> tuple[np.ndarray, np.ndarray]:
     """Read ``t`` and the ``(N, n * len(prefixes))`` joint columns, checked."""
     path = Path(path)
     try:
@@ -243,7 +243,7 @@ def read_log(path, n_dof: int) -> Log:
         If ``n_dof`` is not a positive integer.
     """
     n = _n_dof(n_dof)
-    t, data = _read_table(path, ("q", "tau"), n)
+    t, data = read_table(path, ("q", "tau"), n)
     return Log(t, data[:, :n], data[:, n:])
 
 
@@ -270,16 +270,16 @@ def read_velocities(path, n_dof: int) -> tuple[np.ndarray, np.ndarray]:
         For the same problems as :func:`read_log`.
     """
     n = _n_dof(n_dof)
-    return _read_table(path, ("v",), n)
+    return read_table(path, ("v",), n)
 
 
-def _format_rows(t: np.ndarray, columns: np.ndarray) -> str:
+def format_rows(t: np.ndarray, columns: np.ndarray) -> str:
     # repr of a Python float is the shortest text that reads back to the same
     # double, so a write/read round trip is exact.
     return "".join(",".join(map(repr, row)) + "\n" for row in np.column_stack([t, columns]).tolist())
 
 
-def _write_atomic(path, text: str) -> None:
+def write_atomic(path, text: str) -> None:
     path = Path(path)
     directory = path.parent
     if not directory.is_dir():
@@ -357,7 +357,7 @@ def write_velocities(path, t, v) -> None:
     t, v = _check_columns(t, v, "v")
     n = v.shape[1]
     header = ",".join(["t"] + [f"v{k}" for k in range(1, n + 1)]) + "\n"
-    _write_atomic(path, header + _format_rows(t, v))
+    write_atomic(path, header + format_rows(t, v))
 
 
 def write_log(path, log: Log) -> None:
@@ -383,4 +383,4 @@ def write_log(path, log: Log) -> None:
         raise ValueError(f"log must be a rovo.logs.Log, got {type(log).__name__}")
     n = log.n_dof
     header = ",".join(["t"] + [f"q{k}" for k in range(1, n + 1)] + [f"tau{k}" for k in range(1, n + 1)]) + "\n"
-    _write_atomic(path, header + _format_rows(log.t, np.column_stack([log.q, log.tau])))
+    write_atomic(path, header + format_rows(log.t, np.column_stack([log.q, log.tau])))
