@@ -17,6 +17,7 @@ import numpy as np
 
 from ._checks import finite_array, positive_scalar
 from .models.base import ArmModel
+from .environment import contact_torque
 from .noise import PositionSensor
 
 
@@ -29,11 +30,16 @@ class RK4Plant:
     model : ArmModel
         Dynamics integrated (may differ from the controller's model).
     substeps : int
-        RK4 steps per sampling period (at least 8, SPEC 0).
+        RK4 steps per sampling period (at least 8, SPEC 0; more where a
+        contact is stiff).
+    environment : object, optional
+        A contact (e.g. :class:`~rovo.environment.Wall`); its force enters as
+        :math:`-J^T F_{ext}` (the model needs kinematics).
     """
 
     model: ArmModel
     substeps: int = 8
+    environment: object = None
 
     def __post_init__(self):
         if int(self.substeps) != self.substeps or self.substeps < 1:
@@ -43,6 +49,11 @@ class RK4Plant:
         """State after ``dt`` seconds under constant ``tau``: ``(q, v)``."""
         h = dt / self.substeps
         f = self.model.fdyn
+        if self.environment is not None:
+            model, env = self.model, self.environment
+
+            def f(q, v, tau):
+                return model.fdyn(q, v, tau - contact_torque(model, env, q))
         for _ in range(self.substeps):
             a1 = f(q, v, tau)
             v2 = v + 0.5 * h * a1
@@ -127,6 +138,8 @@ def simulate(
     reference=None,
     saturate: bool = False,
     allow_divergence: bool = False,
+    environment=None,
+    substeps: int = 8,
 ) -> Trace:
     r"""Run the sampled closed loop for ``duration`` seconds.
 
@@ -169,6 +182,14 @@ def simulate(
         If true, the runs concerned are marked in ``Trace.diverged``, their
         torque is set to zero from then on, and the others go on (for
         Monte-Carlo studies where some seeds may fail).
+    environment : object, optional
+        A contact environment (:mod:`rovo.environment`). An ideal sensor
+        measures its force at every sample; the controller receives it as
+        ``controller(q_n, estimate, ref, f_ext=...)`` and the estimator as
+        ``step(..., f_ext=...)`` (the force of the previous sample, with the
+        torque it goes with); it is recorded as ``Trace.extras["f_ext"]``.
+    substeps : int
+        RK4 sub-steps of the default plant per period.
 
     Returns
     -------
@@ -183,7 +204,7 @@ def simulate(
     q = np.broadcast_to(finite_array(q0, "q0", last_dim=n), (B, n)).copy()
     v = np.zeros((B, n)) if v0 is None else np.broadcast_to(finite_array(v0, "v0", last_dim=n), (B, n)).copy()
     v_hat = np.zeros((B, n)) if v_hat0 is None else np.broadcast_to(finite_array(v_hat0, "v_hat0", last_dim=n), (B, n)).copy()
-    plant = RK4Plant(model) if plant is None else plant
+    plant = RK4Plant(model, substeps, environment) if plant is None else plant
     reference = trajectory if reference is None else reference
 
     N = int(round(duration / dt)) + 1
@@ -198,17 +219,19 @@ def simulate(
     extras: dict[str, np.ndarray] = {}
     diverged = np.zeros(B, dtype=bool)
     tau = np.zeros((B, n))
+    f_prev = None
     errstate = np.errstate(all="ignore") if allow_divergence else np.errstate()
     with errstate:
         for i in range(N):
             q_n = sensor.measure(q, noise[:, i])
+            force = {} if environment is None else {"f_ext": environment.force(model.forward_kinematics(q))}
             if state is None:
                 state = estimator.init(q_n, v_hat)
                 estimate = estimator.estimate_of(state) if hasattr(estimator, "estimate_of") else v_hat
             else:
-                state, estimate = estimator.step(state, q_n, tau, dt)
+                state, estimate = estimator.step(state, q_n, tau, dt, **({"f_ext": f_prev} if force else {}))
             ref = type(handed)(*(x[i] for x in handed))
-            tau = controller(q_n, estimate, ref)
+            tau = controller(q_n, estimate, ref, **force)
             if saturate:
                 tau = np.clip(tau, -lim, lim)
             bad = ~np.all(np.isfinite(tau), axis=-1)
@@ -226,5 +249,8 @@ def simulate(
                         extras.setdefault(k, np.empty((B, N) + np.shape(x)[1:]))[:, i] = x
             for k, x in (("q", q), ("v", v), ("q_meas", q_n), ("v_hat", v_hat), ("tau", tau)):
                 out[k][:, i] = x
+            if force:
+                f_prev = force["f_ext"]
+                extras.setdefault("f_ext", np.empty((B, N) + f_prev.shape[1:]))[:, i] = f_prev
             q, v = plant.advance(q, v, tau, dt)
     return Trace(t, q_ref=desired.q, v_ref=desired.v, a_ref=desired.a, dt=dt, diverged=diverged, extras=extras, **out)

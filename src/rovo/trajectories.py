@@ -81,3 +81,44 @@ class HeldSetPoints:
         t = np.asarray(t, dtype=float)
         # the small offset keeps t = k * period on sample k despite rounding
         return self.trajectory(np.floor(t / self.period + 1e-9) * self.period)
+
+
+@dataclass(frozen=True)
+class TruncatedEllipse:
+    r"""The Cartesian test path of 5.4.2, truncated by a wall.
+
+    .. math::
+
+        x_v(t) = [c_x + r_x\sin(2\pi ft - \pi/2),\ r_y\cos(2\pi ft - \pi/2),\ \phi_v]
+
+    with :math:`c_x = 0.5`, :math:`r_x = 0.2`, :math:`r_y = 0.5` m,
+    :math:`f = 0.1` Hz, :math:`\phi_v = 0`. Where :math:`x_{v1}` reaches
+    the wall (0.65 m) it is replaced by a virtual point ``depth`` inside it
+    (0.65196 m: 1.96 mm, which gives 19.6 N against a 10⁴ N/m wall) and its
+    derivatives by 0. Returns poses ``(x, y, phi)`` in m, m, rad.
+    """
+
+    wall: float = 0.65
+    depth: float = 0.00196
+    center_x: float = 0.5
+    radius_x: float = 0.2
+    radius_y: float = 0.5
+    frequency: float = 0.1
+    orientation: float = 0.0
+
+    def in_wall(self, t) -> np.ndarray:
+        """Where the virtual trajectory is switched inside the wall."""
+        return self.center_x + self.radius_x * np.sin(2 * np.pi * self.frequency * np.asarray(t, dtype=float) - np.pi / 2) >= self.wall
+
+    def __call__(self, t) -> Reference:
+        t = np.asarray(t, dtype=float)
+        w = 2 * np.pi * self.frequency
+        phase = w * t - np.pi / 2
+        x = self.center_x + self.radius_x * np.sin(phase)
+        y = self.radius_y * np.cos(phase)
+        inside = x >= self.wall
+        zero = np.zeros_like(t)
+        pose = np.stack((np.where(inside, self.wall + self.depth, x), y, zero + self.orientation), -1)
+        vel = np.stack((np.where(inside, 0.0, self.radius_x * w * np.cos(phase)), -self.radius_y * w * np.sin(phase), zero), -1)
+        acc = np.stack((np.where(inside, 0.0, -self.radius_x * w**2 * np.sin(phase)), -self.radius_y * w**2 * np.cos(phase), zero), -1)
+        return Reference(pose, vel, acc)

@@ -2,6 +2,7 @@
 
 ``load(name)`` returns a model by its registry name: ``"puma560-2dof"``
 (3.5.1), ``"puma560-2dof-payload"`` (4.4.1, payload mass unknown),
+``"puma560-3dof-planar"`` (5.4.1, with kinematics),
 ``"two-link-point-mass"`` (2.2), ``"servo"`` (1.1).
 """
 
@@ -13,6 +14,7 @@ from .base import ArmModel
 from .parameterisation import LinearParameterisation
 from .planar_two_link import PlanarTwoLink
 from .puma560_2dof import Puma560TwoDofParams, puma560_2dof
+from .puma560_3dof import Puma560ThreeDof, Puma560ThreeDofParams
 from .puma560_payload import Puma560PayloadParams, puma560_payload
 from .servo import LinearServo, ServoParams
 from .two_link_point_mass import TwoLinkPointMassParams, two_link_point_mass
@@ -20,6 +22,7 @@ from .two_link_point_mass import TwoLinkPointMassParams, two_link_point_mass
 REGISTRY: dict[str, Callable[[], ArmModel]] = {
     "puma560-2dof": puma560_2dof,
     "puma560-2dof-payload": puma560_payload,
+    "puma560-3dof-planar": Puma560ThreeDof,
     "two-link-point-mass": two_link_point_mass,
     "servo": LinearServo,
 }
@@ -44,6 +47,8 @@ __all__ = [
     "LinearServo",
     "PlanarTwoLink",
     "Puma560PayloadParams",
+    "Puma560ThreeDof",
+    "Puma560ThreeDofParams",
     "Puma560TwoDofParams",
     "ServoParams",
     "TwoLinkPointMassParams",

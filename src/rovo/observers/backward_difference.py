@@ -29,8 +29,8 @@ class BackwardDifference:
     def check_dt(self, dt: float) -> None:
         """Every period > 0 is admissible."""
 
-    def step(self, state: BackwardDifferenceState, q, tau_prev, dt: float):
-        """Returns ``(new_state, (q - q_prev) / dt)``; ``tau_prev`` is unused."""
+    def step(self, state: BackwardDifferenceState, q, tau_prev, dt: float, f_ext=None):
+        """Returns ``(new_state, (q - q_prev) / dt)``; ``tau_prev`` and ``f_ext`` are unused."""
         q = np.array(q, dtype=float)
         return BackwardDifferenceState(q), (q - state.q_prev) / dt
 

@@ -51,8 +51,8 @@ class FilteredDifference:
         """Reject a period at which the Euler filter (3.11c) diverges (``K_f dt >= 2``)."""
         explicit_step_stable(self.K_f, dt, "K_f", "use a smaller K_f or dt")
 
-    def step(self, state: FilteredDifferenceState, q, tau_prev, dt: float):
-        """One step of (3.11c); ``tau_prev`` is unused. Returns ``(new_state, qdot_f)``."""
+    def step(self, state: FilteredDifferenceState, q, tau_prev, dt: float, f_ext=None):
+        """One step of (3.11c); ``tau_prev`` and ``f_ext`` are unused (no model). Returns ``(new_state, qdot_f)``."""
         self.check_dt(dt)
         q_f = state.q_f - dt * self.K_f * (state.q_f - state.q_prev)
         return FilteredDifferenceState(q_f, np.array(q, dtype=float)), (q_f - state.q_f) / dt

@@ -90,8 +90,13 @@ class StreamingEstimator:
         dt = self.dt if dt is None else positive_scalar(dt, "dt")
         return q, tau_prev, dt
 
-    def update(self, q, tau_prev=None, *, dt: float | None = None) -> np.ndarray:
-        """Take the sample ``q`` (rad) and the torque held since the last one; return v̂ (rad/s)."""
+    def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
+        """Take the sample ``q`` (rad) and the torque held since the last one; return v̂ (rad/s).
+
+        ``f_ext`` is the contact force measured with ``tau_prev``, for
+        estimators that use it (the reduced-order observer, (5.5)).
+        """
         q, tau_prev, dt = self._check_update(q, tau_prev, dt)
-        self._state, v_hat = self.estimator.step(self._state, np.array(q), np.array(tau_prev), dt)
+        extra = {} if f_ext is None else {"f_ext": finite_array(f_ext, "f_ext")}
+        self._state, v_hat = self.estimator.step(self._state, np.array(q), np.array(tau_prev), dt, **extra)
         return v_hat

@@ -1,0 +1,55 @@
+r"""Contact environments for the simulator (thesis 5.4.2, SPEC 4).
+
+An environment maps the tool pose to the force the tool exerts on it,
+:math:`F_{ext}`, which enters the arm's dynamics as :math:`-J^T(q)F_{ext}`
+(2.8) and is read by an ideal force sensor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._checks import positive_scalar
+
+
+@dataclass(frozen=True)
+class Wall:
+    r"""A frictionless stiff wall normal to one Cartesian axis.
+
+    :math:`F_{ext} = k\,(x_a - x_w)\,e_a` while :math:`x_a > x_w`, else 0
+    (a spring that only pushes). Defaults: the wall of 5.4.2,
+    :math:`x_w = 0.65` m, :math:`k = 10^4` N/m, along :math:`x`.
+
+    Parameters
+    ----------
+    position : float
+        Wall location along ``axis`` (m).
+    stiffness : float
+        Contact stiffness (N/m), > 0.
+    axis : int
+        Index of the pose coordinate normal to the wall.
+    """
+
+    position: float = 0.65
+    stiffness: float = 1.0e4
+    axis: int = 0
+
+    def __post_init__(self):
+        positive_scalar(self.stiffness, "stiffness")
+        if not np.isfinite(self.position):
+            raise ValueError(f"position must be finite, got {self.position!r}")
+
+    def force(self, pose: np.ndarray) -> np.ndarray:
+        """Force on the wall (N, and N m for rotational coordinates), shaped like ``pose``."""
+        pose = np.asarray(pose, dtype=float)
+        out = np.zeros_like(pose)
+        out[..., self.axis] = self.stiffness * np.maximum(pose[..., self.axis] - self.position, 0.0)
+        return out
+
+
+def contact_torque(model, environment, q: np.ndarray) -> np.ndarray:
+    """Joint torque :math:`J^T(q)F_{ext}` of the contact at configuration ``q``."""
+    force = environment.force(model.forward_kinematics(q))
+    return np.einsum("...ji,...j->...i", model.jacobian(q), force)
