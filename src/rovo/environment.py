@@ -52,4 +52,6 @@ class Wall:
 def contact_torque(model, environment, q: np.ndarray) -> np.ndarray:
     """Joint torque :math:`J^T(q)F_{ext}` of the contact at configuration ``q``."""
     force = environment.force(model.forward_kinematics(q))
+    if not force.any():  # free motion: skip the Jacobian
+        return np.zeros(np.shape(q))
     return np.einsum("...ji,...j->...i", model.jacobian(q), force)

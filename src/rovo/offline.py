@@ -79,7 +79,7 @@ def estimate_velocities(
     *,
     K=None,
     K_f=None,
-    discretisation: str = "zoh",
+    discretisation: str = "auto",
     v0=None,
 ) -> np.ndarray:
     r"""Estimate joint velocities at every row of a log.
@@ -102,11 +102,13 @@ def estimate_velocities(
         Observer gains (1/s), > 0. Only for ``"observer"``.
     K_f : array_like, shape (n,) or float, optional
         Position-filter gains (1/s), > 0. Only for ``"filtered-difference"``.
-    discretisation : {"zoh", "euler"}
+    discretisation : {"auto", "zoh", "semi-implicit", "euler"}
         The observer's update rule (see :mod:`rovo.observers.reduced_order`):
-        ``"zoh"`` (default) is stable for any gain and interval, ``"euler"``
-        is the thesis's (3.4). Checked for every method, used only by
-        ``"observer"``.
+        ``"auto"`` (default) is ``"semi-implicit"`` on the intervals at which
+        the model is stiff and ``"zoh"`` on the others; ``"zoh"`` is
+        stable for any gain and interval but not for a stiff arm,
+        ``"semi-implicit"`` is stable on both, ``"euler"`` is the thesis's
+        (3.4). Checked for every method, used only by ``"observer"``.
     v0 : array_like, shape (n,), optional
         Velocity guess at row 0 (rad/s, default 0); it is the estimate
         returned for row 0.

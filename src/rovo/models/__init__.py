@@ -4,11 +4,14 @@
 (3.5.1), ``"puma560-2dof-payload"`` (4.4.1, payload mass unknown),
 ``"puma560-3dof-planar"`` (5.4.1, with kinematics),
 ``"two-link-point-mass"`` (2.2), ``"servo"`` (1.1).
+Any other arm: ``from_urdf(path)`` (or ``load("arm.urdf")``), a Pinocchio model
+of a URDF file (:mod:`rovo.models.urdf`, the ``urdf`` extra).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from os import PathLike
 
 from .base import ArmModel
 from .parameterisation import LinearParameterisation
@@ -31,14 +34,28 @@ REGISTRY: dict[str, Callable[[], ArmModel]] = {
 def load(name: str) -> ArmModel:
     """Return the model registered under ``name`` with its thesis parameters.
 
+    ``name`` may also be the path of a URDF file (ending in ``.urdf``): the
+    arm is then loaded by :func:`from_urdf` with the file's own damping.
+
     Raises
     ------
     ValueError
         If ``name`` is not a registered model; the message lists the names.
     """
+    if isinstance(name, (str, PathLike)) and str(name).lower().endswith(".urdf"):
+        from .urdf import from_urdf
+
+        return from_urdf(name)
     if not isinstance(name, str) or name not in REGISTRY:
-        raise ValueError(f"model must be one of {sorted(REGISTRY)}, got {name!r}")
+        raise ValueError(f"model must be one of {sorted(REGISTRY)} or a path to a .urdf file, got {name!r}")
     return REGISTRY[name]()
+
+
+def from_urdf(path, **options) -> ArmModel:
+    """A URDF arm through Pinocchio: :func:`rovo.models.urdf.from_urdf` (needs the ``urdf`` extra)."""
+    from .urdf import from_urdf as _from_urdf
+
+    return _from_urdf(path, **options)
 
 
 __all__ = [
@@ -52,6 +69,7 @@ __all__ = [
     "Puma560TwoDofParams",
     "ServoParams",
     "TwoLinkPointMassParams",
+    "from_urdf",
     "load",
     "puma560_2dof",
     "puma560_payload",

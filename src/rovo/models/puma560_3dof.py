@@ -136,6 +136,12 @@ class Puma560ThreeDof(ArmModel):
         term3 = np.einsum("...kij,...i->...kj", dH, v)
         return 0.5 * (term1 + term2 - term3)
 
+    def bias(self, q, v):
+        r""":math:`C(q, v)v + Fv + g(q)` with :math:`(Cv)_k = \sum_{ij}(\partial_iH_{kj} - \tfrac12\partial_kH_{ij})v_iv_j`."""
+        dH, v = self.dH(q), np.asarray(v, dtype=float)
+        c_v = np.einsum("...ikj,...i,...j->...k", dH, v, v) - 0.5 * np.einsum("...kij,...i,...j->...k", dH, v, v)
+        return c_v + v @ self._F.T + self.g(q)
+
     def g(self, q):
         p = self.params
         q = np.asarray(q, dtype=float)

@@ -69,7 +69,7 @@ import numpy as np
 from .._checks import choice, explicit_step_stable, finite_array, positive_gain
 from ..control.reference import Reference
 from ..models.base import ArmModel
-from .reduced_order import DISCRETISATIONS, update_coefficients
+from .reduced_order import DISCRETISATIONS, damping_rate, resolve_discretisation, semi_implicit_update, update_coefficients
 from .streaming import StreamingEstimator
 
 LAWS = ("euler", "decorrelated", "euler-printed-sign")
@@ -171,8 +171,9 @@ class AdaptiveReducedOrder:
         Model, Γ and projection.
     K : array_like
         Observer gains (1/s).
-    discretisation : {"euler", "zoh"}
-        Update of x̂: the thesis's (4.9) or the ZOH form of
+    discretisation : {"euler", "zoh", "semi-implicit", "auto"}
+        Update of x̂: the thesis's (4.9) or the ZOH, semi-implicit (stiff
+        arms) or automatic forms of
         :mod:`rovo.observers.reduced_order`.
     law : {"euler", "decorrelated", "euler-printed-sign"}
         Parameter update (module docstring). ``"euler-printed-sign"`` is the
@@ -196,6 +197,7 @@ class AdaptiveReducedOrder:
         object.__setattr__(self, "K", positive_gain(self.K, "K", self.model.n_dof))
         choice(self.discretisation, "discretisation", DISCRETISATIONS)
         choice(self.law, "law", LAWS)
+        object.__setattr__(self, "_rate", damping_rate(self.model) if self.discretisation == "auto" else 0.0)
         if self.law == "euler-printed-sign" and self.reference is None:
             raise ValueError("law 'euler-printed-sign' is the observer-controller law: give a reference")
 
@@ -225,10 +227,15 @@ class AdaptiveReducedOrder:
         ad = self.adaptation
         q = np.asarray(q, dtype=float)
         q1, x1, a1 = state.q_prev, state.x_hat, state.a_hat
-        psi = ad.estimated_model(a1).fdyn(q1, x1, tau_prev)
-        coef_a, coef_psi, coef_q = update_coefficients(self.K, dt, self.discretisation)
+        estimated = ad.estimated_model(a1)
+        psi = estimated.fdyn(q1, x1, tau_prev)
         dq = q - q1
-        x_hat = coef_a * x1 + coef_psi * psi + coef_q * dq
+        rule = resolve_discretisation(self.discretisation, self._rate, dt)
+        if rule == "semi-implicit":
+            x_hat = semi_implicit_update(estimated, self.K, q1, x1, tau_prev, q, dt)
+        else:
+            coef_a, coef_psi, coef_q = update_coefficients(self.K, dt, rule)
+            x_hat = coef_a * x1 + coef_psi * psi + coef_q * dq
 
         y_obs = ad.unknown_regressor(q1, x1, psi)
         if self.reference is not None:

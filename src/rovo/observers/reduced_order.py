@@ -309,6 +309,12 @@ class ReducedOrderObserver(StreamingEstimator):
                 kdt = np.asarray(self._K) * dt
                 mu = dt * (-np.expm1(-kdt) / kdt)
                 self._coef = list(zip(mu.tolist(), self._K))
+                model = self.estimator.model
+                if getattr(model, "friction_is_linear", True):  # E and E K constant while dt is
+                    self._e = (mu * friction_slope(model, np.zeros(self.n_dof))).tolist()
+                    self._ek = [e * k for e, k in zip(self._e, self._K)]
+                else:
+                    self._e = self._ek = None
             else:
                 a, b_psi, b_q = update_coefficients(self._K, dt, self._rule)
                 self._coef = list(zip(a.tolist(), b_psi.tolist(), b_q.tolist()))
@@ -320,10 +326,13 @@ class ReducedOrderObserver(StreamingEstimator):
         coef, x, qp = self._coefficients(dt), self._x, self._q
         inv_dt = 1.0 / dt
         w = [(qi - qpi) * inv_dt - xi for qi, qpi, xi in zip(q, qp, x)]
-        slope_point = getattr(model, "friction_slope_point", None)
-        slope = slope_point(x) if slope_point is not None else friction_slope(model, np.array(x)).tolist()
-        e = [mu * s for (mu, _), s in zip(coef, slope)]
-        tau_e = [t - ej * k * wj for t, ej, (_, k), wj in zip(tau_prev, e, coef, w)]
+        e, ek = self._e, self._ek
+        if e is None:
+            slope_point = getattr(model, "friction_slope_point", None)
+            slope = slope_point(x) if slope_point is not None else friction_slope(model, np.array(x)).tolist()
+            e = [mu * s for (mu, _), s in zip(coef, slope)]
+            ek = [ej * k for ej, (_, k) in zip(e, coef)]
+        tau_e = [t - c * wj for t, c, wj in zip(tau_prev, ek, w)]
         damped_point = getattr(model, "fdyn_damped_point", None)
         if damped_point is not None:
             psi = damped_point(qp, x, tau_e, e)
