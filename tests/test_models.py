@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 import rovo
-from rovo.models import PlanarTwoLink, ServoParams, TwoLinkPointMassParams, two_link_point_mass
+from rovo.models import ServoParams, TwoLinkPointMassParams, two_link_point_mass
 
 PI = math.pi
 GRAVITY = 9.81

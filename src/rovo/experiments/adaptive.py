@@ -85,23 +85,42 @@ def adaptive_metrics(trace: Trace, model) -> dict[str, np.ndarray]:
     return {k: np.where(trace.diverged[:, None], np.nan, v) for k, v in table.items()}
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run the four methods over ``seeds``."""
+_OBSERVER_GAINS = {"K": (30.0, 20.0), "K_p": (500.0, 500.0), "K_d": (50.0, 50.0), "gamma": (GAMMA,)}
+_SLOTINE_LI_GAINS = {"K_f": (30.0, 20.0), "K_p": (500.0, 500.0), "K_d": (50.0, 50.0), "gamma": (GAMMA,)}
+GAINS = {
+    "observer": _OBSERVER_GAINS,
+    "observer-published": _OBSERVER_GAINS,
+    "slotine-li": _SLOTINE_LI_GAINS,
+    "slotine-li-raw-position": _SLOTINE_LI_GAINS,
+}
+
+
+def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
+    """One method of the study with the given gains (keys as in ``GAINS``), over ``seeds`` as one batch."""
     model, trajectory = load("puma560-2dof-payload"), quintic_test_trajectory()
     held = HeldSetPoints(trajectory, SET_POINT_PERIOD_S)
-    law = AdaptiveTracking(model, [500.0, 500.0], [50.0, 50.0])
-    setups = {
-        "observer": (observer_controller(model, trajectory, law="decorrelated"), deg(np.array(OBSERVER_V0_DEG_S))),
-        "observer-published": (observer_controller(model, trajectory, law="euler", projected=False), deg(np.array(OBSERVER_V0_DEG_S))),
-        "slotine-li": (SlotineLiAdaptation(ParameterAdaptation(model, GAMMA), [30.0, 20.0], held, True), None),
-        "slotine-li-raw-position": (SlotineLiAdaptation(ParameterAdaptation(model, GAMMA), [30.0, 20.0], held, False), None),
-    }
-    traces = {
-        name: simulate(model, law, est, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
-                       v_hat0=v_hat0, sensor=noisy_sensor(), seeds=seeds, allow_divergence=True)
-        for name, (est, v_hat0) in setups.items()
-    }
-    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: adaptive_metrics(tr, model) for k, tr in traces.items()}, THESIS)
+    law = AdaptiveTracking(model, gains["K_p"], gains["K_d"])
+    if method.startswith("observer"):
+        published = method == "observer-published"
+        estimator = observer_controller(model, trajectory, law="euler" if published else "decorrelated",
+                                        gamma=gains["gamma"], K=gains["K"], projected=not published)
+        v_hat0 = deg(np.array(OBSERVER_V0_DEG_S))
+    else:
+        adaptation = ParameterAdaptation(model, gains["gamma"])
+        estimator, v_hat0 = SlotineLiAdaptation(adaptation, gains["K_f"], held, method == "slotine-li"), None
+    return simulate(model, law, estimator, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
+                    v_hat0=v_hat0, sensor=noisy_sensor(), seeds=seeds, allow_divergence=True)
+
+
+def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
+    """Table 4.1's metrics of one method's batch."""
+    return adaptive_metrics(trace, load("puma560-2dof-payload"))
+
+
+def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
+    """Run the four methods over ``seeds``."""
+    traces = {method: simulate_method(method, gains, seeds) for method, gains in GAINS.items()}
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS)
     for name, tr in traces.items():
         n_div = int(tr.diverged.sum())
         a9 = np.nanmedian(result.metrics[name]["a9_final_kg"]) if n_div < len(seeds) else np.nan

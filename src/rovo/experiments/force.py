@@ -66,12 +66,32 @@ THESIS = [
 ]
 
 
-def setups(model):
-    """The two methods: ``{name: (controller, estimator)}``."""
-    return {
-        "observer": (ContactForceControl(model, [500.0, 500.0, 100.0], [50.0, 50.0, 20.0]), ReducedOrder(model, [2.0, 2.0, 2.0], "euler")),
-        "hogan": (HoganImpedance(model, [0.15] * 3, [2.0, 12.0, 38.0], [1.0, 35.0, 350.0]), FilteredDifference(model, [100.0] * 3)),
-    }
+GAINS = {
+    "observer": {"K": (2.0, 2.0, 2.0), "G": (500.0, 500.0, 100.0), "B": (50.0, 50.0, 20.0)},
+    "hogan": {"K_f": (100.0, 100.0, 100.0), "M": (0.15, 0.15, 0.15), "B": (2.0, 12.0, 38.0), "G": (1.0, 35.0, 350.0)},
+}
+
+
+def build(model, method: str, gains: dict):
+    """Controller and estimator of ``method`` with ``gains`` (keys as in ``GAINS``)."""
+    if method == "observer":
+        return ContactForceControl(model, gains["G"], gains["B"]), ReducedOrder(model, gains["K"], "euler")
+    return HoganImpedance(model, gains["M"], gains["B"], gains["G"]), FilteredDifference(model, gains["K_f"])
+
+
+def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
+    """One method of the study with the given gains, over ``seeds`` as one batch."""
+    model = load("puma560-3dof-planar")
+    controller, estimator = build(model, method, gains)
+    q0 = model.inverse_kinematics([*START, np.deg2rad(ORIENTATION_ERROR_DEG)], elbow="up")
+    return simulate(model, controller, estimator, TruncatedEllipse(), dt=DT, duration=DURATION_S, q0=q0,
+                    sensor=PositionSensor(float(np.deg2rad(NOISE_STD_DEG))), seeds=seeds, environment=Wall(),
+                    substeps=SUBSTEPS, allow_divergence=True)
+
+
+def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
+    """Table 5.1's metrics of one method's batch."""
+    return force_metrics(trace, load("puma560-3dof-planar"), TruncatedEllipse())
 
 
 def settle_time(t, force, window, desired=DESIRED_FORCE_N, band=SETTLE_BAND) -> np.ndarray:
@@ -121,16 +141,8 @@ def force_metrics(trace: Trace, model, trajectory: TruncatedEllipse) -> dict[str
 def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
     """Run both methods over ``seeds``."""
     model, trajectory, wall = load("puma560-3dof-planar"), TruncatedEllipse(), Wall()
-    q0 = model.inverse_kinematics([*START, np.deg2rad(ORIENTATION_ERROR_DEG)], elbow="up")
-    sensor = PositionSensor(float(np.deg2rad(NOISE_STD_DEG)))
-    traces = {
-        name: simulate(model, controller, estimator, trajectory, dt=DT, duration=DURATION_S, q0=q0, sensor=sensor,
-                       seeds=seeds, environment=wall, substeps=SUBSTEPS, allow_divergence=True)
-        for name, (controller, estimator) in setups(model).items()
-    }
-    result = ExperimentResult(
-        NAME, TITLE, list(seeds), traces, {k: force_metrics(tr, model, trajectory) for k, tr in traces.items()}, THESIS
-    )
+    traces = {method: simulate_method(method, gains, seeds) for method, gains in GAINS.items()}
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS)
     med = lambda m, k: np.nanmedian(result.metrics[m][k], axis=0)  # noqa: E731
     ratio = med("hogan", "force_err_mean_n")[0] / med("observer", "force_err_mean_n")[0]
     settle = med("observer", "force_settle_time_s")[0]

@@ -20,7 +20,8 @@ from ..control import PDGravity
 from ..observers import FilteredDifference, ReducedOrder
 from ..trajectories import Step
 from . import figures
-from .chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, run_methods, step_study_metrics
+from ..sim import Trace, simulate
+from .chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, step_study_metrics
 from .result import ExperimentResult, FigureSpec
 
 NAME = "pd-step"
@@ -29,19 +30,35 @@ DURATION_S = 3.0
 OBSERVER_ERROR_DEG_S = (-5.0, 5.0)  # x~(0) = x(0) - x^(0)
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run both loops over ``seeds`` as one batch."""
+GAINS = {
+    "filtered-pd": {"K_f": (20.0, 20.0), "K_p": (200.0, 150.0), "K_d": (28.3, 24.5)},
+    "observer-pd": {"K": (20.0, 20.0), "K_p": (500.0, 300.0), "K_d": (75.0, 35.0)},
+}
+
+
+def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
+    """One loop of the study with the given gains (keys as in ``GAINS``), over ``seeds`` as one batch."""
     model = puma()
-    v_hat0 = -deg(np.array(OBSERVER_ERROR_DEG_S))
-    setups = {
-        "filtered-pd": (PDGravity(model, [200.0, 150.0], [28.3, 24.5]), FilteredDifference(model, [20.0, 20.0]), {}),
-        "observer-pd": (PDGravity(model, [500.0, 300.0], [75.0, 35.0]), ReducedOrder(model, [20.0, 20.0], "euler"), {"v_hat0": v_hat0}),
-    }
-    traces = run_methods(
-        model, setups, seeds, trajectory=Step(deg(np.array(STEP_TARGET_DEG))), dt=DT, duration=DURATION_S,
-        q0=deg(np.array(STEP_START_DEG)), sensor=noisy_sensor(),
-    )
-    result = ExperimentResult(NAME, TITLE, list(seeds), traces, step_study_metrics(traces))
+    law = PDGravity(model, gains["K_p"], gains["K_d"])
+    if method == "filtered-pd":
+        estimator, v_hat0 = FilteredDifference(model, gains["K_f"]), None
+    else:
+        estimator, v_hat0 = ReducedOrder(model, gains["K"], "euler"), -deg(np.array(OBSERVER_ERROR_DEG_S))
+    return simulate(model, law, estimator, Step(deg(np.array(STEP_TARGET_DEG))), dt=DT, duration=DURATION_S,
+                    q0=deg(np.array(STEP_START_DEG)), v_hat0=v_hat0, sensor=noisy_sensor(), seeds=seeds,
+                    allow_divergence=True)
+
+
+def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
+    """Tracking and step metrics of one loop's batch (NaN for diverged runs)."""
+    table = step_study_metrics({"m": trace})["m"]
+    return {k: np.where(trace.diverged[:, None], np.nan, v) for k, v in table.items()}
+
+
+def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
+    """Run both loops over ``seeds`` as one batch each."""
+    traces = {method: simulate_method(method, gains, seeds) for method, gains in GAINS.items()}
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()})
     filt, obs = result.median("filtered-pd", "settling_time_s"), result.median("observer-pd", "settling_time_s")
     faster = "settles faster" if np.all(obs < filt) else "does not settle faster on every joint"
     result.findings.append(

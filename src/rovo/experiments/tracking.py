@@ -21,7 +21,8 @@ from ..control import ComputedTorque, ModelBasedTracking
 from ..observers import FilteredDifference, ReducedOrder
 from ..trajectories import quintic_test_trajectory
 from . import figures
-from .chapter3 import DT, deg, noisy_sensor, puma, run_methods
+from ..sim import Trace, simulate
+from .chapter3 import DT, deg, noisy_sensor, puma
 from .result import ExperimentResult, FigureSpec, ThesisValue
 
 NAME = "tracking"
@@ -37,24 +38,38 @@ THESIS = [
 ]
 
 
-def setups(model):
-    """The two methods: ``{name: (controller, estimator, options)}``."""
-    return {
-        "computed-torque": (ComputedTorque(model, [80.0, 100.0], [18.0, 20.0]), FilteredDifference(model, [10.0, 20.0]), {}),
-        "observer": (ModelBasedTracking(model, [1000.0, 300.0], [120.0, 30.0]), ReducedOrder(model, [2.0, 1.5], "euler"), {}),
-    }
+GAINS = {
+    "computed-torque": {"K_f": (10.0, 20.0), "K_p": (80.0, 100.0), "K_d": (18.0, 20.0)},
+    "observer": {"K": (2.0, 1.5), "K_p": (1000.0, 300.0), "K_d": (120.0, 30.0)},
+}
+
+
+def build(model, method: str, gains: dict):
+    """Controller and estimator of ``method`` with ``gains`` (keys as in ``GAINS``)."""
+    if method == "computed-torque":
+        return ComputedTorque(model, gains["K_p"], gains["K_d"]), FilteredDifference(model, gains["K_f"])
+    return ModelBasedTracking(model, gains["K_p"], gains["K_d"]), ReducedOrder(model, gains["K"], "euler")
+
+
+def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
+    """One method of the study with the given gains, over ``seeds`` as one batch."""
+    model, trajectory = puma(), quintic_test_trajectory()
+    controller, estimator = build(model, method, gains)
+    q0 = trajectory(0.0).q + deg(np.array(INITIAL_ERROR_DEG))
+    return simulate(model, controller, estimator, trajectory, dt=DT, duration=DURATION_S, q0=q0,
+                    sensor=noisy_sensor(), seeds=seeds, allow_divergence=True)
+
+
+def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
+    """The metrics of one method's batch (NaN for diverged runs)."""
+    table = metrics.trace_metrics(trace)
+    return {k: np.where(trace.diverged[:, None], np.nan, v) for k, v in table.items()}
 
 
 def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run both methods over ``seeds`` as one batch."""
-    model, trajectory = puma(), quintic_test_trajectory()
-    q0 = trajectory(0.0).q + deg(np.array(INITIAL_ERROR_DEG))
-    traces = run_methods(
-        model, setups(model), seeds, trajectory=trajectory, dt=DT, duration=DURATION_S, q0=q0, sensor=noisy_sensor()
-    )
-    result = ExperimentResult(
-        NAME, TITLE, list(seeds), traces, {k: metrics.trace_metrics(tr) for k, tr in traces.items()}, THESIS
-    )
+    """Run both methods over ``seeds`` as one batch each."""
+    traces = {method: simulate_method(method, gains, seeds) for method, gains in GAINS.items()}
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS)
     ratio = result.median("computed-torque", "pos_err_mean_deg") / result.median("observer", "pos_err_mean_deg")
     result.findings.append(
         "The observer loop's mean position error is "

@@ -1,0 +1,5 @@
+"""``python -m rovo``: the command line."""
+
+from .cli import app
+
+app()

@@ -1,0 +1,109 @@
+"""Every method tuned under the same chatter limit: do the thesis's conclusions hold? (beyond the thesis)
+
+The thesis compared each observer loop with its baseline at gains tuned by
+hand (3.6.1, 4.4.5, 5.4). Here every method of ``tracking``, ``pd-step``,
+``adaptive`` and ``force`` is also tuned by :mod:`rovo.tuning` (TPE, the
+chatter limit 0.04 τ_max on every joint and seed as a constraint, the
+thesis's gains as the first trial), and both gain sets are scored on the same
+seeds the study used. ``objective`` is the tuning objective (mean position
+error for tracking and adaptive, settling time for pd-step, mean force error
+for force); ``feasible`` is 1 where the chatter limit holds on every seed.
+The budgets are small (tens of trials) so that the study runs in minutes:
+tuned values are upper bounds on what each method can reach.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..tuning import evaluate, get_problem, tune
+from .result import ExperimentResult, FigureSpec
+
+NAME = "fair-comparison"
+TITLE = "Fair comparison: the thesis's gains and tuned gains for every method under one chatter limit"
+# experiment -> (methods, the observer method first; trials per method; seeds per trial)
+PLAN = {
+    "tracking": (("observer", "computed-torque"), 40, 4),
+    "pd-step": (("observer-pd", "filtered-pd"), 30, 4),
+    "adaptive": (("observer", "observer-published", "slotine-li", "slotine-li-raw-position"), 20, 4),
+    "force": (("observer", "hogan"), 8, 2),
+}
+
+
+def run(seeds: Sequence[int] = (0,), progress=None) -> ExperimentResult:
+    """Tune and score every method; ``seeds[0]`` offsets the study's seeds and seeds the sampler."""
+    traces, table, rows = {}, {}, {}
+    for experiment, (methods, n_trials, n_seeds) in PLAN.items():
+        study_seeds = [seeds[0] + k for k in range(n_seeds)]
+        for method in methods:
+            problem = get_problem(experiment, method)
+            tuned = tune(problem, n_trials=n_trials, seeds=study_seeds, storage=None,
+                         study_name=f"{experiment}-{method}", sampler_seed=seeds[0])
+            for label, gains in (("thesis", problem.thesis_gains), ("tuned", tuned.best_gains)):
+                ev = evaluate(problem, gains, study_seeds)
+                name = f"{experiment}/{method}/{label}"
+                traces[name] = ev.trace
+                table[name] = {
+                    "objective": np.full((n_seeds, 1), ev.objective),
+                    "chatter_nm": np.broadcast_to(ev.chatter_nm, (n_seeds, len(ev.chatter_nm))),
+                    "feasible": np.full((n_seeds, 1), float(ev.feasible(problem.chatter_limit))),
+                }
+                rows[name] = (ev, gains)
+            if progress:
+                progress(experiment, method)
+    result = ExperimentResult(NAME, TITLE, [seeds[0]], traces, table)
+    result.findings += _findings(table)
+    result.findings += [
+        f"{name}: " + "; ".join(f"{g} = " + ", ".join(f"{v:.3g}" for v in vals) for g, vals in gains.items())
+        for name, (ev, gains) in rows.items() if name.endswith("/tuned")
+    ]
+    result.notes = __doc__.split("\n\n", 1)[1]
+    result.figures = [FigureSpec("objectives.png", "Objective with the thesis's and with tuned gains (hatched: chatter limit broken)",
+                                 lambda r: _figure(r))]
+    return result
+
+
+def _value(table, experiment, method, label):
+    row = table[f"{experiment}/{method}/{label}"]
+    return float(row["objective"][0, 0]), bool(row["feasible"][0, 0])
+
+
+def _findings(table) -> list[str]:
+    out = []
+    for experiment, (methods, _, _) in PLAN.items():
+        observer, baseline = methods[0], methods[-1] if experiment != "adaptive" else "slotine-li"
+        parts = []
+        for label in ("thesis", "tuned"):
+            (vo, fo), (vb, fb) = _value(table, experiment, observer, label), _value(table, experiment, baseline, label)
+            flag = lambda f: "" if f else " (chatter limit broken)"  # noqa: E731
+            parts.append(f"{label} gains: {observer} {vo:.4g}{flag(fo)} vs {baseline} {vb:.4g}{flag(fb)}")
+        (vo, fo), (vb, fb) = _value(table, experiment, observer, "tuned"), _value(table, experiment, baseline, "tuned")
+        if fo and fb:
+            verdict = (f"the observer's advantage holds when both are tuned ({vb / vo:.1f}x)" if vo < vb
+                       else f"the advantage does not hold when both are tuned (baseline {vo / vb:.1f}x better)")
+        else:
+            verdict = "no feasible tuned gains for one of the methods within the budget"
+        out.append(f"{experiment}: " + "; ".join(parts) + f" — {verdict}.")
+    return out
+
+
+def _figure(result):
+    fig, axes = plt.subplots(1, len(PLAN), figsize=(13, 3.8))
+    for ax, (experiment, (methods, _, _)) in zip(axes, PLAN.items()):
+        x = np.arange(len(methods))
+        for k, (label, color) in enumerate((("thesis", "tab:gray"), ("tuned", "tab:blue"))):
+            vals = [_value(result.metrics, experiment, m, label) for m in methods]
+            bars = ax.bar(x + (k - 0.5) * 0.38, [min(v, 1e3) for v, _ in vals], 0.38, color=color, label=label)
+            for bar, (_, ok) in zip(bars, vals):
+                if not ok:
+                    bar.set_hatch("//")
+        ax.set_xticks(x, methods, rotation=20, fontsize=7)
+        ax.set_yscale("log")
+        ax.set_title(experiment)
+        ax.grid(True, axis="y", alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    return fig

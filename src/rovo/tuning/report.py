@@ -1,0 +1,49 @@
+"""What a tuning run leaves in its folder: the best gains as JSON and the trial history as a figure."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .problems import TuningProblem  # noqa: E402
+from .study import DIVERGED_OBJECTIVE, TuneResult  # noqa: E402
+
+
+def history_figure(result: TuneResult, problem: TuningProblem):
+    """Objective of every trial (feasible ones filled) and the running best feasible value."""
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    trials = [(n, v, ok) for n, v, ok in result.history if v < DIVERGED_OBJECTIVE]
+    for ok, style, label in ((True, "bo", "feasible"), (False, "rx", "chatter limit broken")):
+        pts = [(n, v) for n, v, f in trials if f == ok]
+        if pts:
+            ax.plot(*zip(*pts), style, ms=4, label=label)
+    best, run = np.inf, []
+    for n, v, ok in sorted(trials):
+        best = min(best, v) if ok else best
+        run.append((n, best))
+    if run:
+        ax.plot(*zip(*run), "b-", lw=1, label="best feasible")
+    ax.set_xlabel("trial")
+    ax.set_ylabel(problem.objective_metric)
+    ax.set_yscale("log")
+    ax.set_title(f"Tuning {problem.experiment} / {problem.method}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def write_tuning(result: TuneResult, problem: TuningProblem, folder: Path) -> None:
+    """Write ``best.json`` and ``history.png`` into ``folder``."""
+    folder = Path(folder)
+    (folder / "best.json").write_text(json.dumps({**result.to_json(), "thesis_gains": problem.thesis_gains,
+                                                  "chatter_limit_nm": problem.chatter_limit.tolist()}, indent=1))
+    fig = history_figure(result, problem)
+    fig.savefig(folder / "history.png", dpi=110)
+    plt.close(fig)
