@@ -99,11 +99,14 @@ def run(
 @app.command()
 def estimate(
     log: Path = typer.Argument(..., help="CSV log with header t,q1..qn,tau1..taun (s, rad, N m)."),
-    model: str = typer.Option(..., "--model", help="Model name (see rovo.models.load)."),
+    model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
+    urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo[urdf])."),
+    damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
+    armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
     method: str = typer.Option("observer", help="observer | filtered-difference | difference."),
-    K: str = typer.Option(None, "--K", help="Observer gains, comma-separated (1/s)."),
-    K_f: str = typer.Option(None, "--Kf", help="Filter gains for filtered-difference, comma-separated (1/s)."),
-    discretisation: str = typer.Option("zoh", help="Observer update: zoh | euler."),
+    K: str = typer.Option(None, "--K", help="Observer gains, 1 or n comma-separated values (1/s)."),
+    K_f: str = typer.Option(None, "--Kf", help="Filter gains for filtered-difference, 1 or n comma-separated values (1/s)."),
+    discretisation: str = typer.Option("auto", help="Observer update: auto | zoh | semi-implicit | euler."),
     output: Path = typer.Option(..., "-o", "--output", help="Output CSV t,v1..vn (rad/s)."),
 ) -> None:
     """Estimate joint velocities from a logged run and write them as CSV."""
@@ -111,13 +114,26 @@ def estimate(
     from .logs import LogError, read_log, write_velocities
     from .offline import estimate_velocities
 
+    if (model is None) == (urdf is None):
+        fail("give exactly one of --model NAME and --urdf ARM.urdf")
+    if urdf is None and (damping is not None or armature is not None):
+        fail("--damping and --armature apply only with --urdf")
+    one_or_all = lambda values: values[0] if values is not None and len(values) == 1 else values  # noqa: E731
     try:
-        arm = models.load(model)
+        if urdf is not None:
+            options = {"damping": one_or_all(parse_floats(damping, "--damping")),
+                       "armature": one_or_all(parse_floats(armature, "--armature"))}
+            arm = models.from_urdf(urdf, **{k: v for k, v in options.items() if v is not None})
+        else:
+            arm = models.load(model)
         data = read_log(log, arm.n_dof)
         v = estimate_velocities(
-            arm, data, method, K=parse_floats(K, "--K"), K_f=parse_floats(K_f, "--Kf"), discretisation=discretisation
+            arm, data, method, K=one_or_all(parse_floats(K, "--K")), K_f=one_or_all(parse_floats(K_f, "--Kf")),
+            discretisation=discretisation,
         )
         write_velocities(output, data.t, v)
+    except ImportError as exc:
+        fail(str(exc))
     except (LogError, ValueError, FloatingPointError) as exc:
         fail(str(exc))
     console.print(f"wrote {len(data.t)} estimates to {output}", highlight=False)
@@ -351,3 +367,199 @@ def _stability_verdict(result) -> str:
     verdict = "tight" if ratio < 2 else "conservative" if ratio < 10 else "very conservative"
     return (f"The simulated loop converges from errors up to {seen}, {ratio:.3g} times the guaranteed radius "
             f"{res.radius:.3g}: the bound is {verdict}.")
+
+
+@app.command()
+def tune(
+    experiment: str = typer.Argument(..., help="tracking | pd-step | adaptive | force."),
+    method: str = typer.Option(..., "--method", help="Method of the experiment whose gains are tuned."),
+    n_trials: int = typer.Option(30, "--n-trials", help="Trials this worker adds to the study."),
+    seeds: int = typer.Option(4, "--seeds", help="Noise seeds 0..S-1 every trial is averaged over."),
+    storage: str = typer.Option(None, "--storage", help="Optuna storage URL (default: SQLite in the run folder)."),
+    study: str = typer.Option(None, "--study", help="Study name (default EXPERIMENT-METHOD); workers sharing it cooperate."),
+    out: Path = typer.Option(None, "--out", help="Run folder (default runs/tune-EXPERIMENT-METHOD-TIME)."),
+    sampler_seed: int = typer.Option(None, "--sampler-seed", help="TPE seed (default random, as parallel workers need)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
+) -> None:
+    """Tune a method's gains under the torque-chatter limit (Optuna, one batched run of all seeds per trial)."""
+    from .tuning import get_problem
+    from .tuning import tune as run_study
+    from .tuning.report import write_tuning
+
+    try:
+        problem = get_problem(experiment, method)
+    except ValueError as exc:
+        fail(str(exc))
+    if n_trials < 1 or seeds < 1:
+        fail(f"--n-trials and --seeds must be >= 1, got {n_trials} and {seeds}")
+    folder = out or Path("runs") / f"tune-{experiment}-{method}-{time.strftime('%Y%m%d-%H%M%S')}"
+    folder.mkdir(parents=True, exist_ok=True)
+    storage = storage or f"sqlite:///{(folder / 'tune.db').resolve()}"
+    with Progress(console=errors, transient=True, disable=as_json) as progress:
+        task = progress.add_task(f"tuning {experiment}/{method}", total=n_trials)
+        try:
+            result = run_study(problem, n_trials=n_trials, seeds=range(seeds), storage=storage,
+                               study_name=study or f"{experiment}-{method}", sampler_seed=sampler_seed,
+                               callback=lambda s, t: progress.advance(task))
+        except ValueError as exc:
+            fail(str(exc))
+    write_tuning(result, problem, folder)
+    if as_json:
+        sys.stdout.write(json.dumps(result.to_json()) + "\n")
+        return
+    console.print(f"best {problem.objective_metric} = {result.best_value:.4g} (feasible: {result.feasible}) "
+                  f"after {result.n_trials} trials; chatter {', '.join(f'{c:.2f}' for c in result.chatter_nm)} N m "
+                  f"(limit {', '.join(f'{c:.2f}' for c in problem.chatter_limit)})", highlight=False)
+    for gain, values in result.best_gains.items():
+        console.print(f"  {gain} = {', '.join(f'{v:.4g}' for v in values)}  (thesis {', '.join(f'{v:g}' for v in problem.thesis_gains[gain])})", highlight=False)
+    console.print(f"results: {folder}", highlight=False)
+
+
+def _identify_model(model: str | None, urdf: Path | None, damping: str | None, armature: str | None):
+    """The arm for `rovo identify`: exactly one of --model and --urdf."""
+    from . import models
+
+    if (model is None) == (urdf is None):
+        fail("give exactly one of --model NAME and --urdf PATH")
+    if urdf is None and (damping is not None or armature is not None):
+        fail("--damping and --armature apply only with --urdf")
+    one_or_all = lambda values: values[0] if values is not None and len(values) == 1 else values  # noqa: E731
+    try:
+        if model is not None:
+            return models.load(model)
+        options = {"damping": one_or_all(parse_floats(damping, "--damping")),
+                   "armature": one_or_all(parse_floats(armature, "--armature"))}
+        return models.from_urdf(urdf, **{k: v for k, v in options.items() if v is not None})
+    except (ValueError, ImportError) as exc:
+        fail(str(exc))
+
+
+def _parse_settings(text: str | None, arm) -> dict[str, float]:
+    """``"a9=2,f1=30"`` -> ``{"a9": 2.0, "f1": 30.0}``, names checked against the model."""
+    if text is None:
+        return {}
+    out = {}
+    for item in text.split(","):
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or name not in arm.param_names:
+            fail(f"--set must be NAME=VALUE,... with names of {arm.name!r} ({', '.join(arm.param_names)}), got {item!r}")
+        try:
+            out[name] = float(value)
+        except ValueError:
+            fail(f"--set: {name} must be a number, got {value!r}")
+    return out
+
+
+@app.command("identify")
+def identify_command(
+    logs: list[Path] = typer.Argument(None, help="Logs with header t,q1..qn,tau1..taun (s, rad, N m)."),
+    model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load)."),
+    urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (needs Pinocchio, the urdf extra)."),
+    params: str = typer.Option(None, "--params", help="Parameters to estimate: model names, comma-separated, or base / payload / all."),
+    method: str = typer.Option("batch", "--method", help="batch | recursive."),
+    forgetting: float = typer.Option(None, "--forgetting", help="--method recursive: forgetting factor in (0, 1] (default 1)."),
+    cutoff: float = typer.Option(None, "--cutoff", help="Low-pass cut-off (Hz); default chosen from the data."),
+    damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
+    armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
+    holdout: list[Path] = typer.Option(None, "--holdout", help="Further logs to predict with the estimates (not used to estimate)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object only (files only with --out)."),
+    out: Path = typer.Option(None, "--out", help="Folder for identification.json and the figures (default runs/identify-...); with --synthesize: for the logs."),
+    synthesize: bool = typer.Option(False, "--synthesize", help="Write simulated excitation logs (sum of sines, chapter-3 noise) to --out instead."),
+    n_logs: int = typer.Option(None, "--logs", help="--synthesize: number of logs (default 2)."),
+    duration: float = typer.Option(None, "--duration", help="--synthesize: length of each log (s) (default 30)."),
+    rate: float = typer.Option(None, "--rate", help="--synthesize: sampling rate (Hz) (default 250)."),
+    sigma_deg: float = typer.Option(None, "--sigma-deg", help="--synthesize: position-noise sigma (deg) (default 0.0818)."),
+    seed: int = typer.Option(None, "--seed", help="--synthesize: seed of the phases and noise (default 0)."),
+    set_: str = typer.Option(None, "--set", help="--synthesize: true parameter values NAME=VALUE,... (default the model's)."),
+) -> None:
+    """Identify a model's parameters from logs of positions and torques (or synthesize logs to try it on)."""
+    import numpy as np
+
+    from .identification import IdentificationError, identify, predict
+    from .logs import LogError
+
+    arm = _identify_model(model, urdf, damping, armature)
+    logs = logs or []
+    synth_options = {"--logs": n_logs, "--duration": duration, "--rate": rate, "--sigma-deg": sigma_deg, "--seed": seed, "--set": set_}
+    if synthesize:
+        from .identification import write_synthetic_logs
+
+        if logs or holdout:
+            fail("--synthesize writes logs; give no LOG files (or --holdout) with it")
+        if out is None:
+            fail("--synthesize needs --out DIR for the logs")
+        for option, value in (("--params", params), ("--cutoff", cutoff), ("--forgetting", forgetting)):
+            if value is not None:
+                fail(f"{option} applies to the identification, not to --synthesize")
+        truth = dict(zip(arm.param_names, np.asarray(arm.theta, dtype=float).tolist()))
+        truth.update(_parse_settings(set_, arm))
+        settings = {"n_logs": 2 if n_logs is None else n_logs, "duration": 30.0 if duration is None else duration,
+                    "rate": 250.0 if rate is None else rate, "sigma": float(np.deg2rad(0.0818 if sigma_deg is None else sigma_deg)),
+                    "seed": 0 if seed is None else seed}
+        try:
+            with errors.status("simulating excitation logs", spinner="dots") if not as_json else _nullcontext():
+                paths = write_synthetic_logs(out, arm, theta=[truth[n] for n in arm.param_names], **settings)
+        except (ValueError, FloatingPointError) as exc:
+            fail(str(exc))
+        if as_json:
+            sys.stdout.write(json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
+        else:
+            console.print(f"wrote {len(paths)} logs and truth.json to {out}", highlight=False)
+        return
+    given = [option for option, value in synth_options.items() if value is not None]
+    if given:
+        fail(f"{given[0]} applies only with --synthesize")
+    if not logs:
+        fail("give at least one LOG file (or --synthesize --out DIR)")
+    if params is None:
+        fail(f"--params is required: names of {arm.name!r} ({', '.join(arm.param_names[:12])}{', ...' if len(arm.param_names) > 12 else ''}) or base / payload / all")
+    if method not in ("batch", "recursive"):
+        fail(f"--method must be batch or recursive, got {method!r}")
+    if forgetting is not None and method != "recursive":
+        fail("--forgetting applies to --method recursive only")
+    if out is not None and out.exists() and not out.is_dir():
+        fail(f"{out}: --out is not a directory")
+    try:
+        with errors.status("identifying", spinner="dots") if not as_json else _nullcontext():
+            result = identify(arm, logs, params, method=method, cutoff=cutoff,
+                              forgetting=1.0 if forgetting is None else forgetting, warn=False)
+            held_fits = predict(result, holdout) if holdout else []
+    except (IdentificationError, LogError, ValueError) as exc:
+        fail(str(exc))
+    payload = result.to_json()
+    payload["holdout_relative_rms_error"] = {f.name: f.relative_rms_error.tolist() for f in held_fits}
+    folder = out
+    if folder is None and not as_json:
+        folder = Path("runs") / f"identify-{arm.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    if folder is not None:
+        from .identification.figures import write_figures
+
+        try:
+            figures = write_figures(result, folder, extra_fits=held_fits)
+            payload["figures"] = [str(p) for p in figures]
+            (folder / "identification.json").write_text(json.dumps(payload, indent=1) + "\n")
+        except OSError as exc:
+            fail(f"{folder}: cannot write the results ({exc.strerror or exc})")
+    if as_json:
+        sys.stdout.write(json.dumps(payload) + "\n")
+        return
+    table = Table(title=f"{arm.name}: {result.method} least squares on {len(result.fits)} log(s), {result.rows} samples",
+                  title_justify="left", box=box.SIMPLE_HEAD)
+    for h in ("parameter", "estimate", "std error", "model value", "excited"):
+        table.add_column(h, justify="left" if h == "parameter" else "right")
+    for name, est, se, mv, ok in zip(result.names, result.estimate, result.std_error, result.model_value, result.excited):
+        table.add_row(name, f"{est:.6g}", f"{se:.3g}", f"{mv:.6g}", "yes" if ok else "[bold red]NO[/bold red]")
+    console.print(table)
+    s = result.settings
+    console.print(f"  • condition number {result.condition_number:.3g}; filter: zero-phase Butterworth order {s.order} at "
+                  f"{s.cutoff:.3g} Hz ({s.reason}); {s.edge} samples dropped at each end", highlight=False)
+    for fit in result.fits:
+        console.print(f"  • fit {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % of the RMS torque", highlight=False)
+    for fit in held_fits:
+        console.print(f"  • held out {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % of the RMS torque", highlight=False)
+    for note in result.notes:
+        console.print(f"  note: {note}", highlight=False)
+    for note in result.warnings:
+        console.print(f"  [yellow]warning:[/yellow] {note}", highlight=False)
+    console.print(f"results: {folder}", highlight=False)

@@ -469,7 +469,7 @@ class UrdfModel(ArmModel):
         self._desc = desc
         self._base = pin_model
         self.name = name or desc.robot_name
-        self.n_dof = n = pin_model.nv
+        self.n_dof = pin_model.nv
         self.joint_names = tuple(pin_model.names[1:])
         by_name = {j.name: j for j in desc.joints}
         joints = [by_name[j] for j in self.joint_names]

@@ -88,7 +88,6 @@ with the force measured at the sample of ``tau_prev``. The model needs a
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 

@@ -1,0 +1,75 @@
+r"""Identification of a model's parameters from logs of positions and torques.
+
+A model-based observer is only as good as its model. This package estimates
+the parameters of any rovo model with a regressor (Property 5, (2.14)) —
+the PUMA models of 3.5.1 and 4.4.1, URDF arms — from logs
+``t,q1..qn,tau1..taun`` (:mod:`rovo.logs`), through the same regressor the
+adaptive observer of chapter 4 uses:
+
+* :func:`identify` — zero-phase filtering of the positions and the torque,
+  stacked weighted least squares, honest (autocorrelation-consistent)
+  standard errors, the condition number and excitation warnings
+  (:mod:`~rovo.identification.batch`); ``method="recursive"`` runs the same
+  rows through recursive least squares (the thesis identified its friction
+  coefficients f1, f2 with an integral recursive least-squares algorithm,
+  3.5.1);
+* :class:`RecursiveLeastSquares`, :class:`OnlineIdentifier` — the streaming
+  forms for a control loop (:mod:`~rovo.identification.recursive`);
+* :func:`base_parameters` — the identifiable combinations of a URDF arm's
+  inertial parameters, by QR decomposition of a random stacked regressor
+  (:mod:`~rovo.identification.base_parameters`);
+* :func:`synthesize_logs` — excitation logs simulated from known parameters,
+  to check the method (:mod:`~rovo.identification.synthesize`);
+* :mod:`~rovo.identification.figures` — measured against predicted torque.
+
+>>> import rovo                                                      # doctest: +SKIP
+>>> from rovo.identification import identify, synthesize_logs        # doctest: +SKIP
+>>> model = rovo.models.load("puma560-2dof")                         # doctest: +SKIP
+>>> logs = [s.log for s in synthesize_logs(model, n_logs=2)]         # doctest: +SKIP
+>>> result = identify(model, logs, ["f1", "f2"])                     # doctest: +SKIP
+>>> result.estimate, result.std_error                                # doctest: +SKIP
+"""
+
+from .base_parameters import BaseParameters, base_parameters
+from .batch import (
+    FilterSettings,
+    Fit,
+    IdentificationError,
+    IdentificationResult,
+    IdentificationWarning,
+    choose_cutoff,
+    identify,
+    predict,
+    resolve_params,
+    smooth,
+)
+from .recursive import OnlineIdentifier, RecursiveLeastSquares
+from .synthesize import (
+    SumOfSines,
+    SyntheticLog,
+    excitation_trajectory,
+    synthesize_logs,
+    write_synthetic_logs,
+)
+
+__all__ = [
+    "BaseParameters",
+    "FilterSettings",
+    "Fit",
+    "IdentificationError",
+    "IdentificationResult",
+    "IdentificationWarning",
+    "OnlineIdentifier",
+    "RecursiveLeastSquares",
+    "SumOfSines",
+    "SyntheticLog",
+    "base_parameters",
+    "choose_cutoff",
+    "excitation_trajectory",
+    "identify",
+    "predict",
+    "resolve_params",
+    "smooth",
+    "synthesize_logs",
+    "write_synthetic_logs",
+]

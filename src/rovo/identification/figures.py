@@ -1,0 +1,110 @@
+"""Figures of an identification: measured against predicted torque, and the recursive estimate over time.
+
+Plotting is kept apart from the numerics: these functions only read an
+:class:`~rovo.identification.batch.IdentificationResult` (or its
+:class:`~rovo.identification.batch.Fit` records) and return or write
+matplotlib figures.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+__all__ = ["history_figure", "torque_figure", "write_figures"]
+
+
+def torque_figure(fit, title: str = ""):
+    """Measured (filtered) and predicted torque of each joint of one log, with the residual.
+
+    One panel per joint; the legend gives the RMS error relative to the RMS torque.
+    """
+    n = fit.measured.shape[1]
+    fig, axes = plt.subplots(n, 1, figsize=(7.5, 1.7 * n + 0.8), sharex=True, squeeze=False)
+    rel = fit.relative_rms_error
+    for j, ax in enumerate(axes[:, 0]):
+        ax.plot(fit.t, fit.measured[:, j], "k-", linewidth=1.0, label="measured (filtered)")
+        ax.plot(fit.t, fit.predicted[:, j], "r--", linewidth=1.0, label="predicted")
+        ax.plot(fit.t, fit.measured[:, j] - fit.predicted[:, j], "b-", linewidth=0.6, alpha=0.7,
+                label=f"residual ({100 * rel[j]:.2g} % RMS)")
+        ax.set_ylabel(f"tau{j + 1} (N m)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper right", fontsize=7)
+    axes[-1, 0].set_xlabel("time (s)")
+    fig.suptitle(title or f"{fit.name}: measured against predicted torque", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def history_figure(result, max_panels: int = 8):
+    """The recursive estimate against time, with the final ±2 standard errors.
+
+    Up to ``max_panels`` quantities get a panel each; more are drawn in one
+    panel as (estimate − final) / scale.
+    """
+    if result.history is None:
+        raise ValueError("result has no history (method='batch')")
+    t = np.arange(result.history.shape[0]) / result.settings.fs  # data used so far (logs one after another)
+    r = len(result.names)
+    if r <= max_panels:
+        fig, axes = plt.subplots(r, 1, figsize=(7.5, 1.6 * r + 0.8), sharex=True, squeeze=False)
+        for k, ax in enumerate(axes[:, 0]):
+            est, se = result.estimate[k], result.std_error[k]
+            ax.plot(t, result.history[:, k], "b-", linewidth=1.0)
+            ax.axhline(est, color="k", linewidth=0.8)
+            ax.axhspan(est - 2 * se, est + 2 * se, color="k", alpha=0.15)
+            ax.axhline(result.model_value[k], color="g", linestyle=":", linewidth=1.0, label="model value")
+            spread = max(10 * se, 0.05 * abs(est), 1e-12)
+            ax.set_ylim(est - spread, est + spread)
+            ax.set_ylabel(result.names[k] if len(result.names[k]) < 18 else f"#{k + 1}", fontsize=8)
+            ax.grid(True, alpha=0.3)
+        axes[0, 0].legend(loc="upper right", fontsize=7)
+    else:
+        fig, ax = plt.subplots(1, 1, figsize=(7.5, 3.5))
+        rel = (result.history - result.estimate) / result.scale
+        ax.plot(t, rel, linewidth=0.6)
+        ax.set_ylim(-0.5, 0.5)
+        ax.set_ylabel("(estimate − final) / scale")
+        ax.grid(True, alpha=0.3)
+        axes = np.array([[ax]])
+    axes[-1, 0].set_xlabel("data used (s)")
+    fig.suptitle(f"recursive least squares, forgetting {result.forgetting:g}", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def _slug(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(name).stem)[:60] or "log"
+
+
+def write_figures(result, out_dir, *, extra_fits=()) -> list[Path]:
+    """Write ``torque_<log>.png`` per log (and ``recursive.png``) into ``out_dir``; return the paths.
+
+    ``extra_fits`` are further :class:`Fit` records (held-out logs) drawn the same way.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths, seen = [], set()
+    for fit in list(result.fits) + list(extra_fits):
+        slug = _slug(fit.name)
+        while slug in seen:
+            slug += "_"
+        seen.add(slug)
+        fig = torque_figure(fit)
+        path = out / f"torque_{slug}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    if result.history is not None:
+        fig = history_figure(result)
+        path = out / "recursive.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
