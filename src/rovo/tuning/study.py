@@ -49,7 +49,7 @@ def evaluate(problem: TuningProblem, gains: dict, seeds: Sequence[int]) -> Evalu
 
 @dataclass
 class TuneResult:
-    """Outcome of a study: the best feasible trial and the history."""
+    """Outcome of a study: the best feasible trial (or, if none, the least infeasible) and the history."""
 
     experiment: str
     method: str
@@ -129,7 +129,9 @@ def tune(
     study.optimize(objective, n_trials=n_trials, callbacks=[callback] if callback else None)
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     feasible = [t for t in done if all(c <= 0 for c in t.user_attrs["constraint"])]
-    best = min(feasible or done, key=lambda t: t.value)
+    # the best feasible trial; without one, the trial that breaks the limit least
+    best = min(feasible, key=lambda t: t.value) if feasible else min(
+        done, key=lambda t: (sum(max(c, 0.0) for c in t.user_attrs["constraint"]), t.value))
     history = [(t.number, t.value, all(c <= 0 for c in t.user_attrs["constraint"])) for t in done]
     return TuneResult(
         problem.experiment, problem.method, dict(best.params), problem.gains_from(best.params), float(best.value),
