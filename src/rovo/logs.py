@@ -315,6 +315,18 @@ def write_atomic(path, text: str) -> None:
         raise
 
 
+def prepare_directory(out_dir) -> Path:
+    """Create ``out_dir`` for log files (parents too); ``LogError`` if it cannot be a directory."""
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise LogError(f"{out_dir}: cannot write logs: it is not a directory")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise LogError(f"{out_dir}: cannot create the directory ({exc.strerror or exc})") from None
+    return out_dir
+
+
 def _check_columns(t, x, name: str) -> tuple[np.ndarray, np.ndarray]:
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)

@@ -112,7 +112,7 @@ import numpy as np
 from scipy import signal
 
 from .._checks import positive_scalar
-from ..logs import LogError, format_rows, read_table, write_atomic
+from ..logs import format_rows, prepare_directory, read_table, write_atomic
 from ..noise import PositionSensor
 
 __all__ = [
@@ -664,13 +664,7 @@ def write_synthetic_logs(out_dir, **kwargs) -> list[Path]:
     :func:`synthesize`. Returns the paths written.
     """
     records = synthesize(**kwargs)  # validate before touching the disk
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise LogError(f"{out_dir}: cannot write logs: it is not a directory")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise LogError(f"{out_dir}: cannot create the directory ({exc.strerror or exc})") from None
+    out_dir = prepare_directory(out_dir)
     width = max(2, len(str(len(records))))
     paths = []
     for k, (t, q) in enumerate(records, start=1):

@@ -46,7 +46,7 @@ import numpy as np
 from .._checks import positive_scalar
 from ..control import ComputedTorque
 from ..control.reference import Reference
-from ..logs import Log, LogError, write_log
+from ..logs import Log, prepare_directory, write_log
 from ..noise import PositionSensor
 from ..observers.filtered_difference import FilteredDifference
 from ..sim import RK4Plant, simulate
@@ -288,13 +288,7 @@ def write_synthetic_logs(out_dir, model, *, prefix: str = "excitation", **kwargs
     of :func:`synthesize_logs`. Returns the paths of the logs.
     """
     records = synthesize_logs(model, **kwargs)  # validate and simulate before touching the disk
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise LogError(f"{out_dir}: cannot write logs: it is not a directory")
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise LogError(f"{out_dir}: cannot create the directory ({exc.strerror or exc})") from None
+    out_dir = prepare_directory(out_dir)
     width = max(2, len(str(len(records))))
     paths = []
     for k, rec in enumerate(records, start=1):

@@ -72,3 +72,17 @@ class LinearParameterisation:
         full = np.broadcast_to(self.theta, theta_unknown.shape[:-1] + self.theta.shape).copy()
         full[..., self.unknown_index] = theta_unknown
         return full
+
+
+class Parameterised:
+    """Mixin for models that carry a :class:`LinearParameterisation` as ``self.parameterisation``."""
+
+    @property
+    def param_names(self) -> tuple[str, ...]:
+        """Names of the entries of :attr:`theta`."""
+        return self.parameterisation.names
+
+    @property
+    def unknown(self) -> tuple[str, ...]:
+        """Names of the parameters an adaptive law estimates (the known/unknown split of 2.2)."""
+        return self.parameterisation.unknown

@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from .base import ArmModel
-from .parameterisation import LinearParameterisation
+from .parameterisation import LinearParameterisation, Parameterised
 
 COEFFICIENTS = ("alpha", "beta", "delta", "epsilon", "f1", "f2", "gamma1", "gamma2")
 
@@ -48,7 +48,7 @@ def _fdyn_components(c, q1, q2, v1, v2, t1, t2, cos, sin):
     return (epsilon * r1 - h12 * r2) / det, (h11 * r2 - h12 * r1) / det
 
 
-class PlanarTwoLink(ArmModel):
+class PlanarTwoLink(Parameterised, ArmModel):
     """A planar two-joint arm given by a linear parameterisation of its coefficients.
 
     Parameters
@@ -78,16 +78,6 @@ class PlanarTwoLink(ArmModel):
         self._tau_max = np.asarray(tau_max, dtype=float)
 
     # -- parameters -----------------------------------------------------------------
-    @property
-    def param_names(self) -> tuple[str, ...]:
-        """Names of the entries of :attr:`theta`."""
-        return self.parameterisation.names
-
-    @property
-    def unknown(self) -> tuple[str, ...]:
-        """Names of the parameters treated as unknown (2.2's split)."""
-        return self.parameterisation.unknown
-
     def with_theta(self, theta) -> "PlanarTwoLink":
         """The same arm with parameters ``theta`` (shape ``(p,)`` or batched ``(..., p)``)."""
         return PlanarTwoLink(self.name, self.parameterisation, self._tau_max, theta)

@@ -91,7 +91,7 @@ from pathlib import Path
 import numpy as np
 
 from .base import ArmModel
-from .parameterisation import LinearParameterisation
+from .parameterisation import LinearParameterisation, Parameterised
 
 __all__ = [
     "INERTIAL_NAMES",
@@ -429,7 +429,7 @@ def _per_joint(value, name: str, n: int, default: np.ndarray, *, allow_negative=
 # ----------------------------------------------------------------------------- the model
 
 
-class UrdfModel(ArmModel):
+class UrdfModel(Parameterised, ArmModel):
     """An arm described by a URDF file, with its dynamics computed by Pinocchio.
 
     Build it with :func:`from_urdf`. Besides the :class:`ArmModel` contract it
@@ -539,16 +539,6 @@ class UrdfModel(ArmModel):
         self._damped = None  # [key, model, data] of fdyn_damped_point
 
     # -- parameters -----------------------------------------------------------------
-    @property
-    def param_names(self) -> tuple[str, ...]:
-        """Names of the entries of :attr:`theta` (module docstring)."""
-        return self.parameterisation.names
-
-    @property
-    def unknown(self) -> tuple[str, ...]:
-        """The payload's ten parameters, the ones an adaptive law estimates."""
-        return self.parameterisation.unknown
-
     def with_theta(self, theta) -> "UrdfModel":
         """The same arm with parameters ``theta``, shape ``(p,)`` or batched ``(..., p)``.
 
