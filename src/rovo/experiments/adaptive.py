@@ -36,7 +36,7 @@ from ..sim import Trace, simulate
 from ..trajectories import HeldSetPoints, quintic_test_trajectory
 from . import figures
 from .chapter3 import DT, deg, noisy_sensor
-from .result import ExperimentResult, FigureSpec, ThesisValue
+from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
 NAME = "adaptive"
 TITLE = "Adaptive observer-controller vs. Slotine-Li with an unknown payload (4.4)"
@@ -67,6 +67,7 @@ def observer_controller(model, trajectory, *, law: str, gamma=GAMMA, K=(30.0, 20
     return AdaptiveReducedOrder(ParameterAdaptation(model, gamma, bounds), K, "euler", law, held)
 
 
+@nan_where_diverged
 def adaptive_metrics(trace: Trace, model) -> dict[str, np.ndarray]:
     """Table 4.1's metrics and the payload estimate's final, minimum and maximum value, per seed.
 
@@ -82,7 +83,7 @@ def adaptive_metrics(trace: Trace, model) -> dict[str, np.ndarray]:
         a9_final_kg=a9[:, -1:], a9_min_kg=a9.min(axis=1, keepdims=True), a9_max_kg=a9.max(axis=1, keepdims=True),
         H_hat_min_eig=eig.min(axis=1, keepdims=True),
     )
-    return {k: np.where(trace.diverged[:, None], np.nan, v) for k, v in table.items()}
+    return table
 
 
 _OBSERVER_GAINS = {"K": (30.0, 20.0), "K_p": (500.0, 500.0), "K_d": (50.0, 50.0), "gamma": (GAMMA,)}

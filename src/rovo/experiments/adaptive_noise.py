@@ -109,9 +109,11 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
     return result
 
 
-def _stat(result, name, metric, fn=np.nanmedian):
-    values = result.metrics[name][metric]
-    return fn(np.nanmax(values, axis=1)) if np.isfinite(values).any() else np.nan
+def _stat(result, name, metric, fn=np.median):
+    """``fn`` over the seeds that did not diverge of the worst entry of ``metric`` (NaN if none)."""
+    worst = np.max(result.metrics[name][metric], axis=1)
+    worst = worst[np.isfinite(worst)]
+    return fn(worst) if worst.size else np.nan
 
 
 def _findings(result) -> list[str]:

@@ -40,7 +40,7 @@ from ..observers import FilteredDifference, ReducedOrder
 from ..sim import Trace, simulate
 from ..trajectories import TruncatedEllipse
 from .figures import panel_figure
-from .result import ExperimentResult, FigureSpec, ThesisValue
+from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
 NAME = "force"
 TITLE = "Contact force control: force-compensated observer vs. Hogan's impedance control (5.4)"
@@ -116,6 +116,7 @@ def settle_time(t, force, window, desired=DESIRED_FORCE_N, band=SETTLE_BAND) -> 
     return out
 
 
+@nan_where_diverged
 def force_metrics(trace: Trace, model, trajectory: TruncatedEllipse) -> dict[str, np.ndarray]:
     """The metrics of Table 5.1 (module docstring), per seed."""
     pose = model.forward_kinematics(trace.q)
@@ -135,7 +136,7 @@ def force_metrics(trace: Trace, model, trajectory: TruncatedEllipse) -> dict[str
         "chatter_nm": metrics.chatter(trace.tau, trace.t, trace.dt),
         "vel_est_rms_mm_s": np.sqrt(np.mean(est_err**2, axis=-1, keepdims=True)),
     }
-    return {k: np.where(trace.diverged[:, None], np.nan, v) for k, v in table.items()}
+    return table
 
 
 def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
@@ -143,7 +144,7 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
     model, trajectory, wall = load("puma560-3dof-planar"), TruncatedEllipse(), Wall()
     traces = {method: simulate_method(method, gains, seeds) for method, gains in GAINS.items()}
     result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS)
-    med = lambda m, k: np.nanmedian(result.metrics[m][k], axis=0)  # noqa: E731
+    med = result.finite_median
     ratio = med("hogan", "force_err_mean_n")[0] / med("observer", "force_err_mean_n")[0]
     settle = med("observer", "force_settle_time_s")[0]
     result.findings += [

@@ -22,7 +22,7 @@ from ..trajectories import Step
 from . import figures
 from ..sim import Trace, simulate
 from .chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, step_study_metrics
-from .result import ExperimentResult, FigureSpec
+from .result import ExperimentResult, FigureSpec, nan_where_diverged
 
 NAME = "pd-step"
 TITLE = "Point-to-point PD control: filtered difference vs. observer (3.6.2-3.6.3)"
@@ -49,10 +49,10 @@ def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
                     allow_divergence=True)
 
 
+@nan_where_diverged
 def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
     """Tracking and step metrics of one loop's batch (NaN for diverged runs)."""
-    table = step_study_metrics({"m": trace})["m"]
-    return {k: np.where(trace.diverged[:, None], np.nan, v) for k, v in table.items()}
+    return step_study_metrics({"m": trace})["m"]
 
 
 def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -66,6 +67,11 @@ class ExperimentResult:
         """Median over seeds of one metric, per joint."""
         return np.median(self.metrics[method][metric], axis=0)
 
+    def finite_median(self, method: str, metric: str) -> np.ndarray:
+        """Median over the seeds where the metric is defined, per joint (NaN where it never is)."""
+        values = self.metrics[method][metric]
+        return np.array([np.median(c[np.isfinite(c)]) if np.isfinite(c).any() else np.nan for c in values.T])
+
     def to_json(self, seed_index: int = 0) -> dict:
         """``{"experiment", "seed", "methods": {METHOD: {METRIC: [per joint]}}}`` for one seed."""
         return {
@@ -82,3 +88,19 @@ def _json_number(x) -> float | None:
     """A float for JSON; ``None`` (null) where a metric is undefined (NaN, e.g. never settled)."""
     x = float(x)
     return x if np.isfinite(x) else None
+
+
+def nan_where_diverged(compute: Callable) -> Callable:
+    """Decorate ``compute(trace, ...) -> {metric: (B, k)}`` so that runs that diverged get NaN.
+
+    Their records are meaningless, so the floating-point warnings their
+    arithmetic raises are silenced too.
+    """
+
+    @functools.wraps(compute)
+    def wrapper(trace: Trace, *args, **kwargs):
+        with np.errstate(all="ignore"):
+            table = compute(trace, *args, **kwargs)
+        return {k: np.where(trace.diverged[:, None], np.nan, v) for k, v in table.items()}
+
+    return wrapper

@@ -23,7 +23,7 @@ from ..trajectories import quintic_test_trajectory
 from . import figures
 from ..sim import Trace, simulate
 from .chapter3 import DT, deg, noisy_sensor, puma
-from .result import ExperimentResult, FigureSpec, ThesisValue
+from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
 NAME = "tracking"
 TITLE = "Trajectory tracking: computed torque vs. observer-based control (3.6.4-3.6.5)"
@@ -60,10 +60,10 @@ def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
                     sensor=noisy_sensor(), seeds=seeds, allow_divergence=True)
 
 
+@nan_where_diverged
 def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
     """The metrics of one method's batch (NaN for diverged runs)."""
-    table = metrics.trace_metrics(trace)
-    return {k: np.where(trace.diverged[:, None], np.nan, v) for k, v in table.items()}
+    return metrics.trace_metrics(trace)
 
 
 def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
