@@ -40,6 +40,15 @@ def parse_floats(text: str | None, option: str) -> list[float] | None:
         fail(f"{option} must be comma-separated numbers, got {text!r}")
 
 
+def require_logs(logs, synthesis_options: dict) -> None:
+    """Analysis mode of a command with ``--synthesize``: no synthesis option given, at least one log."""
+    given = [option for option, value in synthesis_options.items() if value is not None]
+    if given:
+        fail(f"{given[0]} applies only with --synthesize")
+    if not logs:
+        fail("give at least one LOG file (or --synthesize --out DIR)")
+
+
 @app.command("list")
 def list_experiments() -> None:
     """List the experiments."""
@@ -177,11 +186,7 @@ def noise(
         else:
             console.print(f"wrote {len(paths)} logs to {out}", highlight=False)
         return
-    given = [name for name, value in options.items() if value is not None]
-    if given:
-        fail(f"{given[0]} applies only with --synthesize")
-    if not logs:
-        fail("give at least one LOG file (or --synthesize --out DIR)")
+    require_logs(logs, options)
     edges = parse_floats(band, "--band")
     if edges is not None and len(edges) != 2:
         fail(f"--band must be two numbers lo,hi in Hz, got {band!r}")
@@ -507,11 +512,7 @@ def identify_command(
         else:
             console.print(f"wrote {len(paths)} logs and truth.json to {out}", highlight=False)
         return
-    given = [option for option, value in synth_options.items() if value is not None]
-    if given:
-        fail(f"{given[0]} applies only with --synthesize")
-    if not logs:
-        fail("give at least one LOG file (or --synthesize --out DIR)")
+    require_logs(logs, synth_options)
     if params is None:
         fail(f"--params is required: names of {arm.name!r} ({', '.join(arm.param_names[:12])}{', ...' if len(arm.param_names) > 12 else ''}) or base / payload / all")
     if method not in ("batch", "recursive"):
