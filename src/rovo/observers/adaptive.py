@@ -279,8 +279,9 @@ class AdaptiveObserver(StreamingEstimator):
     law : str
         ``"decorrelated"`` (default, unbiased under position noise) or
         ``"euler"`` (the thesis's (4.10)); see the module docstring.
-    discretisation : {"euler", "zoh"}
-        Update of the velocity estimate.
+    discretisation : {"euler", "zoh", "semi-implicit", "auto"}
+        Update of the velocity estimate (the thesis's (4.9) by default; see
+        :mod:`rovo.observers.reduced_order` for the others).
     bounds : (lo, hi), optional
         Box for the parameter estimate.
     a0 : array_like, optional
