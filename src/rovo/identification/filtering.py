@@ -1,0 +1,196 @@
+r"""Zero-phase filtering of a log for identification: cut-off choice, filtered positions, derivatives and torque.
+
+The method (Butterworth low-pass run forwards and backwards, Savitzky–Golay
+derivatives, zero-order-hold centred torque, cut-off from the position
+spectrum, dropped transient edges) is described in
+:mod:`rovo.identification.batch`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import interpolate, signal
+
+from ..logs import Log
+from .errors import IdentificationError
+
+ORDER = 4  # Butterworth order (zero-phase: the magnitude is squared)
+SG_WINDOW, SG_ORDER = 7, 4  # Savitzky-Golay derivative
+EDGE_ENERGY = 1e-8  # impulse-response tail energy left at the trimmed edge
+SNR_EDGE = 1e3  # 30 dB above the noise floor marks the excitation band edge
+LAG_FACTOR = 2  # lag window of the standard errors, in filter edges
+
+
+@dataclass(frozen=True)
+class FilterSettings:
+    """The zero-phase filter of one identification (module docstring).
+
+    Attributes
+    ----------
+    cutoff : float
+        Butterworth cut-off (Hz).
+    order : int
+        Butterworth order (the zero-phase filter squares its magnitude).
+    fs : float
+        Sampling rate (Hz) of the (resampled) log.
+    edge : int
+        Samples dropped at each end of a log (the filter's transient).
+    lag : int
+        Lag window M of the standard errors (samples).
+    reason : str
+        How the cut-off was chosen.
+    """
+
+    cutoff: float
+    order: int
+    fs: float
+    edge: int
+    lag: int
+    reason: str
+
+    def to_json(self) -> dict:
+        return {"filter": f"Butterworth order {self.order}, zero-phase (sosfiltfilt)", "cutoff_hz": self.cutoff,
+                "fs_hz": self.fs, "edge_samples": self.edge, "lag_samples": self.lag, "reason": self.reason}
+
+
+@dataclass(frozen=True)
+class Smoothed:
+    """Filtered signals of one log, with the transient edges dropped.
+
+    ``t`` (N,), ``q``, ``v``, ``a``, ``tau`` (N, n): time, position,
+    velocity, acceleration and the filtered, ZOH-centred torque at each
+    retained sample. ``full`` holds ``(q, v, a)`` over the whole log, from
+    which the regressor is computed before it is filtered (and trimmed).
+    """
+
+    name: str
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    tau: np.ndarray
+    settings: FilterSettings
+    resampled: bool
+    sos: np.ndarray = field(repr=False, default=None)
+    full: tuple = field(repr=False, default=())
+    keep: slice = field(repr=False, default=None)
+
+    def filtered_regressor(self, model) -> np.ndarray:
+        r""":math:`L[Y(\bar q, \dot{\bar q}, \ddot{\bar q})]` at the retained samples, ``(N, n, p)``."""
+        Y = model.regressor(*self.full)
+        return signal.sosfiltfilt(self.sos, Y, axis=0)[self.keep]
+
+
+def _uniform(log: Log, name: str):
+    """``(t, q, tau_box, dt, resampled)``: the log on a uniform grid and the box-averaged torque."""
+    t, q, tau = log.t, log.q, log.tau
+    if len(t) < 3:
+        raise IdentificationError(f"{name}: has {len(t)} rows; identification needs far more (see the filter's edge)")
+    dts = np.diff(t)
+    dt = float(np.median(dts))
+    resampled = bool(np.max(np.abs(dts - dt)) > 1e-3 * dt)
+    # integral of the staircase (tau[i] on [t_i, t_{i+1}), the last row held one more period)
+    knots = np.concatenate([[t[0] - dt], t, [t[-1] + dt]])
+    steps = np.concatenate([tau[:1], tau, tau[-1:]])
+    integral = np.concatenate([np.zeros((1, tau.shape[1])), np.cumsum(steps[:-1] * np.diff(knots)[:, None], axis=0)])
+    if resampled:
+        grid = t[0] + dt * np.arange(int(np.floor((t[-1] - t[0]) / dt + 1e-9)) + 1)
+        q = interpolate.CubicSpline(t, q, axis=0)(grid)
+        t = grid
+    box = np.stack([np.interp(t + dt / 2, knots, integral[:, j]) - np.interp(t - dt / 2, knots, integral[:, j])
+                    for j in range(tau.shape[1])], -1) / dt
+    return t, q, box, dt, resampled
+
+
+def _edge(sos) -> int:
+    """Samples after which the filter's impulse response keeps less than ``EDGE_ENERGY`` of its energy."""
+    length = 256
+    while True:
+        x = np.zeros(length)
+        x[0] = 1.0
+        h = signal.sosfilt(sos, x)
+        tail = np.cumsum((h**2)[::-1])[::-1] / np.sum(h**2)
+        if tail[-1] < EDGE_ENERGY * 1e-2 or length > 1 << 22:
+            return int(np.argmax(tail < EDGE_ENERGY))
+        length *= 4
+
+
+def noise_level(q: np.ndarray, fs: float) -> np.ndarray:
+    """Per-joint white-noise σ of positions ``q`` (N, n) from the spectrum's floor above fs/4 (rad)."""
+    return _spectrum(q, fs)[2]
+
+
+def _band_edge(q: np.ndarray, fs: float) -> tuple[float, float]:
+    """Highest frequency (Hz) where a joint's position spectrum is ``SNR_EDGE`` above its white noise floor, and the bin width."""
+    edge, df, _ = _spectrum(q, fs)
+    return edge, df
+
+
+def _spectrum(q: np.ndarray, fs: float):
+    N = q.shape[0]
+    nper = int(min(N, 2 ** int(np.floor(np.log2(max(N // 4, 16))))))
+    f, P = signal.welch(q, fs=fs, window="blackmanharris", nperseg=nper, detrend="linear", axis=0)
+    top = f >= fs / 4
+    edges, sigma = [], []
+    for j in range(q.shape[1]):
+        floor = float(np.median(P[top, j])) if np.any(top) else 0.0
+        above = np.nonzero(P[:, j] > SNR_EDGE * max(floor, 1e-300))[0]
+        edges.append(float(f[above[-1]]) if above.size else 0.0)
+        sigma.append(np.sqrt(floor * fs / 2))  # one-sided PSD of white noise: sigma^2 / (fs / 2)
+    return max(edges), float(f[1] - f[0]), np.array(sigma)
+
+
+def choose_cutoff(logs, names=None) -> tuple[float, str, bool]:
+    """The default cut-off (Hz) for ``logs``, the reason, and whether any motion was found above the noise.
+
+    As in the module docstring; when no joint of any log moves above its noise
+    floor (a log at rest), the cut-off is 5 Hz (at most 0.2 fs) and the third
+    value is False.
+    """
+    edge, rates, resolution = 0.0, [], 0.0
+    for k, log in enumerate(logs):
+        _, q, _, dt, _ = _uniform(log, f"log {k + 1}" if names is None else names[k])
+        rates.append(1.0 / dt)
+        e, df = _band_edge(q, 1.0 / dt)
+        edge, resolution = max(edge, e), max(resolution, df)
+    fs = min(rates)
+    if edge <= 2 * resolution:
+        fc = min(5.0, 0.2 * fs)
+        return fc, f"no motion above the position-noise floor was found; default {fc:g} Hz", False
+    fc = float(np.clip(2.0 * edge, 1.0, 0.2 * fs))
+    reason = (f"2 x the excitation band edge {edge:.3g} Hz (highest frequency 30 dB above the position-noise floor), "
+              f"within [1 Hz, 0.2 fs]")
+    return fc, reason, True
+
+
+def smooth(log: Log, cutoff: float, *, order: int = ORDER, name: str = "log", reason: str = "given") -> Smoothed:
+    """Zero-phase filtered positions, derivatives and torque of one log (module docstring).
+
+    Raises
+    ------
+    IdentificationError
+        If ``cutoff`` is not in (0, fs/2) or the log is too short for the filter.
+    """
+    t, q, tau_box, dt, resampled = _uniform(log, name)
+    fs = float(f"{1.0 / dt:.12g}")
+    if not (np.isfinite(cutoff) and 0 < cutoff < 0.5 * fs):
+        raise IdentificationError(f"cutoff must be in (0, fs/2) = (0, {0.5 * fs:.6g}) Hz for {name}, got {cutoff!r}")
+    sos = signal.butter(order, cutoff, fs=fs, output="sos")
+    edge = max(_edge(sos), SG_WINDOW)
+    settings = FilterSettings(float(cutoff), int(order), fs, edge, LAG_FACTOR * edge, reason)
+    N = len(t)
+    need = 2 * edge + 2 * settings.lag + 1
+    if N < need:
+        raise IdentificationError(
+            f"{name}: too short: {N} rows ({N * dt:.3g} s); at {fs:.4g} Hz with a {cutoff:.3g} Hz cut-off identification "
+            f"needs at least {need} rows ({need * dt:.3g} s): the filter's transient of {edge} rows is dropped at each end "
+            f"and the standard errors need at least two lag windows of {settings.lag} rows"
+        )
+    q_f = signal.sosfiltfilt(sos, q, axis=0)
+    v = signal.savgol_filter(q_f, SG_WINDOW, SG_ORDER, deriv=1, delta=dt, axis=0)
+    a = signal.savgol_filter(q_f, SG_WINDOW, SG_ORDER, deriv=2, delta=dt, axis=0)
+    tau_f = signal.sosfiltfilt(sos, tau_box, axis=0)
+    keep = slice(edge, N - edge)
+    return Smoothed(name, t[keep], q_f[keep], v[keep], a[keep], tau_f[keep], settings, resampled, sos, (q_f, v, a), keep)

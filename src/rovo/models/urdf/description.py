@@ -1,0 +1,196 @@
+"""The URDF text of an arm: reading, locking joints, attaching a payload, and the texts for Pinocchio and MuJoCo."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+_MOVING = ("revolute", "continuous", "prismatic")
+
+
+def _floats(text, default, n=3):
+    if text is None:
+        return np.array(default, dtype=float)
+    vals = np.array([float(x) for x in text.split()], dtype=float)
+    if vals.shape != (n,):
+        raise ValueError(f"expected {n} numbers, got {text!r}")
+    return vals
+
+
+def _rpy_matrix(rpy) -> np.ndarray:
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+def _matrix_rpy(R) -> tuple[float, float, float]:
+    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
+    if abs(math.cos(pitch)) < 1e-12:  # gimbal lock: put all of the yaw in roll
+        return math.atan2(-R[1, 2], R[1, 1]), pitch, 0.0
+    return math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])
+
+
+def _axis_rotation(axis, angle) -> np.ndarray:
+    a = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+
+
+@dataclass(frozen=True)
+class _Joint:
+    name: str
+    type: str
+    parent: str
+    child: str
+    lower: float
+    upper: float
+    velocity: float
+    effort: float
+    damping: float
+    friction: float
+    mimic: str | None
+
+
+def _joint_info(el) -> _Joint:
+    limit, dyn, mimic = el.find("limit"), el.find("dynamics"), el.find("mimic")
+    jtype = el.get("type", "")
+    get = lambda e, k, d: float(e.get(k, d)) if e is not None and e.get(k) is not None else d  # noqa: E731
+    lower, upper = get(limit, "lower", 0.0), get(limit, "upper", 0.0)
+    if jtype == "continuous" or (jtype in ("revolute", "prismatic") and lower >= upper):
+        lower, upper = -math.inf, math.inf
+    effort = get(limit, "effort", math.inf)
+    velocity = get(limit, "velocity", math.inf)
+    return _Joint(
+        el.get("name"), jtype, el.find("parent").get("link"), el.find("child").get("link"), lower, upper,
+        velocity if velocity > 0 else math.inf, effort if effort > 0 else math.inf,
+        get(dyn, "damping", 0.0), get(dyn, "friction", 0.0), None if mimic is None else mimic.get("joint"),
+    )
+
+
+def _lock_joint(el, info: _Joint) -> float:
+    """Turn joint element ``el`` into a fixed joint at its locked position; return that position."""
+    value = 0.0 if info.lower <= 0.0 <= info.upper else 0.5 * (info.lower + info.upper)
+    origin = el.find("origin")
+    xyz = _floats(None if origin is None else origin.get("xyz"), (0, 0, 0))
+    rpy = _floats(None if origin is None else origin.get("rpy"), (0, 0, 0))
+    axis_el = el.find("axis")
+    axis = _floats(None if axis_el is None else axis_el.get("xyz"), (1, 0, 0))
+    R = _rpy_matrix(rpy)
+    if info.type == "prismatic":
+        xyz = xyz + R @ (axis / np.linalg.norm(axis) * value)
+    elif value != 0.0:
+        R = R @ _axis_rotation(axis, value)
+    for tag in ("axis", "limit", "dynamics", "mimic", "safety_controller", "calibration"):
+        for child in el.findall(tag):
+            el.remove(child)
+    if origin is None:
+        origin = ET.SubElement(el, "origin")
+    origin.set("xyz", " ".join(repr(float(x)) for x in xyz))
+    origin.set("rpy", " ".join(repr(float(x)) for x in _matrix_rpy(R)))
+    el.set("type", "fixed")
+    return value
+
+
+def _read_urdf(path) -> ET.Element:
+    try:
+        p = Path(path)
+    except TypeError as exc:
+        raise ValueError(f"path must be a file path, got {path!r}") from exc
+    if not p.is_file():
+        raise ValueError(f"path: no URDF file at {str(p)!r}")
+    try:
+        root = ET.parse(p).getroot()
+    except ET.ParseError as exc:
+        raise ValueError(f"path: {p} is not valid XML ({exc})") from exc
+    if root.tag != "robot":
+        raise ValueError(f"path: {p} is not a URDF file (root element <{root.tag}>, expected <robot>)")
+    return root
+
+
+@dataclass(frozen=True)
+class _Description:
+    """The arm as read from its URDF: the texts handed to Pinocchio and MuJoCo, and per-joint data."""
+
+    source: str
+    robot_name: str
+    pinocchio_xml: str
+    mujoco_xml: str
+    joints: tuple[_Joint, ...]  # the moving joints, by name lookup
+    locked: dict
+    links: tuple[str, ...]
+
+
+def _describe(path, locked_joints, payload: tuple | None = None) -> _Description:
+    root = _read_urdf(path)
+    infos = {}
+    for el in root.findall("joint"):
+        if el.get("name") is None or el.find("parent") is None or el.find("child") is None:
+            raise ValueError(f"path: {path} has a <joint> without name, parent or child")
+        info = _joint_info(el)
+        if info.type in ("floating", "planar"):
+            raise ValueError(
+                f"path: joint {info.name!r} of {path} is {info.type}: rovo models fixed-base arms of "
+                "revolute, continuous and prismatic joints"
+            )
+        infos[info.name] = info
+    links = tuple(el.get("name") for el in root.findall("link"))
+    lock = set()
+    for info in infos.values():
+        if info.mimic is not None:
+            lock |= {info.name, info.mimic}
+    requested = [] if locked_joints is None else list(locked_joints)
+    unknown = [j for j in requested if j not in infos or infos[j].type not in _MOVING]
+    if unknown:
+        moving = [n for n, i in infos.items() if i.type in _MOVING]
+        raise ValueError(f"locked_joints: {unknown} are not moving joints of the URDF (its moving joints: {moving})")
+    lock |= set(requested)
+    locked = {}
+    for el in root.findall("joint"):
+        name = el.get("name")
+        if name in lock and infos[name].type in _MOVING:
+            locked[name] = _lock_joint(el, infos[name])
+    for link in root.findall("link"):
+        for tag in ("visual", "collision"):
+            for child in link.findall(tag):
+                link.remove(child)
+    for tag in ("transmission", "gazebo", "mujoco"):
+        for child in root.findall(tag):
+            root.remove(child)
+    if payload is not None:
+        _attach_payload(root, *payload)
+    mujoco_xml = ET.tostring(root, encoding="unicode")
+    for el in root.findall("joint"):  # Pinocchio: continuous -> revolute, so that nq == nv
+        if el.get("type") == "continuous":
+            el.set("type", "revolute")
+            limit = el.find("limit")
+            if limit is None:
+                limit = ET.SubElement(el, "limit", effort="0", velocity="0")
+            limit.set("lower", "-1e10")
+            limit.set("upper", "1e10")
+    pinocchio_xml = ET.tostring(root, encoding="unicode")
+    moving = tuple(i for n, i in infos.items() if i.type in _MOVING and n not in locked)
+    return _Description(str(path), root.get("name", Path(path).stem), pinocchio_xml, mujoco_xml, moving, locked, links)
+
+
+def _attach_payload(root, link: str, mass: float, com, inertia) -> None:
+    """Add a fixed link ``rovo_payload`` with the given inertia to ``link`` (URDF conventions)."""
+    el = ET.SubElement(root, "link", name="rovo_payload")
+    inertial = ET.SubElement(el, "inertial")
+    ET.SubElement(inertial, "origin", xyz=" ".join(repr(float(x)) for x in com), rpy="0 0 0")
+    ET.SubElement(inertial, "mass", value=repr(float(mass)))
+    I = np.asarray(inertia, dtype=float)
+    f = lambda x: repr(float(x))  # noqa: E731
+    ET.SubElement(inertial, "inertia", ixx=f(I[0, 0]), ixy=f(I[0, 1]), ixz=f(I[0, 2]),
+                  iyy=f(I[1, 1]), iyz=f(I[1, 2]), izz=f(I[2, 2]))
+    joint = ET.SubElement(root, "joint", name="rovo_payload_joint", type="fixed")
+    ET.SubElement(joint, "parent", link=link)
+    ET.SubElement(joint, "child", link="rovo_payload")
+    ET.SubElement(joint, "origin", xyz="0 0 0", rpy="0 0 0")

@@ -1,0 +1,122 @@
+r"""Building a :class:`~rovo.models.urdf.model.UrdfModel` from a URDF file: :func:`from_urdf`."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .description import _describe
+from .model import UrdfModel, _import_pinocchio
+
+
+def _per_joint(value, name: str, n: int, default: np.ndarray, *, allow_negative=False) -> np.ndarray:
+    if value is None:
+        return np.asarray(default, dtype=float).copy()
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a number or {n} numbers (one per joint), got {value!r}") from exc
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must have {n} entries (one per joint), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)) or (not allow_negative and np.any(arr < 0)):
+        raise ValueError(f"{name} must be finite and >= 0 on every joint, got {arr.tolist()}")
+    return arr
+
+
+def from_urdf(
+    path,
+    *,
+    damping=None,
+    armature=None,
+    payload_link: str | None = None,
+    frame: str | None = None,
+    coulomb=False,
+    coulomb_velocity: float = 0.05,
+    locked_joints=None,
+    name: str | None = None,
+    reference=None,
+    _payload=None,
+) -> UrdfModel:
+    r"""Load a serial arm from its URDF file (module docstring for the model).
+
+    Parameters
+    ----------
+    path : str or Path
+        The URDF file. Mesh files are not read (visual and collision
+        geometry play no part in the dynamics).
+    damping : float or array_like, shape (n,), optional
+        Viscous friction :math:`f_j` (N·m·s/rad); default the URDF's
+        ``<dynamics damping>`` (0 where absent).
+    armature : float or array_like, shape (n,), optional
+        Motor inertia added to :math:`H`'s diagonal (kg·m², reflected through
+        the gear); default 0.
+    payload_link : str, optional
+        Link whose payload parameters are the model's ``unknown`` ones;
+        default the child link of the last moving joint.
+    frame : str, optional
+        Default frame of the kinematics; default ``payload_link``.
+    coulomb : bool or array_like, shape (n,)
+        ``True``: Coulomb friction :math:`f_{c,j}\tanh(\dot q_j/v_s)` with
+        the URDF's ``<dynamics friction>`` (N·m); an array: those levels;
+        ``False`` (default): none.
+    coulomb_velocity : float
+        The smoothing velocity :math:`v_s` (rad/s), > 0.
+    locked_joints : sequence of str, optional
+        Moving joints to make fixed (besides the ``<mimic>`` pairs, which are
+        always locked).
+    name : str, optional
+        Model name (default the URDF's robot name).
+    reference : array_like, shape (n,), optional
+        Reference configuration (default: 0 where it is inside the limits by
+        10 % of the range, else the middle of the range).
+
+    Raises
+    ------
+    ValueError
+        For a missing or invalid file (names ``path``), an unknown
+        ``payload_link``, ``frame`` or ``locked_joints`` entry, a ``damping``,
+        ``armature`` or ``coulomb`` of the wrong length or sign, an arm
+        without moving joints or with a floating or planar joint.
+    ImportError
+        If Pinocchio is not installed (``pip install 'rovo[urdf]'``).
+    """
+    pin = _import_pinocchio()
+    desc = _describe(path, locked_joints, _payload)
+    if not desc.joints:
+        raise ValueError(f"path: {path} has no moving (revolute, continuous or prismatic) joint")
+    try:
+        model = pin.buildModelFromXML(desc.pinocchio_xml)
+    except (RuntimeError, ValueError) as exc:
+        raise ValueError(f"path: Pinocchio cannot build a model from {path}: {exc}") from exc
+    if model.nq != model.nv:
+        raise ValueError(f"path: {path} has joints with more than one configuration variable")
+    n = model.nv
+    by_name = {j.name: j for j in desc.joints}
+    joints = [by_name[j] for j in model.names[1:]]
+    damping = _per_joint(damping, "damping", n, [j.damping for j in joints])
+    armature = _per_joint(armature, "armature", n, np.zeros(n))
+    if coulomb is True:
+        coulomb = np.array([j.friction for j in joints])
+    elif coulomb is False or coulomb is None:
+        coulomb = np.zeros(n)
+    coulomb = _per_joint(coulomb, "coulomb", n, np.zeros(n))
+    if not (isinstance(coulomb_velocity, (int, float)) and math.isfinite(coulomb_velocity) and coulomb_velocity > 0):
+        raise ValueError(f"coulomb_velocity must be finite and > 0 (rad/s), got {coulomb_velocity!r}")
+    if payload_link is None:
+        payload_link = by_name[model.names[n]].child
+    if payload_link not in desc.links:
+        raise ValueError(f"payload_link must be a link of the URDF, got {payload_link!r}; links: {list(desc.links)}")
+    fid = model.getFrameId(payload_link)
+    if fid >= model.nframes or model.frames[fid].parentJoint == 0:
+        raise ValueError(f"payload_link {payload_link!r} is not moved by any joint of the arm")
+    frame = payload_link if frame is None else frame
+    if not isinstance(frame, str) or not model.existFrame(frame):
+        raise ValueError(f"frame must be a link or joint of the URDF, got {frame!r}")
+    if reference is not None:
+        reference = _per_joint(reference, "reference", n, np.zeros(n), allow_negative=True)
+    return UrdfModel(desc, model, damping=damping, coulomb=coulomb, armature=armature,
+                     coulomb_velocity=float(coulomb_velocity), payload_link=payload_link, frame=frame,
+                     name=name, reference=reference)
