@@ -148,13 +148,109 @@ def test_analyse_policies_and_errors():
         st.analyse("puma560-2dof", 2, 20.0, 500.0, [75.0, 35.0], unequal_kd="error", q=COARSE)
     r = st.analyse("puma560-2dof", 2, 20.0, 500.0, [75.0, 35.0], q=COARSE)
     assert r.kd_scalar is False and any("not k_d*I" in n for n in r.result.notes)
-    with pytest.raises(ValueError, match="theorem 6"):
-        st.analyse("puma560-2dof", 6, 20.0)
+    with pytest.raises(ValueError, match="theorem 6 needs Cartesian bounds.*no kinematics"):
+        st.analyse("puma560-2dof", 6, 20.0, 500.0, 50.0, vmax=0.3)
     with pytest.raises(ValueError, match="vmax"):
         st.analyse("puma560-2dof", 3, 20.0, 500.0, 75.0)
     tracking = st.analyse("puma560-2dof", 5, [2.0, 1.5], [1000.0, 300.0], [120.0, 120.0], vmax=2.0, q=COARSE)
     assert tracking.condition_holds and tracking.radius == 0.0  # (4.14a) holds, the ball is empty
     json.dumps(tracking.to_json(), allow_nan=False)
+
+
+# -- Theorem 6: Cartesian bounds of the planar 3-DOF PUMA ----------------------------------
+
+ARM3 = rovo.models.load("puma560-3dof-planar")
+Q3 = workspace_samples(3, points_per_joint=9)  # 45° steps
+
+
+def _sphere(n_points=4000):
+    """Near-uniform unit vectors in R^3 (Fibonacci sphere), half of them enough by symmetry but keep all."""
+    i = np.arange(n_points) + 0.5
+    z = 1 - 2 * i / n_points
+    phi = np.pi * (1 + 5**0.5) * i
+    r = np.sqrt(1 - z**2)
+    return np.stack((r * np.cos(phi), r * np.sin(phi), z), -1)
+
+
+def test_cartesian_bounds_against_direct_computation():
+    from rovo.analysis.bounds import cartesian_bounds, nonsingular_samples
+
+    K = np.array([2.0, 3.0, 5.0])
+    b = cartesian_bounds(ARM3, K, Q3)
+    # the singularity filter is |sin q2| >= 0.3 for this arm (det J = a1 a2 sin q2)
+    keep = np.abs(np.sin(Q3[:, 1])) >= 0.3 - 1e-12
+    assert np.array_equal(nonsingular_samples(ARM3, Q3), Q3[keep])
+    q = Q3[keep]
+    assert b.n_samples == len(q)
+    Hx_eig, Fx_min, sig, jinv = [], [], [], []
+    for qi in q:
+        J, H = ARM3.jacobian(qi), ARM3.H(qi)
+        Ji = np.linalg.solve(J, np.eye(3))
+        Hx = Ji.T @ H @ Ji
+        Hx_eig.append(np.linalg.eigvalsh(Hx))
+        Fx_min.append(np.linalg.eigvalsh(Ji.T @ np.diag([27.4, 4.54, 5.0]) @ Ji)[0])
+        sig.append(np.linalg.eigvalsh(Ji.T @ (np.diag(K) @ H + H @ np.diag(K)) @ Ji)[0] / 2)
+        jinv.append(np.linalg.svd(Ji, compute_uv=False)[0])
+    Hx_eig = np.array(Hx_eig)
+    assert b.m_l == pytest.approx(Hx_eig[:, 0].min(), rel=1e-10)
+    assert b.m_u == pytest.approx(Hx_eig[:, -1].max(), rel=1e-10)
+    assert b.m_f == pytest.approx(min(Fx_min), rel=1e-10)
+    assert b.sigma == pytest.approx(min(sig), rel=1e-10)
+    assert b.j_inv_max == pytest.approx(max(jinv), rel=1e-10)
+    # Property 7 and the Jdot bound by brute force over a dense sphere of unit Cartesian velocities u
+    u = _sphere()
+    m_c, m_j, m_xd = 0.0, 0.0, 0.0
+    for qi, top, ji in zip(q, Hx_eig[:, -1], jinv):
+        J = ARM3.jacobian(qi)
+        Ji = np.linalg.inv(J)
+        v = np.linalg.solve(J, u.T).T  # joint velocities J^-1 u
+        qq = np.broadcast_to(qi, v.shape)
+        c = np.linalg.norm(Ji.T @ ARM3.C(qq, v) @ Ji, ord=2, axis=(-2, -1)).max()
+        jd = np.linalg.norm(ARM3.jacobian_dot(qq, v), ord=2, axis=(-2, -1)).max()
+        m_c, m_j, m_xd = max(m_c, c), max(m_j, jd), max(m_xd, top * ji * jd)
+    # the power method finds the maximum; the sphere gets within its resolution below it
+    assert m_c <= b.m_c * (1 + 1e-9) and m_c == pytest.approx(b.m_c, rel=2e-3)
+    assert m_j <= b.m_jdot * (1 + 1e-9) and m_j == pytest.approx(b.m_jdot, rel=2e-3)
+    assert m_xd <= b.m_xd * (1 + 1e-9) and m_xd == pytest.approx(b.m_xd, rel=2e-3)
+    with pytest.raises(ValueError, match="kinematics"):
+        nonsingular_samples(rovo.models.load("puma560-2dof"), COARSE)
+
+
+def test_analyse_theorem6_uses_cartesian_bounds():
+    from rovo.analysis.bounds import cartesian_bounds
+
+    K, G, B, m_d = [2.0, 2.0, 2.0], [500.0, 500.0, 100.0], [50.0, 50.0, 20.0], 0.314
+    r = st.analyse(ARM3, 6, K, G, B, vmax=m_d, q=Q3)
+    cb = cartesian_bounds(ARM3, K, Q3)
+    assert r.cartesian == cb and r.sigma == cb.sigma and r.bounds.m_u == cb.m_u
+    p_l, p_u = min(cb.m_l, 100.0), max(cb.m_u, 500.0)
+    direct = st.theorem6(sigma=cb.sigma, m_f=cb.m_f, m_c=cb.m_c, p_l=p_l, p_u=p_u, kb=B, m_x=cb.m_xd * m_d, m_d=m_d)
+    assert r.result.radius == direct.radius and r.result.margin == pytest.approx(direct.margin)
+    assert r.result.p_l == p_l and r.result.p_u == p_u
+    assert not r.condition_holds and r.radius == 0.0  # the chapter-5 gains: sigma = 2 m_l is far too small
+    # a fast observer with light damping and a set point (m_d = 0, so m_x = 0): the ball is not empty
+    ok = st.analyse(ARM3, 6, 200.0, 50.0, 1.0, vmax=0.0, q=Q3)
+    cb = ok.cartesian
+    bracket = cb.sigma + cb.m_f - 1.0 / (4 * (1.0 + cb.m_f))
+    assert ok.condition_holds and ok.radius == pytest.approx(
+        math.sqrt(min(cb.m_l, 50.0) / (2 * max(cb.m_u, 50.0))) * bracket / cb.m_c)
+    json.dumps(ok.to_json(), allow_nan=False)
+
+
+def test_cli_theorem6_json():
+    args = ["stability", "--model", "puma560-3dof-planar", "--theorem", "6", "--K", "2,2,2", "--Kp", "500,500,100",
+            "--Kd", "50,50,20", "--vmax", "0.314", "--json"]
+    res = runner.invoke(app, args)
+    assert res.exit_code == 0, res.output
+    p = json.loads(res.stdout)
+    assert p["theorem"] == 6 and p["Kp"] == [500.0, 500.0, 100.0] and p["Kd"] == [50.0, 50.0, 20.0]
+    cart = p["cartesian"]
+    assert p["m_u"] == cart["m_u"] and p["sigma"] == cart["sigma"] and cart["min_det_ratio"] == 0.3
+    assert p["p_u"] == pytest.approx(max(cart["m_u"], 500.0)) and p["p_l"] == pytest.approx(min(cart["m_l"], 100.0))
+    assert p["constants"]["m_x"] == pytest.approx(cart["m_xd"] * 0.314)
+    assert p["condition_holds"] is False and p["radius"] == 0.0
+    table = runner.invoke(app, args[:-1])
+    assert table.exit_code == 0 and "H_x" in table.output and "FAILS" in table.output
 
 
 # -- the empirical region ------------------------------------------------------------------
@@ -174,6 +270,43 @@ def test_empirical_radius_exceeds_analytic_theorem3():
     kd = 2 * math.sqrt(500)
     res = st.analyse("puma560-2dof", 3, 100.0, 500.0, kd, vmax=2.0, q=COARSE, empirical=True,
                      empirical_options=dict(FAST, horizon=2.0))
+    assert res.condition_holds and 0 < res.radius < res.empirical_radius
+
+
+PAYLOAD = rovo.models.load("puma560-2dof-payload")
+
+
+def test_adaptive_initial_errors_map_to_the_state():
+    from rovo.analysis.region import _setup
+
+    setup = _setup(PAYLOAD, 5, 200.0, 100.0, 20.0, 0.5, [0.3, 1.0], [1.0, 0.0], np.pi)
+    assert setup.dim == 7 and setup.a_true.tolist() == [1.25]
+    e0 = np.array([[0.1, -0.2, 0.3, 0.4, 0.05, -0.06, 0.7]])  # (s, x~, q~, a~)
+    q0, v0, vh0, a0 = setup.initial(e0)
+    ref = setup.trajectory(np.zeros(1))
+    q_err = q0 - ref.q[0]
+    assert np.allclose(q_err, [0.05, -0.06])
+    assert np.allclose(v0 - ref.v[0] + q_err, [0.1, -0.2])  # s = qdot~ + q~
+    assert np.allclose(v0 - vh0, [0.3, 0.4]) and np.allclose(a0, [[1.95]])
+    obs4 = _setup(PAYLOAD, 4, 20.0, None, None, 2.0, [0.3, 1.0], [1.0, 0.0], np.pi)
+    q0, v0, vh0, a0 = obs4.initial(np.array([[0.1, -0.2, -0.5]]))
+    assert obs4.dim == 3 and np.allclose(v0 - vh0, [0.1, -0.2]) and np.allclose(a0, [[0.75]])
+    with pytest.raises(ValueError, match="unknown parameters"):
+        empirical_region(rovo.models.load("servo"), 4, 20.0, vmax=1.0)
+
+
+def test_empirical_radius_exceeds_analytic_theorem4():
+    res = st.analyse(PAYLOAD, 4, [20.0, 20.0], vmax=2.0, q=COARSE, empirical=True,
+                     empirical_options=dict(FAST, horizon=2.0))
+    assert res.condition_holds and 0 < res.radius < res.empirical_radius
+    assert res.empirical.max_speed == pytest.approx(2.0, rel=1e-2)
+
+
+def test_empirical_radius_exceeds_analytic_theorem5_with_projection():
+    # Remark 2's box on a9 (that of 4.4) keeps H^ positive definite; without it one of these directions
+    # diverges below the analytic radius (rovo.analysis.region docstring)
+    res = st.analyse(PAYLOAD, 5, 200.0, 100.0, 20.0, vmax=0.5, q=COARSE, empirical=True,
+                     empirical_options=dict(FAST, horizon=8.0, projection=(0.0, 5.0)))
     assert res.condition_holds and 0 < res.radius < res.empirical_radius
 
 
@@ -225,7 +358,8 @@ def test_cli_empirical_json_and_table():
         (["--model", "servo", "--theorem", "1", "--K", "0", "--vmax", "1"], "--K"),
         (["--model", "servo", "--theorem", "1", "--K", "1"], "--vmax"),
         (["--model", "puma560-2dof", "--theorem", "2", "--K", "1", "--Kp", "1", "--Kd", "1,2", "--strict-kd"], "k_d I"),
-        (["--model", "servo", "--theorem", "6", "--K", "1"], "theorem 6"),
+        (["--model", "servo", "--theorem", "6", "--K", "1"], "theorem 6 needs --Kp and --Kd and --vmax"),
+        (["--model", "servo", "--theorem", "6", "--K", "1", "--Kp", "1", "--Kd", "1", "--vmax", "1"], "no kinematics"),
     ],
 )
 def test_cli_errors(args, message):

@@ -238,16 +238,16 @@ def noise(
 @app.command()
 def stability(
     model: str = typer.Option(..., "--model", help="Model name (see rovo.models.load)."),
-    theorem: int = typer.Option(..., "--theorem", help="Theorem of the thesis, 1-5 (6 needs Cartesian bounds, see the docs)."),
+    theorem: int = typer.Option(..., "--theorem", help="Theorem of the thesis, 1-6 (6 needs a model with kinematics, e.g. puma560-3dof-planar)."),
     K: str = typer.Option(..., "--K", help="Observer gains, comma-separated, 1 or n values (1/s)."),
-    K_p: str = typer.Option(None, "--Kp", help="Position gains for theorems 2, 3, 5 (N m/rad)."),
-    K_d: str = typer.Option(None, "--Kd", help="Velocity gains for theorems 2, 3, 5 (N m s/rad); the theorems assume equal entries."),
-    vmax: float = typer.Option(None, "--vmax", help="Velocity bound (rad/s): m_v for theorems 1, 4; m_d (desired velocity) for 3, 5."),
+    K_p: str = typer.Option(None, "--Kp", help="Position gains for theorems 2, 3, 5 (N m/rad); for theorem 6 the Cartesian G of (5.6) (N/m, N/m, N m/rad)."),
+    K_d: str = typer.Option(None, "--Kd", help="Velocity gains for theorems 2, 3, 5 (N m s/rad); for theorem 6 the Cartesian B of (5.6) (N s/m, N s/m, N m s/rad); the theorems assume equal entries."),
+    vmax: float = typer.Option(None, "--vmax", help="Velocity bound: m_v >= |qdot| for theorems 1, 4; m_d >= |qdot_d| for 3, 5 (rad/s); m_d >= |xdot_v| (Cartesian, m/s and rad/s) for 6."),
     gamma: str = typer.Option(None, "--gamma", help="Adaptation gains (diagonal of Gamma) for theorems 4, 5 (default 5)."),
-    beta: float = typer.Option(1e-6, "--beta", help="The theorems' arbitrary constant beta > 0."),
+    beta: float = typer.Option(1e-6, "--beta", help="The theorems' arbitrary constant beta > 0 (theorem 6 has none)."),
     strict_kd: bool = typer.Option(False, "--strict-kd", help="Reject unequal Kd instead of using the diagonal generalisation."),
     printed_constants: bool = typer.Option(False, "--printed-constants", help="Theorem 5 with the printed a, b, c (4.14b-d)."),
-    empirical: bool = typer.Option(False, "--empirical", help="Also measure the region of attraction by simulation (theorems 1-3)."),
+    empirical: bool = typer.Option(False, "--empirical", help="Also measure the region of attraction by simulation (theorems 1-5; 4-5 need unknown parameters, e.g. puma560-2dof-payload)."),
     directions: int = typer.Option(16, help="Random directions of e(0) for --empirical."),
     horizon: float = typer.Option(5.0, help="Length of each simulated run for --empirical (s)."),
     dt: float = typer.Option(0.001, help="Sampling period of the simulated loop for --empirical (s)."),
@@ -255,7 +255,7 @@ def stability(
     r_max: float = typer.Option(1000.0, "--r-max", help="Largest norm of e(0) tried by --empirical."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
 ) -> None:
-    """Gain condition and region of attraction of Theorems 1-5, optionally against simulation."""
+    """Gain condition and region of attraction of Theorems 1-6, optionally against simulation (1-5)."""
     import dataclasses
 
     from . import models
@@ -282,8 +282,8 @@ def stability(
     missing = [names[k] for k in st.NEEDS.get(theorem, ()) if {"Kp": K_p, "Kd": K_d, "vmax": vmax}[k] is None]
     if missing:
         fail(f"theorem {theorem} needs {' and '.join(missing)}")
-    if empirical and theorem not in (1, 2, 3):
-        fail("--empirical is implemented for theorems 1-3 only (rovo.analysis.region does not simulate the adaptive loops of theorems 4-5)")
+    if empirical and theorem not in (1, 2, 3, 4, 5):
+        fail("--empirical is implemented for theorems 1-5 only (rovo.analysis.region does not simulate the force loop of theorem 6)")
     if vmax is not None and not (0 <= vmax < float("inf")):
         fail(f"--vmax must be finite and >= 0, got {vmax}")
     if beta is not None and not (0 < beta < float("inf")):
@@ -300,7 +300,7 @@ def stability(
             with errors.status("simulating the region of attraction", spinner="dots") if not as_json else _nullcontext():
                 region = empirical_region(
                     arm, theorem, result.K, result.Kp, result.Kd, vmax=vmax, directions=directions, seed=seed,
-                    dt=dt, horizon=horizon, r_max=r_max,
+                    dt=dt, horizon=horizon, r_max=r_max, **({"gamma": result.gamma} if theorem in (4, 5) else {}),
                 )
             result = dataclasses.replace(result, empirical=region)
     except (ValueError, FloatingPointError) as exc:
@@ -327,17 +327,21 @@ def _print_stability(result) -> None:
     table = Table(title=f"Theorem {th}: {st.TITLES[th]} — {result.model}", title_justify="left", box=box.SIMPLE_HEAD)
     for h in ("quantity", "value", "meaning"):
         table.add_column(h, justify="right" if h == "value" else "left")
+    cart = th == 6
     rows = [
-        ("m_l", b.m_l, "min eigenvalue of H(q) over the workspace (kg m²)"),
-        ("m_u", b.m_u, "max eigenvalue of H(q) (kg m²)"),
-        ("m_c", b.m_c, "‖C(q,x)‖ ≤ m_c‖x‖ (2.13)"),
-        ("m_f", b.m_f, "min eigenvalue of F (N m s/rad)"),
-        ("sigma", result.sigma, "min over q of λ_min(KH + HK)/2"),
+        ("m_l", b.m_l, "min eigenvalue of H_x = J⁻ᵀHJ⁻¹ over the non-singular workspace (Property 6)" if cart
+         else "min eigenvalue of H(q) over the workspace (kg m²)"),
+        ("m_u", b.m_u, "max eigenvalue of H_x (Property 6)" if cart else "max eigenvalue of H(q) (kg m²)"),
+        ("m_c", b.m_c, "‖J⁻ᵀC(q,J⁻¹x)J⁻¹‖ ≤ m_c‖x‖ (Property 7)" if cart else "‖C(q,x)‖ ≤ m_c‖x‖ (2.13)"),
+        ("m_f", b.m_f, "min eigenvalue of F_x = J⁻ᵀFJ⁻¹" if cart else "min eigenvalue of F (N m s/rad)"),
+        ("sigma", result.sigma, "min over q of λ_min(J⁻ᵀ(KH + HK)J⁻¹)/2" if cart else "min over q of λ_min(KH + HK)/2"),
         ("p_l", res.p_l, "min eigenvalue of the Lyapunov weight P"),
         ("p_u", res.p_u, "max eigenvalue of P"),
         ("sigma needed", res.sigma_required, "the gain condition is sigma > this"),
         ("margin", res.margin, "sigma − sigma needed"),
     ]
+    if cart:
+        rows.append(("m_x", res.constants["m_x"], "‖H_x‖‖J⁻¹‖‖xdot_v‖ times the J̇ bound"))
     for name, value, meaning in rows:
         table.add_row(name, fmt(value), meaning)
     table.add_row("condition", "holds" if res.condition_holds else "FAILS", f"gain condition of Theorem {th}")

@@ -130,6 +130,27 @@ def _starting_directions(n: int, seed: int = 0) -> np.ndarray:
     return dirs / np.linalg.norm(dirs, axis=-1, keepdims=True)
 
 
+def _trilinear_extremum(basis: np.ndarray, iterations: int = 40):
+    r"""Per sample ``m``, :math:`\max_{\|x\|=1}\|\sum_k x_kA_{mk}\|_2` of ``basis`` ``(M, k, a, b)``: ``(value (M,), x (M, k))``.
+
+    The higher-order power method from the best starting direction (module docstring).
+    """
+    n = basis.shape[1]
+    starts = _starting_directions(n)
+    norms = np.linalg.norm(np.einsum("sk,mkij->msij", starts, basis), ord=2, axis=(-2, -1))  # (M, S)
+    x = starts[np.argmax(norms, axis=1)]  # (M, n)
+    for _ in range(iterations):
+        u, _, vh = np.linalg.svd(np.einsum("mk,mkij->mij", x, basis))
+        grad = np.einsum("mi,mkij,mj->mk", u[:, :, 0], basis, vh[:, 0, :])
+        size = np.linalg.norm(grad, axis=-1, keepdims=True)
+        x = np.where(size > 0, grad / np.where(size > 0, size, 1.0), x)
+    final = np.linalg.norm(np.einsum("mk,mkij->mij", x, basis), ord=2, axis=(-2, -1))
+    # the power method never decreases the value, but keep the better of start and end to be safe
+    start_best = norms.max(axis=1)
+    x = np.where((final >= start_best)[:, None], x, starts[np.argmax(norms, axis=1)])
+    return np.maximum(final, start_best), x
+
+
 def coriolis_extremum(model: ArmModel, q: np.ndarray, *, iterations: int = 40):
     r"""Where :math:`\|C(q, x)\|_2` over ``q`` ``(M, n)`` and unit :math:`x` is largest: ``(m_c, q_star, x_star)``.
 
@@ -144,19 +165,7 @@ def coriolis_extremum(model: ArmModel, q: np.ndarray, *, iterations: int = 40):
     basis = np.stack([model.C(q, np.broadcast_to(eye[k], q.shape)) for k in range(n)], 1)  # (M, k, n, n)
     if not np.any(basis):
         return 0.0, q[0].copy(), eye[0].copy()
-    starts = _starting_directions(n)
-    norms = np.linalg.norm(np.einsum("sk,mkij->msij", starts, basis), ord=2, axis=(-2, -1))  # (M, S)
-    x = starts[np.argmax(norms, axis=1)]  # (M, n)
-    for _ in range(iterations):
-        u, _, vh = np.linalg.svd(np.einsum("mk,mkij->mij", x, basis))
-        grad = np.einsum("mi,mkij,mj->mk", u[:, :, 0], basis, vh[:, 0, :])
-        size = np.linalg.norm(grad, axis=-1, keepdims=True)
-        x = np.where(size > 0, grad / np.where(size > 0, size, 1.0), x)
-    final = np.linalg.norm(np.einsum("mk,mkij->mij", x, basis), ord=2, axis=(-2, -1))
-    # the power method never decreases the value, but keep the better of start and end to be safe
-    start_best = norms.max(axis=1)
-    x = np.where((final >= start_best)[:, None], x, starts[np.argmax(norms, axis=1)])
-    value = np.maximum(final, start_best)
+    value, x = _trilinear_extremum(basis, iterations)
     i = int(np.argmax(value))
     return float(value[i]), q[i].copy(), x[i].copy()
 
@@ -200,8 +209,134 @@ def sigma_bound(model: ArmModel, K, q: np.ndarray | None = None) -> float:
     return float(np.linalg.eigvalsh(S)[..., 0].min() / 2.0)
 
 
+# -- Cartesian bounds of Theorem 6 (chapter 5) ---------------------------------------------
+
+DEFAULT_MIN_DET_RATIO = 0.3
+r"""Default singularity margin of :func:`nonsingular_samples`: keep :math:`|\det J(q)| \ge 0.3\max_q|\det J(q)|`.
+
+For the planar 3-DOF PUMA (:math:`\det J = a_1a_2\sin q_2`) this is
+:math:`|\sin q_2| \ge 0.3` (:math:`q_2` at least 17.5° from 0 and π); the
+chapter-5 ellipse, elbow up, has :math:`q_2 \in [1.51, 2.79]` rad,
+:math:`|\sin q_2| \ge 0.34`, so it stays inside this workspace.
+"""
+
+
+def nonsingular_samples(model, q: np.ndarray | None = None, *, min_det_ratio: float = DEFAULT_MIN_DET_RATIO) -> np.ndarray:
+    r"""The samples ``q`` (default :func:`workspace_samples`) away from kinematic singularities.
+
+    Keeps :math:`|\det J(q)| \ge` ``min_det_ratio`` :math:`\cdot\max|\det J|` (the
+    maximum over the same samples), for any model with a square ``jacobian``.
+    The Cartesian bounds grow without limit at a singularity (:math:`J^{-1}`
+    blows up), so Theorem 6 can only be stated on such a reduced workspace,
+    and the bounds are set by the kept samples nearest the margin: on the
+    default 41-per-joint grid (9° steps) the nearest kept :math:`q_2` is 18°
+    (:math:`|\sin q_2| = 0.309`); a grid whose nearest kept :math:`q_2` is further
+    in gives much smaller bounds (25 per joint, 15° steps, keeps 30° and gives
+    :math:`m_u` = 207 instead of 554 kg), so check the grid against the margin.
+    """
+    if not hasattr(model, "jacobian") or not hasattr(model, "jacobian_dot"):
+        raise ValueError(f"model {getattr(model, 'name', model)!r} has no jacobian/jacobian_dot (kinematics)")
+    if not (0.0 < float(min_det_ratio) < 1.0):
+        raise ValueError(f"min_det_ratio must be in (0, 1), got {min_det_ratio!r}")
+    n = model.n_dof
+    q = workspace_samples(n) if q is None else finite_array(q, "q", last_dim=n).reshape(-1, n)
+    J = np.asarray(model.jacobian(q), dtype=float)
+    if J.shape[-2:] != (n, n):
+        raise ValueError(f"Theorem 6 needs a square Jacobian ({n} x {n}), got {J.shape[-2:]}")
+    det = np.abs(np.linalg.det(J))
+    keep = det >= float(min_det_ratio) * det.max()
+    if det.max() <= 0 or not np.any(keep):
+        raise ValueError("every sample is singular (det J = 0)")
+    return q[keep]
+
+
+@dataclass(frozen=True)
+class CartesianBounds:
+    r"""Workspace constants of Theorem 6 over non-singular samples (units of :math:`x`: m, m, rad mixed, as in the thesis).
+
+    Attributes
+    ----------
+    m_l, m_u : float
+        Extreme eigenvalues of :math:`H_x = J^{-T}HJ^{-1}` (Property 6).
+    m_c : float
+        Property 7: :math:`\max_q\max_{\|u\|=1}\|J^{-T}C(q, J^{-1}u)J^{-1}\|_2`.
+    m_f : float
+        :math:`\min_q\lambda_{\min}(F_x)`, :math:`F_x = J^{-T}FJ^{-1}`.
+    sigma : float
+        :math:`\min_q\lambda_{\min}(J^{-T}(KH + HK)J^{-1})/2` for the observer gain ``K``.
+    m_jdot : float
+        :math:`\max_q\max_{\|u\|=1}\|\dot J(q, J^{-1}u)\|_2` (the proof's bound of
+        :math:`\|\tilde{\dot J}\|` per unit :math:`\|\dot{\tilde x}\|`).
+    m_xd : float
+        :math:`\max_q \|H_x\|\,\|J^{-1}\|\,\max_{\|u\|=1}\|\dot J(q, J^{-1}u)\|` (per sample,
+        then maximised); Theorem 6's :math:`m_x` is ``m_xd`` times :math:`m_d`.
+    j_inv_max : float
+        :math:`\max_q\|J^{-1}(q)\|_2`.
+    min_det_ratio : float
+        The singularity margin the samples were filtered with.
+    n_samples : int
+    """
+
+    m_l: float
+    m_u: float
+    m_c: float
+    m_f: float
+    sigma: float
+    m_jdot: float
+    m_xd: float
+    j_inv_max: float
+    min_det_ratio: float
+    n_samples: int
+
+    def model_bounds(self) -> ModelBounds:
+        return ModelBounds(self.m_l, self.m_u, self.m_c, self.m_f, self.n_samples)
+
+
+def cartesian_bounds(model, K, q: np.ndarray | None = None, *, min_det_ratio: float = DEFAULT_MIN_DET_RATIO,
+                     iterations: int = 15) -> CartesianBounds:
+    r""":class:`CartesianBounds` of Theorem 6 for ``model`` (with ``jacobian``, ``jacobian_dot``) and observer gain ``K``.
+
+    ``q`` are candidate samples (default :func:`nonsingular_samples`'s grid), filtered by
+    :func:`nonsingular_samples` with ``min_det_ratio``. Both trilinear norms
+    (:math:`m_c` and the :math:`\dot J` bound) use the power method of
+    :func:`coriolis_extremum` on the bases :math:`J^{-T}C(q, J^{-1}e_k)J^{-1}` and
+    :math:`\dot J(q, J^{-1}e_k)` (both linear in the velocity); 15 iterations
+    agree with 40 to machine precision on the planar 3-DOF PUMA.
+    """
+    n = model.n_dof
+    K = positive_gain(K, "K", n)
+    if K.ndim != 1:
+        raise ValueError(f"K must have shape ({n},), got {K.shape}")
+    q = nonsingular_samples(model, q, min_det_ratio=min_det_ratio)
+    J = np.asarray(model.jacobian(q), dtype=float)
+    Ji = np.linalg.inv(J)
+    JiT = np.swapaxes(Ji, -1, -2)
+    H = model.H(q)
+    Hx = JiT @ H @ Ji
+    eig = np.linalg.eigvalsh((Hx + np.swapaxes(Hx, -1, -2)) / 2)
+    F = np.asarray(model.F, dtype=float)
+    Fx = JiT @ ((F + F.T) / 2) @ Ji
+    S = JiT @ (K[:, None] * H + H * K[None, :]) @ Ji
+    sigma = float(np.linalg.eigvalsh((S + np.swapaxes(S, -1, -2)) / 2)[..., 0].min() / 2.0)
+    m_f = float(np.linalg.eigvalsh(Fx)[..., 0].min())
+    # velocities J^{-1} e_k, one per Cartesian axis k: (M, k, n)
+    v = np.swapaxes(Ji, -1, -2)
+    cbasis = np.stack([JiT @ model.C(q, v[:, k]) @ Ji for k in range(n)], 1)
+    jbasis = np.stack([np.asarray(model.jacobian_dot(q, v[:, k]), dtype=float) for k in range(n)], 1)
+    m_c = 0.0 if not np.any(cbasis) else float(_trilinear_extremum(cbasis, iterations)[0].max())
+    jd = np.zeros(q.shape[0]) if not np.any(jbasis) else _trilinear_extremum(jbasis, iterations)[0]
+    j_inv = np.linalg.norm(Ji, ord=2, axis=(-2, -1))
+    m_xd = float(np.max(eig[..., -1] * j_inv * jd))
+    return CartesianBounds(float(eig[..., 0].min()), float(eig[..., -1].max()), m_c, m_f, sigma, float(jd.max()),
+                           m_xd, float(j_inv.max()), float(min_det_ratio), int(q.shape[0]))
+
+
 __all__ = [
+    "DEFAULT_MIN_DET_RATIO",
     "DEFAULT_POINTS_PER_JOINT",
+    "CartesianBounds",
+    "cartesian_bounds",
+    "nonsingular_samples",
     "ModelBounds",
     "coriolis_bound",
     "coriolis_extremum",

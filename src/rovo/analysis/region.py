@@ -1,4 +1,4 @@
-r"""Empirical region of attraction of the sampled observer loops of Theorems 1–3.
+r"""Empirical region of attraction of the sampled observer loops of Theorems 1–5.
 
 The theorems give *sufficient* balls of initial errors; this module measures
 how far the simulated loop really converges from, to show how conservative
@@ -22,6 +22,41 @@ with ``discretisation="zoh"``, :func:`rovo.simulate` with its RK4 plant):
   (:class:`~rovo.control.ModelBasedTracking`) on the sinusoid above
   (:math:`\|\dot q_d\| \le v_{max} = m_d`); :math:`e = (\tilde x, \dot{\tilde q},
   \tilde q)` relative to :math:`(q_d(0), \dot q_d(0))`.
+* **Theorem 4** — the adaptive observer alone
+  (:class:`~rovo.observers.AdaptiveReducedOrder` without a reference, law
+  (4.3)) on Theorem 1's driven sinusoid; :math:`e = (\tilde x, \tilde a) \in
+  \mathbb R^{n+p}` with :math:`\tilde a = \hat a - a` over the model's ``unknown``
+  parameters, so :math:`\hat a(0) = a + \tilde a(0)`.
+* **Theorem 5** — the adaptive observer-controller: the same estimator with
+  the sinusoid as its reference (law (4.12)) and the adaptive tracking law
+  (4.11) (:class:`~rovo.control.AdaptiveTracking`, :math:`\Lambda = I`);
+  :math:`e = (s, \tilde x, \tilde q, \tilde a)`, :math:`s = \dot{\tilde q} + \tilde q`,
+  so :math:`\dot q(0) = \dot q_d(0) + s(0) - \tilde q(0)`.
+
+For Theorems 4–5 the estimator uses ``discretisation="zoh"`` (as Theorems 1–3)
+and ``law="euler"``: the loop is noise-free, so the bias that
+``"decorrelated"`` removes does not arise, and ``"euler"`` is the direct
+one-step discretisation of the continuous laws the theorems analyse, without
+the decorrelated law's one-sample lag of the regressor (an extra perturbation
+the theorems do not have). By default no box projection is used (the theorems
+have none); the estimator's guard against a non-positive-definite :math:`\hat H`
+stays on. ``projection=(lo, hi)`` adds Remark 2's box (acting from the first
+update; :math:`\hat a(0)` itself is not clipped). This matters for Theorem 5:
+without a box, :math:`\hat a` can wander, within the Lyapunov level set the
+proof allows, to where :math:`\hat H` is nearly singular, and the loop then
+diverges through :math:`\hat H^{-1}` — on ``puma560-2dof-payload`` with
+K = 200, K_p = 100, K_d = 20, m_d = 0.5 one direction fails from
+:math:`\|e(0)\| \approx 2` while the analytic radius is 4.9 (â9 falls to about
+−3.9 kg; the same for dt down to 0.25 ms, so it is not a sampling effect),
+and with the box [0, 5] kg of 4.4 it converges. The proof takes the
+regressor (through :math:`\hat\psi`) as bounded, which needs
+:math:`\hat H` uniformly positive definite: the printed ball is only valid
+with such a projection.
+Γ is ``gamma`` (default 5, as in 4.4). The theorems conclude :math:`\tilde x \to 0`
+(Theorem 5: :math:`s, \tilde x, \tilde q \to 0`) with :math:`\tilde a` only bounded
+(there is no persistent excitation), so convergence is judged on those
+components of :math:`e` alone, while a non-finite or runaway :math:`\hat a` counts as
+divergence.
 
 By default :math:`q_c` and :math:`u` are where the Coriolis bound is attained,
 :math:`\|C(q_c, u)\| = m_c` (:func:`~rovo.analysis.bounds.coriolis_extremum`):
@@ -59,15 +94,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import finite_array, positive_gain, positive_scalar
-from ..control import ModelBasedTracking, PDGravity
+from ..control import AdaptiveTracking, ModelBasedTracking, PDGravity
 from ..control.reference import Reference
 from ..models.base import ArmModel, matvec
-from ..observers import ReducedOrder
+from ..observers import AdaptiveReducedOrder, ParameterAdaptation, ReducedOrder
 from ..sim import RK4Plant, simulate
 from ..trajectories import Step
 from .bounds import coriolis_extremum, workspace_samples
 
-EMPIRICAL_THEOREMS = (1, 2, 3)
+EMPIRICAL_THEOREMS = (1, 2, 3, 4, 5)
+ADAPTIVE_THEOREMS = (4, 5)
+DEFAULT_GAMMA = 5.0
+"""Adaptation gain Γ = γI of the adaptive loops (the γ of 4.4; the same as ``stability.DEFAULT_GAMMA``)."""
 
 
 @dataclass(frozen=True)
@@ -152,6 +190,31 @@ class _GuardedObserver:
 
 
 @dataclass
+class _GuardedAdaptive:
+    """:class:`_GuardedObserver` for the adaptive estimator: a run whose x̂ or â runs away keeps the old â."""
+
+    observer: AdaptiveReducedOrder
+    guard: _Guard
+
+    @property
+    def model(self):
+        return self.observer.model
+
+    def init(self, q0, v0=None):
+        return self.observer.init(q0, v0)
+
+    def estimate_of(self, state):
+        return self.observer.estimate_of(state)
+
+    def step(self, state, q, tau_prev, dt):
+        new, est = self.observer.step(state, q, tau_prev, dt)
+        bad = self.guard.mark(est.v_hat) | self.guard.mark(est.a_hat, capped=False)
+        x_hat = np.where(bad[:, None], 0.0, est.v_hat)
+        a_hat = np.where(bad[:, None], state.a_hat, est.a_hat)
+        return new._replace(x_hat=x_hat, a_hat=a_hat), est._replace(v_hat=x_hat, a_hat=a_hat)
+
+
+@dataclass
 class _GuardedController:
     controller: object
     guard: _Guard
@@ -177,7 +240,7 @@ class EmpiricalRegion:
     below_min : bool
         True if some direction failed already at ``r_min`` (the radius is then reported as 0).
     max_speed : float
-        Largest ``‖q̇(t)‖`` of the run from ``e(0) = 0`` (rad/s); for Theorem 1 it should not exceed ``vmax``.
+        Largest ``‖q̇(t)‖`` of the run from ``e(0) = 0`` (rad/s); for Theorems 1, 4 it should not exceed ``vmax``.
     """
 
     theorem: int
@@ -219,23 +282,36 @@ class _Setup:
     dim: int
     trajectory: object
     controller: object
+    n: int = 0
+    a_true: np.ndarray | None = None  # the unknown parameters' true values (Theorems 4-5)
 
     def initial(self, e0: np.ndarray):
-        n = e0.shape[-1] if self.theorem == 1 else e0.shape[-1] // 3
+        """``(q0, v0, v_hat0, a_hat0)`` for the batch ``e0``; ``a_hat0`` is None for Theorems 1-3."""
+        n = self.n
         ref = self.trajectory(np.zeros(1))
         q_d, v_d = ref.q[0], ref.v[0]
-        if self.theorem == 1:
-            q0 = np.broadcast_to(q_d, e0.shape).copy()
-            v0 = np.broadcast_to(v_d, e0.shape).copy()
-            return q0, v0, v0 - e0
+        rows = (e0.shape[0], n)
+        if self.theorem in (1, 4):
+            q0 = np.broadcast_to(q_d, rows).copy()
+            v0 = np.broadcast_to(v_d, rows).copy()
+            a0 = None if self.theorem == 1 else self.a_true + e0[:, n:]
+            return q0, v0, v0 - e0[:, :n], a0
+        if self.theorem == 5:
+            es, ex, eq = e0[:, :n], e0[:, n : 2 * n], e0[:, 2 * n : 3 * n]
+            v0 = v_d + es - eq  # s = qdot~ + q~
+            return q_d + eq, v0, v0 - ex, self.a_true + e0[:, 3 * n :]
         ex, ev, eq = e0[:, :n], e0[:, n : 2 * n], e0[:, 2 * n :]
         v0 = v_d + ev
-        return q_d + eq, v0, v0 - ex
+        return q_d + eq, v0, v0 - ex, None
 
     def error(self, trace) -> np.ndarray:
+        """Norm of the part of e that the theorem sends to zero (all of it, but ã for Theorems 4-5)."""
         x_tilde = trace.v - trace.v_hat
-        if self.theorem == 1:
+        if self.theorem in (1, 4):
             e = x_tilde
+        elif self.theorem == 5:
+            q_err = trace.q - trace.q_ref
+            e = np.concatenate((trace.v - trace.v_ref + q_err, x_tilde, q_err), axis=-1)
         else:
             e = np.concatenate((x_tilde, trace.v - trace.v_ref, trace.q - trace.q_ref), axis=-1)
         return np.linalg.norm(e, axis=-1)
@@ -243,6 +319,9 @@ class _Setup:
 
 def _setup(model, theorem, K, Kp, Kd, vmax, q_center, direction, omega) -> _Setup:
     n = model.n_dof
+    if theorem in ADAPTIVE_THEOREMS and not getattr(getattr(model, "parameterisation", None), "unknown", ()):
+        raise ValueError(f"theorem {theorem} adapts unknown parameters, and model {model.name!r} has none "
+                         "(use e.g. puma560-2dof-payload)")
     if q_center is None or direction is None:
         _, q_star, x_star = coriolis_extremum(model, workspace_samples(n))
     center = q_star if q_center is None else finite_array(q_center, "q_center", shape=(n,))
@@ -252,31 +331,41 @@ def _setup(model, theorem, K, Kp, Kd, vmax, q_center, direction, omega) -> _Setu
     if not np.linalg.norm(direction) > 0:
         raise ValueError("direction must be non-zero")
     direction = direction / np.linalg.norm(direction)
-    if theorem in (1, 3):
+    if theorem in (1, 3, 4, 5):
         if vmax is None:
             raise ValueError(f"theorem {theorem} needs vmax (rad/s), the speed bound of its trajectory")
         trajectory = Sinusoid(center, direction, float(vmax), positive_scalar(omega, "omega"))
     else:
         trajectory = Step(center)
-    if theorem == 1:
+    if theorem in (1, 4):
         controller = TrajectoryDriver(model)
     else:
         if Kp is None or Kd is None:
             raise ValueError(f"theorem {theorem} needs Kp and Kd")
-        law = PDGravity if theorem == 2 else ModelBasedTracking
+        law = {2: PDGravity, 3: ModelBasedTracking, 5: AdaptiveTracking}[theorem]
         controller = law(model, positive_gain(Kp, "Kp", n), positive_gain(Kd, "Kd", n))
-    return _Setup(theorem, n if theorem == 1 else 3 * n, trajectory, controller)
+    if theorem in ADAPTIVE_THEOREMS:
+        theta = np.asarray(model.parameterisation.theta, dtype=float)
+        a_true = theta[model.parameterisation.unknown_index]
+        p = a_true.size
+        return _Setup(theorem, (n if theorem == 4 else 3 * n) + p, trajectory, controller, n, a_true)
+    return _Setup(theorem, n if theorem == 1 else 3 * n, trajectory, controller, n)
 
 
-def _converges(model, setup, observer, e0, radii, *, dt, horizon, tol, window, vmax):
-    """Simulate the batch ``e0`` ``(B, m)`` plus a zero-error run; convergence of each row, and the zero run's peak speed."""
+def _converges(model, setup, make_observer, e0, radii, *, dt, horizon, tol, window, vmax):
+    """Simulate the batch ``e0`` ``(B, m)`` plus a zero-error run; convergence of each row, and the zero run's peak speed.
+
+    ``make_observer(a_hat0)`` builds the estimator (``a_hat0`` is None but for Theorems 4-5).
+    """
     e_all = np.concatenate((e0, np.zeros((1, setup.dim))))
     r_all = np.concatenate((radii, [0.0]))
     guard = _Guard(1e3 * (1.0 + r_all) + 10.0 * (vmax or 0.0))
-    q0, v0, vh0 = setup.initial(e_all)
+    q0, v0, vh0, a0 = setup.initial(e_all)
+    observer = make_observer(a0)
+    wrap = _GuardedAdaptive if setup.theorem in ADAPTIVE_THEOREMS else _GuardedObserver
     with np.errstate(all="ignore"):
         trace = simulate(
-            model, _GuardedController(setup.controller, guard), _GuardedObserver(observer, guard), setup.trajectory,
+            model, _GuardedController(setup.controller, guard), wrap(observer, guard), setup.trajectory,
             dt=dt, duration=horizon, q0=q0, v0=v0, v_hat0=vh0, seeds=range(len(r_all)),
             plant=_GuardedPlant(RK4Plant(model), guard),
         )
@@ -310,19 +399,24 @@ def empirical_region(
     q_center=None,
     direction=None,
     omega: float = np.pi,
+    gamma=None,
+    projection=None,
 ) -> EmpiricalRegion:
     """Measure the region of attraction of Theorem ``theorem``'s loop (module docstring).
+
+    For Theorems 4–5 the radius covers ‖(x̃, ã)(0)‖ resp. ‖(s, x̃, q̃, ã)(0)‖ (ã in the units of the unknown
+    parameters, e.g. kg), convergence being judged without ã.
 
     Parameters
     ----------
     model : ArmModel
         Plant and observer model (exact, so only the initial error matters).
-    theorem : {1, 2, 3}
-        Which loop.
+    theorem : {1, 2, 3, 4, 5}
+        Which loop (4, 5 need a model with ``unknown`` parameters, e.g. ``puma560-2dof-payload``).
     K, Kp, Kd : array_like, shape (n,) or scalar
-        Observer gain (1/s), and for Theorems 2–3 the PD gains (N·m/rad, N·m·s/rad).
+        Observer gain (1/s), and for Theorems 2, 3, 5 the controller gains (N·m/rad, N·m·s/rad).
     vmax : float
-        Speed bound of the trajectory (rad/s) for Theorems 1 and 3.
+        Speed bound of the trajectory (rad/s) for Theorems 1, 3, 4, 5.
     directions, seed : int
         Number of random directions of ``e(0)`` and their seed.
     dt, horizon : float
@@ -343,6 +437,10 @@ def empirical_region(
         :math:`x` attaining :math:`m_c` there.
     omega : float
         Frequency of the sinusoid (rad/s).
+    gamma : float or array_like, optional
+        Adaptation gain Γ of Theorems 4–5 (default ``DEFAULT_GAMMA``).
+    projection : (lo, hi), optional
+        Box for â of Theorems 4–5 (Remark 2; module docstring); default none.
     """
     if theorem not in EMPIRICAL_THEOREMS:
         raise ValueError(f"the empirical region is implemented for theorems {EMPIRICAL_THEOREMS}, got {theorem!r}")
@@ -356,14 +454,25 @@ def empirical_region(
     if vmax is not None and not (np.isfinite(vmax) and vmax >= 0):
         raise ValueError(f"vmax must be finite and >= 0, got {vmax!r}")
     setup = _setup(model, theorem, K, Kp, Kd, vmax, q_center, direction, omega)
-    observer = ReducedOrder(model, positive_gain(K, "K", model.n_dof), "zoh")
+    K = positive_gain(K, "K", model.n_dof)
+    if theorem in ADAPTIVE_THEOREMS:
+        adaptation = ParameterAdaptation(model, DEFAULT_GAMMA if gamma is None else gamma, projection)
+        reference = setup.trajectory if theorem == 5 else None
+
+        def make_observer(a0):
+            return AdaptiveReducedOrder(adaptation, K, "zoh", "euler", reference, a0)
+    else:
+        fixed = ReducedOrder(model, K, "zoh")
+
+        def make_observer(a0):
+            return fixed
     dirs = np.random.default_rng(seed).standard_normal((int(directions), setup.dim))
     dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
     options = dict(dt=dt, horizon=horizon, tol=tol, window=window, vmax=vmax)
 
     def run(idx, trial):  # trial: (len(idx), P) norms -> (len(idx), P) converged
         e0 = (dirs[idx, None, :] * trial[:, :, None]).reshape(-1, setup.dim)
-        ok, speed = _converges(model, setup, observer, e0, trial.reshape(-1), **options)
+        ok, speed = _converges(model, setup, make_observer, e0, trial.reshape(-1), **options)
         return ok.reshape(trial.shape), speed
 
     grid = np.geomspace(r_min, r_max, int(np.ceil(np.log2(r_max / r_min))) + 1)
@@ -393,4 +502,4 @@ def empirical_region(
     )
 
 
-__all__ = ["EMPIRICAL_THEOREMS", "EmpiricalRegion", "Sinusoid", "TrajectoryDriver", "empirical_region"]
+__all__ = ["DEFAULT_GAMMA", "EMPIRICAL_THEOREMS", "EmpiricalRegion", "Sinusoid", "TrajectoryDriver", "empirical_region"]

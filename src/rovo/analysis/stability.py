@@ -45,9 +45,19 @@ default ``DEFAULT_BETA`` = 1e-6, small so that it barely moves the result):
   HK)J^{-1})/2`, :math:`m_f = \lambda_{\min}(F_x)`, :math:`m_c` of Property 7,
   :math:`m_d \ge \|\dot x_v\|`, :math:`m_x \ge \|H_x\|\|J^{-1}\|\|\dot x_v\|` (times the
   bound of :math:`\dot J` per unit joint velocity, which the proof uses and the
-  statement leaves out). rovo's models have no Jacobians yet (the 3-DOF arm of
-  5.4.1 is not in the registry), so :func:`theorem6` takes these bounds as
-  arguments and :func:`analyse` does not evaluate it. The statement has no
+  statement leaves out). :func:`analyse` computes them for any model with
+  ``jacobian`` and ``jacobian_dot`` (:func:`~rovo.analysis.bounds.cartesian_bounds`)
+  over the default grid (41 per joint) with the near-singular samples removed
+  (:math:`|\det J| \ge 0.3\max|\det J|`, i.e. :math:`|\sin q_2| \ge 0.3` for the
+  planar 3-DOF PUMA; the chapter-5 ellipse has :math:`|\sin q_2| \ge 0.34`):
+  :math:`m_l, m_u` are the eigenvalue bounds of :math:`H_x`, and
+  :math:`m_x = m_d\max_q\|H_x\|\|J^{-1}\|\max_{\|u\|=1}\|\dot J(q, J^{-1}u)\|` (the
+  product taken per sample, valid because the proof bounds the term at each
+  :math:`q`). The gains map as ``K`` = the joint-space observer gain of (5.2),
+  ``Kp`` = :math:`G` and ``Kd`` = :math:`B` of (5.6) (Cartesian: N/m, N/m, N·m/rad
+  and N·s/m, N·s/m, N·m·s/rad), ``vmax`` = :math:`m_d`; :math:`\dot x` and
+  :math:`\xi` mix m, rad and their rates, as in the thesis. :func:`theorem6`
+  still takes bounds as arguments for other uses. The statement has no
   separate gain condition and no :math:`\beta`; the condition reported is that
   the bracket is positive (the ball is not empty). The proof's last two lines
   print :math:`\sqrt{p_l/(3p_u)}` and a ``+`` before the fraction; the statement's
@@ -163,7 +173,8 @@ import numpy as np
 from .._checks import finite_array, positive_gain, positive_scalar
 from ..models import load
 from ..models.base import ArmModel
-from .bounds import ModelBounds, model_bounds, sigma_bound, workspace_samples
+from .bounds import (DEFAULT_MIN_DET_RATIO, CartesianBounds, ModelBounds, cartesian_bounds, model_bounds, sigma_bound,
+                     workspace_samples)
 from .region import EMPIRICAL_THEOREMS, EmpiricalRegion, empirical_region
 
 THEOREMS = (1, 2, 3, 4, 5, 6)
@@ -190,8 +201,10 @@ ERROR_VECTORS = {
 }
 """What each theorem's radius bounds."""
 
-NEEDS = {1: ("vmax",), 2: ("Kp", "Kd"), 3: ("Kp", "Kd", "vmax"), 4: ("vmax",), 5: ("Kp", "Kd", "vmax")}
-"""Inputs each theorem needs besides ``K`` (``vmax`` is m_v for Theorems 1, 4 and m_d for 3, 5)."""
+NEEDS = {1: ("vmax",), 2: ("Kp", "Kd"), 3: ("Kp", "Kd", "vmax"), 4: ("vmax",), 5: ("Kp", "Kd", "vmax"),
+         6: ("Kp", "Kd", "vmax")}
+"""Inputs each theorem needs besides ``K`` (``vmax`` is m_v for Theorems 1, 4, m_d for 3, 5, and the
+Cartesian m_d >= ||xdot_v|| for 6, where ``Kp``, ``Kd`` are G, B of (5.6))."""
 
 
 @dataclass(frozen=True)
@@ -400,7 +413,7 @@ def theorem6(*, sigma, m_f, m_c, p_l, p_u, kb, m_x, m_d) -> TheoremBound:
     coupling = (kappa + (m_x + m_c * m_d) / rho) ** 2 / 4.0
     bracket = sigma + m_f - coupling - m_c * m_d
     return _result(6, sigma, coupling + m_c * m_d - m_f, _ball(math.sqrt(p_l / (2 * p_u)), bracket, m_c), p_l, p_u,
-                   {"coupling": coupling})
+                   {"coupling": coupling, "m_x": float(m_x), "m_d": float(m_d), "bracket": float(bracket)})
 
 
 # -- the analysis of a model -------------------------------------------------------------
@@ -427,6 +440,8 @@ class StabilityResult:
     sigma: float
     result: TheoremBound
     empirical: EmpiricalRegion | None = None
+    cartesian: CartesianBounds | None = None
+    """Theorem 6's Cartesian bounds (then ``bounds`` holds their H_x, Property-7, F_x values)."""
 
     @property
     def condition_holds(self) -> bool:
@@ -479,6 +494,8 @@ class StabilityResult:
             "constants": self.result.constants,
             "notes": list(self.result.notes),
         }
+        if self.cartesian is not None:
+            out["cartesian"] = dict(self.cartesian.__dict__)
         if self.empirical is not None:
             out["empirical_radius"] = self.empirical.radius
             out["conservatism"] = self.conservatism
@@ -524,6 +541,7 @@ def analyse(
     constants: str = "derived",
     empirical: bool = False,
     empirical_options: dict | None = None,
+    min_det_ratio: float = DEFAULT_MIN_DET_RATIO,
 ) -> StabilityResult:
     """Evaluate Theorem ``theorem`` for ``model`` and gains; optionally measure the region by simulation.
 
@@ -531,15 +549,19 @@ def analyse(
     ----------
     model : ArmModel or str
         The arm, or its registry name.
-    theorem : {1, 2, 3, 4, 5}
-        Theorem 6 needs Cartesian bounds rovo's models cannot give yet; call :func:`theorem6`.
+    theorem : {1, 2, 3, 4, 5, 6}
+        Theorem 6 needs a model with ``jacobian`` and ``jacobian_dot``; its bounds are Cartesian
+        (:func:`~rovo.analysis.bounds.cartesian_bounds`), ``Kp``, ``Kd`` are :math:`G`, :math:`B` of (5.6)
+        and ``vmax`` is :math:`m_d \\ge \\|\\dot x_v\\|`; it has no β.
     K : array_like
         Observer gain, diagonal (scalar or ``n`` values, 1/s).
     Kp, Kd : array_like, optional
-        Controller gains (diagonal; N·m/rad, N·m·s/rad) for Theorems 2, 3, 5.
+        Controller gains (diagonal; N·m/rad, N·m·s/rad) for Theorems 2, 3, 5; for Theorem 6 the
+        Cartesian :math:`G` and :math:`B` of (5.6).
     vmax : float, optional
         Velocity bound (rad/s): :math:`m_v \\ge \\|\\dot q\\|` for Theorems 1, 4,
-        :math:`m_d \\ge \\|\\dot q_d\\|` for Theorems 3, 5.
+        :math:`m_d \\ge \\|\\dot q_d\\|` for Theorems 3, 5; for Theorem 6 the Cartesian
+        :math:`m_d \\ge \\|\\dot x_v\\|` (m/s and rad/s).
     gamma : array_like, optional
         Adaptation gain Γ (diagonal) for Theorems 4, 5; default ``DEFAULT_GAMMA``.
     beta : float
@@ -550,24 +572,26 @@ def analyse(
         How to treat a ``Kd`` that is not :math:`k_dI` (module docstring).
     constants : {"derived", "printed"}
         Theorem 5's a, b, c.
+    min_det_ratio : float
+        Theorem 6's singularity margin (:func:`~rovo.analysis.bounds.nonsingular_samples`).
     empirical : bool
-        Also measure the region by simulation (Theorems 1–3,
+        Also measure the region by simulation (Theorems 1–5,
         :func:`~rovo.analysis.region.empirical_region`, with ``empirical_options``).
     """
     arm = load(model) if isinstance(model, str) else model
     if theorem not in THEOREMS:
         raise ValueError(f"theorem must be one of {THEOREMS}, got {theorem!r}")
-    if theorem == 6:
+    if theorem == 6 and not (hasattr(arm, "jacobian") and hasattr(arm, "jacobian_dot")):
         raise ValueError(
-            "theorem 6 needs Cartesian bounds (the Jacobian of the 3-DOF arm of 5.4.1), which rovo's models do not "
-            "have yet; call rovo.analysis.stability.theorem6() with the bounds"
+            f"theorem 6 needs Cartesian bounds, and model {arm.name!r} has no kinematics (jacobian, jacobian_dot); "
+            "use e.g. puma560-3dof-planar, or call rovo.analysis.stability.theorem6() with the bounds"
         )
     if unequal_kd not in ("diagonal", "error"):
         raise ValueError(f"unequal_kd must be 'diagonal' or 'error', got {unequal_kd!r}")
     if empirical and theorem not in EMPIRICAL_THEOREMS:
         raise ValueError(
             f"the empirical region is implemented for theorems {EMPIRICAL_THEOREMS} only "
-            "(rovo.analysis.region does not simulate the adaptive loops of Theorems 4-5)"
+            "(Theorem 6's force loop is not simulated by rovo.analysis.region)"
         )
     n = arm.n_dof
     given = {"Kp": Kp, "Kd": Kd, "vmax": vmax}
@@ -593,9 +617,14 @@ def analyse(
     if Kd is not None and unequal_kd == "error" and not np.all(Kd == Kd[0]):
         raise ValueError(f"the theorems need Kd = k_d I (equal entries), got {Kd.tolist()}")
 
-    qs = workspace_samples(n) if q is None else finite_array(q, "q", last_dim=n).reshape(-1, n)
-    bounds = model_bounds(arm, qs)
-    sigma = sigma_bound(arm, K, qs)
+    cart = None
+    if theorem == 6:
+        cart = cartesian_bounds(arm, K, q, min_det_ratio=min_det_ratio)
+        bounds, sigma = cart.model_bounds(), cart.sigma
+    else:
+        qs = workspace_samples(n) if q is None else finite_array(q, "q", last_dim=n).reshape(-1, n)
+        bounds = model_bounds(arm, qs)
+        sigma = sigma_bound(arm, K, qs)
     common = dict(sigma=sigma, m_f=bounds.m_f, m_c=bounds.m_c)
     p_l, p_u = bounds.m_l, bounds.m_u
     if Kp is not None:
@@ -610,15 +639,23 @@ def analyse(
         res = theorem3(**common, p_l=p_l, p_u=p_u, kd=Kd, m_d=vmax, beta=beta)
     elif theorem == 4:
         res = theorem4(**common, p_l=p_l, p_u=p_u, m_v=vmax, beta=beta)
-    else:
+    elif theorem == 5:
         res = theorem5(**common, m_u=bounds.m_u, p_l=p_l, p_u=p_u, kd=Kd, m_d=vmax, beta=beta, constants=constants)
+    else:
+        res = theorem6(**common, p_l=p_l, p_u=p_u, kb=Kd, m_x=cart.m_xd * vmax, m_d=vmax)
 
     notes = list(res.notes)
     if Kd is not None and not np.all(Kd == Kd[0]):
         notes.append(
-            f"Kd = {Kd.tolist()} is not k_d*I as Theorem {theorem} assumes; the condition and radius use its "
+            f"{'B (Kd)' if theorem == 6 else 'Kd'} = {Kd.tolist()} is not k_d*I as Theorem {theorem} assumes; the condition and radius use its "
             "generalisation to a diagonal Kd (rovo.analysis.stability docstring), which reduces to the printed "
             "formula for equal gains"
+        )
+    if cart is not None:
+        notes.append(
+            f"Theorem 6 bounds are Cartesian (m_l, m_u of H_x, m_c of Property 7, m_f of F_x) over {cart.n_samples} "
+            f"samples with |det J| >= {cart.min_det_ratio:g} max|det J| (away from singularities); Kp = G, Kd = B "
+            f"of (5.6), vmax = m_d >= |xdot_v|, m_x = {res.constants['m_x']:.4g}; Theorem 6 has no beta"
         )
     if bounds.m_c == 0 and res.condition_holds:
         notes.append("m_c = 0 (no Coriolis terms): the region of attraction is the whole space")
@@ -631,10 +668,11 @@ def analyse(
                        res.p_l, res.p_u, res.constants, tuple(notes))
     region = None
     if empirical:
-        region = empirical_region(arm, theorem, K, Kp, Kd, vmax=vmax, **(empirical_options or {}))
+        extra = {"gamma": gamma} if theorem in (4, 5) else {}
+        region = empirical_region(arm, theorem, K, Kp, Kd, vmax=vmax, **extra, **(empirical_options or {}))
     tup = lambda a: None if a is None else tuple(float(x) for x in a)  # noqa: E731
     return StabilityResult(arm.name, int(theorem), tup(K), tup(Kp), tup(Kd), tup(gamma), vmax, beta, bounds,
-                           sigma, res, region)
+                           sigma, res, region, cart)
 
 
 __all__ = [
