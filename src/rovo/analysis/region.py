@@ -190,18 +190,10 @@ class _GuardedObserver:
 
 
 @dataclass
-class _GuardedAdaptive:
+class _GuardedAdaptive(_GuardedObserver):
     """:class:`_GuardedObserver` for the adaptive estimator: a run whose x̂ or â runs away keeps the old â."""
 
     observer: AdaptiveReducedOrder
-    guard: _Guard
-
-    @property
-    def model(self):
-        return self.observer.model
-
-    def init(self, q0, v0=None):
-        return self.observer.init(q0, v0)
 
     def estimate_of(self, state):
         return self.observer.estimate_of(state)
