@@ -133,8 +133,8 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
         )
     result.notes = __doc__.split("\n\n", 1)[1]
     result.figures = [
-        FigureSpec(f"fig4_{k}_{m}_joint{j + 1}.png", f"Fig. 4.{k}: {label}, joint {j + 1}",
-                   (lambda r, m=m, j=j, label=label: figures.joint_response(r.traces[m], j, f"{label}: joint {j + 1}", tracking=True)))
+        figures.joint_response_spec(f"fig4_{k}_{m}_joint{j + 1}.png", f"Fig. 4.{k}: {label}, joint {j + 1}", m, j,
+                                    f"{label}: joint {j + 1}", tracking=True)
         for k, (m, label, j) in enumerate(
             [("observer", "Adaptive observer-controller", 0), ("observer", "Adaptive observer-controller", 1),
              ("slotine-li", "Slotine-Li", 0), ("slotine-li", "Slotine-Li", 1)], start=1)

@@ -13,6 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..sim import Trace  # noqa: E402
+from .result import FigureSpec  # noqa: E402
 
 
 def panel_figure(title: str, panels: list[tuple[str, list[tuple]]]):
@@ -64,6 +65,11 @@ def joint_response(trace: Trace, joint: int, title: str, *, tracking: bool, seed
             ("error v - v_hat (deg/s)", [(t, v - v_hat, "", "r-")]),
         ]
     return panel_figure(title, panels)
+
+
+def joint_response_spec(filename: str, caption: str, method: str, joint: int, title: str, *, tracking: bool) -> FigureSpec:
+    """A :class:`FigureSpec` drawing :func:`joint_response` of one method's trace for one joint."""
+    return FigureSpec(filename, caption, lambda r: joint_response(r.traces[method], joint, title, tracking=tracking))
 
 
 def estimate_error(traces: dict[str, Trace], joint_names=("joint one", "joint two"), title: str = "", seed_index: int = 0):

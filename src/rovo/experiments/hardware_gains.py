@@ -29,7 +29,7 @@ from ..trajectories import HeldSetPoints, Step, quintic_test_trajectory
 from . import figures
 from .chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, step_study_metrics
 from .adaptive import adaptive_metrics, observer_controller
-from .result import ExperimentResult, FigureSpec
+from .result import ExperimentResult
 from ..sim import simulate
 
 NAME = "hardware-gains"
@@ -75,8 +75,8 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
         )
     result.notes = __doc__.split("\n\n", 1)[1]
     result.figures = [
-        FigureSpec(f"hw_{name}_joint{j + 1}.png", f"{name}, joint {j + 1}",
-                   (lambda r, name=name, j=j, tr=tr: figures.joint_response(r.traces[name], j, f"{name}: joint {j + 1}", tracking=tr)))
+        figures.joint_response_spec(f"hw_{name}_joint{j + 1}.png", f"{name}, joint {j + 1}", name, j,
+                                    f"{name}: joint {j + 1}", tracking=tr)
         for name, tr in (("p2p-3.7.1", False), ("tracking-3.7.2", True), ("adaptive-4.5", True)) for j in range(2)
     ]
     return result

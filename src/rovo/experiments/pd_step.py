@@ -22,7 +22,7 @@ from ..trajectories import Step
 from . import figures
 from ..sim import Trace, simulate
 from .chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, step_study_metrics
-from .result import ExperimentResult, FigureSpec, nan_where_diverged
+from .result import ExperimentResult, nan_where_diverged
 
 NAME = "pd-step"
 TITLE = "Point-to-point PD control: filtered difference vs. observer (3.6.2-3.6.3)"
@@ -72,8 +72,8 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
     )
     result.notes = __doc__.split("\n\n", 1)[1]
     result.figures = [
-        FigureSpec(f"fig3_{3 + k}_{m}_joint{j + 1}.png", f"Fig. 3.{3 + k}: {label}, joint {j + 1}",
-                   (lambda r, m=m, j=j, label=label: figures.joint_response(r.traces[m], j, f"{label}: joint {j + 1} step response", tracking=False)))
+        figures.joint_response_spec(f"fig3_{3 + k}_{m}_joint{j + 1}.png", f"Fig. 3.{3 + k}: {label}, joint {j + 1}", m, j,
+                                    f"{label}: joint {j + 1} step response", tracking=False)
         for k, (m, label, j) in enumerate(
             [("filtered-pd", "Numerical differentiation + PD", 0), ("filtered-pd", "Numerical differentiation + PD", 1),
              ("observer-pd", "Observer + PD", 0), ("observer-pd", "Observer + PD", 1)]

@@ -78,16 +78,16 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
     )
     result.notes = __doc__.split("\n\n", 1)[1]
     result.figures = [
-        FigureSpec("fig3_7_ct_joint1.png", "Fig. 3.7: computed torque, joint one",
-                   lambda r: figures.joint_response(r.traces["computed-torque"], 0, "Numerical differentiation + computed torque: joint one", tracking=True)),
-        FigureSpec("fig3_8_ct_joint2.png", "Fig. 3.8: computed torque, joint two",
-                   lambda r: figures.joint_response(r.traces["computed-torque"], 1, "Numerical differentiation + computed torque: joint two", tracking=True)),
+        figures.joint_response_spec("fig3_7_ct_joint1.png", "Fig. 3.7: computed torque, joint one", "computed-torque", 0,
+                                    "Numerical differentiation + computed torque: joint one", tracking=True),
+        figures.joint_response_spec("fig3_8_ct_joint2.png", "Fig. 3.8: computed torque, joint two", "computed-torque", 1,
+                                    "Numerical differentiation + computed torque: joint two", tracking=True),
         FigureSpec("fig3_9_ct_velocity_error.png", "Fig. 3.9: actual minus filtered-difference velocity",
                    lambda r: figures.estimate_error({"filtered difference": r.traces["computed-torque"]}, title="Actual - estimated velocity (computed torque)")),
-        FigureSpec("fig3_10_observer_joint1.png", "Fig. 3.10: observer-based control, joint one",
-                   lambda r: figures.joint_response(r.traces["observer"], 0, "Observer + model-based control: joint one", tracking=True)),
-        FigureSpec("fig3_11_observer_joint2.png", "Fig. 3.11: observer-based control, joint two",
-                   lambda r: figures.joint_response(r.traces["observer"], 1, "Observer + model-based control: joint two", tracking=True)),
+        figures.joint_response_spec("fig3_10_observer_joint1.png", "Fig. 3.10: observer-based control, joint one", "observer", 0,
+                                    "Observer + model-based control: joint one", tracking=True),
+        figures.joint_response_spec("fig3_11_observer_joint2.png", "Fig. 3.11: observer-based control, joint two", "observer", 1,
+                                    "Observer + model-based control: joint two", tracking=True),
         FigureSpec("fig3_12_observer_velocity_error.png", "Fig. 3.12: actual minus observed velocity",
                    lambda r: figures.estimate_error({"observer": r.traces["observer"]}, title="Actual - observed velocity (observer control)")),
     ]
