@@ -65,7 +65,7 @@ def test_streaming_adaptive_observer_equals_functional_form(model):
     t = np.arange(n) * dt
     q = np.column_stack([np.sin(t), 0.5 * np.cos(2 * t)]) + 1e-3 * rng.standard_normal((n, 2))
     tau = np.column_stack([30 + 5 * np.sin(3 * t), 5 * np.cos(t)])
-    obs = rovo.AdaptiveObserver(model, K=[30, 20], gamma=5.0, dt=dt, bounds=(0.0, 5.0))
+    obs = rovo.AdaptiveObserver(model, K=[30, 20], gamma=5.0, dt=dt, bounds=(0.0, 5.0), discretisation="euler")
     functional = AdaptiveReducedOrder(ParameterAdaptation(model, 5.0, (0.0, 5.0)), [30, 20], "euler", "decorrelated")
     obs.reset(q[0], v0=[0.1, -0.1])
     state = functional.init(q[0], np.array([0.1, -0.1]))
@@ -166,10 +166,7 @@ def test_adaptive_observer_alone_converges_under_any_controller(model):
     ctrl_law = ModelBasedTracking(known, [500.0, 500.0], [50.0, 50.0])
     est = AdaptiveReducedOrder(ParameterAdaptation(model, 20.0, (0.0, 5.0)), [30, 20], "zoh", "decorrelated")
 
-    def controller(q_n, estimate: AdaptiveEstimate, ref):
-        return ctrl_law(q_n, estimate.v_hat, ref)
-
-    tr = rovo.simulate(model, controller, est, traj, dt=0.004, duration=6.0, q0=traj(0.0).q, v_hat0=deg(np.array([10.0, -10.0])))
+    tr = rovo.simulate(model, ctrl_law, est, traj, dt=0.004, duration=6.0, q0=traj(0.0).q, v_hat0=deg(np.array([10.0, -10.0])))
     err = np.abs(tr.v_hat - tr.v)[0]
     assert err[-500:].max() < 0.01 * np.abs(tr.v).max()
     assert abs(tr.extras["a_hat"][0, -1, 0] - 1.25) < 0.1

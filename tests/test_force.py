@@ -161,8 +161,8 @@ def test_force_observer_is_the_observer_with_the_contact_torque_removed():
     obs = ReducedOrder(MODEL, [2.0, 2.0, 2.0], "euler")
     state = obs.init(np.array([1.0, 2.0, -2.5]), np.array([0.1, 0.0, -0.1]))
     q, tau, f = np.array([1.001, 2.0, -2.501]), np.array([30.0, 5.0, 1.0]), np.array([19.6, 0.0, 0.0])
-    _, with_force = obs.step(state, q, tau, 0.0025, f_ext=f)
-    _, by_hand = obs.step(state, q, tau - MODEL.jacobian(state.q_prev).T @ f, 0.0025)
+    with_force = obs.step(state, q, tau, 0.0025, f_ext=f)[1].v_hat
+    by_hand = obs.step(state, q, tau - MODEL.jacobian(state.q_prev).T @ f, 0.0025)[1].v_hat
     np.testing.assert_allclose(with_force, by_hand, atol=1e-14)
     stream = rovo.ReducedOrderObserver(MODEL, K=[2.0, 2.0, 2.0], dt=0.0025, discretisation="euler")
     stream.reset(state.q_prev, v0=state.x_hat)

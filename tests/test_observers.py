@@ -49,7 +49,7 @@ def run_functional(est, q_meas, tau, dt, v0=None):
     state = est.init(q_meas[0], v0)
     out = [np.zeros_like(q_meas[0]) if v0 is None else np.broadcast_to(v0, q_meas[0].shape)]
     for i in range(1, len(q_meas)):
-        state, v_hat = est.step(state, q_meas[i], tau[i - 1], dt)
+        state, (v_hat,) = est.step(state, q_meas[i], tau[i - 1], dt)
         out.append(v_hat)
     return np.array(out)
 
@@ -141,7 +141,7 @@ def test_euler_update_is_3_4a():
     np.testing.assert_allclose(got, expected, rtol=1e-13, atol=1e-13)
     # the functional form agrees
     state = ReducedOrder(PUMA, K, "euler").init(q_prev, x_prev)
-    _, v_hat = ReducedOrder(PUMA, K, "euler").step(state, q_now, tau_prev, DT)
+    _, (v_hat,) = ReducedOrder(PUMA, K, "euler").step(state, q_now, tau_prev, DT)
     np.testing.assert_allclose(v_hat, expected, rtol=1e-13, atol=1e-13)
 
 
@@ -422,11 +422,11 @@ def test_variable_dt_matches_functional_step(disc):
     state = func.init(q_meas[0])
     for i in range(1, len(t)):
         got = obs.update(q_meas[i], tau[i - 1], dt=dts[i - 1])
-        state, expected = func.step(state, q_meas[i], tau[i - 1], dts[i - 1])
+        state, (expected,) = func.step(state, q_meas[i], tau[i - 1], dts[i - 1])
         np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
     # the default dt is used again when none is given
     got = obs.update(q_meas[-1], tau[-1])
-    _, expected = func.step(state, q_meas[-1], tau[-1], 0.004)
+    _, (expected,) = func.step(state, q_meas[-1], tau[-1], 0.004)
     np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
     # and the estimate tracks the true velocity on the irregular grid
     assert np.max(np.abs(np.asarray(state.x_hat) - v[-1])) < 0.2
@@ -443,5 +443,5 @@ def test_variable_dt_baselines_match_functional(idx):
     state = func.init(q[0], np.zeros(2))
     for i in range(1, 101):
         got = est.update(q[i], dt=dts[i - 1])
-        state, expected = func.step(state, q[i], None, dts[i - 1])
+        state, (expected,) = func.step(state, q[i], None, dts[i - 1])
         np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)

@@ -10,7 +10,8 @@ import pytest
 
 import rovo
 from rovo.logs import Log, LogError, read_log, read_velocities, write_log, write_velocities
-from rovo.offline import METHODS, estimate_velocities
+from rovo.observers import REGISTRY
+from rovo.offline import estimate_velocities
 
 K_OBS = [2.0, 1.5]
 
@@ -164,7 +165,7 @@ def test_unknown_method_lists_the_methods(model, log):
     with pytest.raises(ValueError) as info:
         estimate_velocities(model, log, "kalman")
     msg = str(info.value)
-    assert "'kalman'" in msg and all(repr(m) in msg for m in METHODS)
+    assert "'kalman'" in msg and all(m in msg for m in REGISTRY)
 
 
 @pytest.mark.parametrize(
@@ -174,7 +175,7 @@ def test_unknown_method_lists_the_methods(model, log):
         ({"K": [2.0, 1.5, 1.0]}, "K must have 2 entries"),
         ({"K": K_OBS, "discretisation": "rk4"}, "discretisation must be one of"),
         ({"K": K_OBS, "v0": [0.0, np.nan]}, "v0 must be finite"),
-        ({"K": K_OBS, "v0": [0.0]}, r"v0 must have shape \(2,\)"),
+        ({"K": K_OBS, "v0": [0.0]}, "v0 must have 2 entries"),
     ],
 )
 def test_bad_options(model, log, kwargs, words):
@@ -185,9 +186,9 @@ def test_bad_options(model, log, kwargs, words):
 def test_unstable_euler_step_names_the_sample(model):
     t = np.array([0.0, 0.004, 0.008, 0.05, 0.054])
     log = Log(t, np.zeros((5, 2)), np.zeros((5, 2)))
-    with pytest.raises(ValueError, match=r"K \* dt < 2.*sample 3 \(t = 0\.05 s\)"):
+    with pytest.raises(ValueError, match=r"K \* dt < 1.5.*sample 3 \(t = 0\.05 s\)"):
         estimate_velocities(model, log, "observer", K=[100, 100], discretisation="euler")
-    with pytest.raises(ValueError, match=r"K_f \* dt < 2.*sample 3"):
+    with pytest.raises(ValueError, match=r"K_f \* dt < 1.5.*sample 3"):
         estimate_velocities(model, log, "filtered-difference", K_f=50)
     # ZOH is stable for any gain and interval.
     assert np.all(np.isfinite(estimate_velocities(model, log, "observer", K=[100, 100])))

@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 
 import control
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -67,13 +69,13 @@ def exact_run(model, n_steps, dt, v0=0.0, torque=lambda t: 3.0 * math.sin(2 * ma
     return t, q, v, u
 
 
-def run_functional(est, q, u, dt, v0, **init):
+def run_functional(est, q, u, dt, v0):
     """Estimates over a log; q, u shaped (N, ..., 1); dt a float or one per interval."""
     dts = np.broadcast_to(dt, (len(q) - 1,))
-    state = est.init(q[0], v0, **init)
+    state = est.init(q[0], v0)
     out = [np.broadcast_to(np.asarray(v0, dtype=float), q[0].shape).copy()]
     for i in range(1, len(q)):
-        state, v_hat = est.step(state, q[i], u[i - 1], float(dts[i - 1]))
+        state, (v_hat,) = est.step(state, q[i], u[i - 1], float(dts[i - 1]))
         out.append(v_hat)
     return np.array(out)
 
@@ -235,7 +237,7 @@ def test_full_order_repeated_pole_error_is_second_order_and_overshoots(model):
 
     eps = 0.1
     for delta in (0.0, 0.02):
-        err = v - run_functional(obs, q, u, dt, v[0] - eps, q_hat0=q[0] - delta)
+        err = v - run_functional(replace(obs, position_offset=delta), q, u, dt, v[0] - eps)
         # exactly the sampled error dynamics ...
         e = np.array([delta, eps])
         Phi = obs.error_matrix(dt)
@@ -312,11 +314,12 @@ def test_streaming_equals_functional(kind, disc):
     model = SERVOS[0]
     t, q, v, u = noisy_log(model)
     if kind == "full":
-        func, stream, init = LinearFullOrder.from_poles(model, [-20, -25], disc), LinearFullOrderObserver.from_poles(model, [-20, -25], DT, discretisation=disc), {"q_hat0": q[0] - 0.01}
+        func = replace(LinearFullOrder.from_poles(model, [-20, -25], disc), position_offset=0.01)
+        stream, init = LinearFullOrderObserver.from_poles(model, [-20, -25], DT, discretisation=disc), {"q_hat0": q[0] - 0.01}
     else:
         func, stream, init = LinearReducedOrder.from_pole(model, -20, disc), LinearReducedOrderObserver.from_pole(model, -20, DT, discretisation=disc), {}
     a = run_streaming(stream, q, u, [0.1], **init)
-    b = run_functional(func, q, u, DT, [0.1], **init)
+    b = run_functional(func, q, u, DT, [0.1])
     assert a.shape == (5001, 1)
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
     # a working estimator: after the transient the error is noise-sized

@@ -20,7 +20,8 @@ pin = pytest.importorskip("pinocchio")
 import rovo  # noqa: E402
 from rovo.models.urdf import example_robot, from_urdf, payload_parameters  # noqa: E402
 from rovo.observers import ReducedOrder, ReducedOrderObserver  # noqa: E402
-from rovo.observers.reduced_order import STIFF_THRESHOLD, fdyn_damped, stiffness  # noqa: E402
+from rovo.models.base import ArmModel  # noqa: E402
+from rovo.observers.reduced_order import STIFF_THRESHOLD, stiffness  # noqa: E402
 from test_models import _torque, states  # noqa: E402
 
 PUMA_URDF = Path(__file__).parent / "data" / "puma560_2dof.urdf"
@@ -254,12 +255,16 @@ def _log_of(model, dt, q0, amplitude_deg=15.0, duration=2.5, sigma_deg=0.0818):
 
 
 def _stream(model, trace, disc):
-    obs = ReducedOrderObserver(model, 10.0, trace.dt, discretisation=disc)
-    out = [obs.reset(trace.q_meas[0, 0])]
-    with np.errstate(all="ignore"):
+    """The streaming estimate over the trace; rows after a divergence (FloatingPointError) are inf."""
+    obs = ReducedOrderObserver(model, 10.0, trace.dt, discretisation=disc, allow_stiff=True)
+    out = np.full((len(trace.t), model.n_dof), np.inf)
+    out[0] = obs.reset(trace.q_meas[0, 0])
+    try:
         for i in range(1, len(trace.t)):
-            out.append(obs.update(trace.q_meas[0, i], trace.tau[0, i - 1]))
-    return np.array(out)
+            out[i] = obs.update(trace.q_meas[0, i], trace.tau[0, i - 1])
+    except FloatingPointError:
+        pass
+    return out
 
 
 STIFF = [("ur5", 0.002, (0.0, -1.2, 1.5, -1.8, -1.57, 0.0)), ("panda", 0.001, (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785))]
@@ -281,6 +286,9 @@ def test_explicit_updates_diverge_on_a_damped_arm_and_semi_implicit_does_not(nam
     # stable and accurate: the noise floor K sigma is 0.014 rad/s
     assert np.all(rms["semi-implicit"] < 0.025), rms["semi-implicit"]
     np.testing.assert_array_equal(rms["auto"], rms["semi-implicit"])
+    for disc in ("euler", "zoh"):  # refused without the override, naming the number and the rule that works
+        with pytest.raises(ValueError, match=r"diverges on this arm.*= \d.*'semi-implicit'"):
+            ReducedOrderObserver(model, 10.0, dt, discretisation=disc)
 
 
 def test_auto_is_zoh_on_the_thesis_arms_and_on_undamped_urdfs():
@@ -296,8 +304,8 @@ def test_semi_implicit_equals_zoh_without_friction_and_streaming_equals_function
     model = from_urdf(PUMA_URDF, damping=0.0, armature=[4.71, 0.83])
     rng = np.random.default_rng(8)
     q_prev, x, tau, q = rng.uniform(-1, 1, (4, 2))
-    si = ReducedOrder(model, [20.0, 5.0], "semi-implicit").step(ReducedOrder(model, [20.0, 5.0]).init(q_prev, x), q, tau, 0.004)[1]
-    zoh = ReducedOrder(model, [20.0, 5.0], "zoh").step(ReducedOrder(model, [20.0, 5.0]).init(q_prev, x), q, tau, 0.004)[1]
+    si = ReducedOrder(model, [20.0, 5.0], "semi-implicit").step(ReducedOrder(model, [20.0, 5.0]).init(q_prev, x), q, tau, 0.004)[1].v_hat
+    zoh = ReducedOrder(model, [20.0, 5.0], "zoh").step(ReducedOrder(model, [20.0, 5.0]).init(q_prev, x), q, tau, 0.004)[1].v_hat
     np.testing.assert_allclose(si, zoh, rtol=1e-12, atol=1e-12)
     damped = MODELS["puma-urdf"]
     trace = _log_of(damped, 0.004, np.array([0.3, 0.5]), duration=1.0)
@@ -305,7 +313,7 @@ def test_semi_implicit_equals_zoh_without_friction_and_streaming_equals_function
     obs = ReducedOrderObserver(damped, [20.0, 5.0], 0.004, discretisation="semi-implicit")
     state, _ = func.init(trace.q_meas[:, 0]), obs.reset(trace.q_meas[0, 0])
     for i in range(1, len(trace.t)):
-        state, x_f = func.step(state, trace.q_meas[:, i], trace.tau[:, i - 1], 0.004)
+        state, (x_f,) = func.step(state, trace.q_meas[:, i], trace.tau[:, i - 1], 0.004)
         np.testing.assert_allclose(obs.update(trace.q_meas[0, i], trace.tau[0, i - 1]), x_f[0], rtol=1e-10, atol=1e-10)
 
 
@@ -315,7 +323,8 @@ def test_fdyn_damped_is_the_solve_with_added_inertia():
     q, v, tau, e = rng.uniform(-1, 1, (4, 2))
     e = np.abs(e)
     dense = np.linalg.solve(model.H(q) + np.diag(e), tau - model.bias(q, v))
-    np.testing.assert_allclose(fdyn_damped(model, q, v, tau, e), dense, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(model.fdyn_damped(q, v, tau, e), dense, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(ArmModel.fdyn_damped(model, q, v, tau, e), dense, rtol=1e-12, atol=1e-12)  # the default
     np.testing.assert_allclose(model.fdyn_damped_point(q.tolist(), v.tolist(), tau.tolist(), e.tolist()), dense, rtol=1e-12)
 
 

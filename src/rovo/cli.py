@@ -105,44 +105,93 @@ def run(
             console.print(f"report: {report}", highlight=False)
 
 
-@app.command()
-def estimate(
-    log: Path = typer.Argument(..., help="CSV log with header t,q1..qn,tau1..taun (s, rad, N m)."),
-    model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
-    urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo[urdf])."),
-    damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
-    armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
-    method: str = typer.Option("observer", help="observer | filtered-difference | difference."),
-    K: str = typer.Option(None, "--K", help="Observer gains, 1 or n comma-separated values (1/s)."),
-    K_f: str = typer.Option(None, "--Kf", help="Filter gains for filtered-difference, 1 or n comma-separated values (1/s)."),
-    discretisation: str = typer.Option("auto", help="Observer update: auto | zoh | semi-implicit | euler."),
-    output: Path = typer.Option(..., "-o", "--output", help="Output CSV t,v1..vn (rad/s)."),
-) -> None:
-    """Estimate joint velocities from a logged run and write them as CSV."""
+def load_arm(model: str | None, urdf: Path | None, damping: str | None, armature: str | None):
+    """The arm of a command taking ``--model NAME`` or ``--urdf PATH`` (with ``--damping``, ``--armature``)."""
     from . import models
-    from .logs import LogError, read_log, write_velocities
-    from .offline import estimate_velocities
 
     if (model is None) == (urdf is None):
-        fail("give exactly one of --model NAME and --urdf ARM.urdf")
+        fail("give exactly one of --model NAME and --urdf PATH")
     if urdf is None and (damping is not None or armature is not None):
         fail("--damping and --armature apply only with --urdf")
     one_or_all = lambda values: values[0] if values is not None and len(values) == 1 else values  # noqa: E731
     try:
-        if urdf is not None:
-            options = {"damping": one_or_all(parse_floats(damping, "--damping")),
-                       "armature": one_or_all(parse_floats(armature, "--armature"))}
-            arm = models.from_urdf(urdf, **{k: v for k, v in options.items() if v is not None})
-        else:
-            arm = models.load(model)
-        data = read_log(log, arm.n_dof)
-        v = estimate_velocities(
-            arm, data, method, K=one_or_all(parse_floats(K, "--K")), K_f=one_or_all(parse_floats(K_f, "--Kf")),
-            discretisation=discretisation,
-        )
-        write_velocities(output, data.t, v)
-    except ImportError as exc:
+        if model is not None:
+            return models.load(model)
+        options = {"damping": one_or_all(parse_floats(damping, "--damping")),
+                   "armature": one_or_all(parse_floats(armature, "--armature"))}
+        return models.from_urdf(urdf, **{k: v for k, v in options.items() if v is not None})
+    except (ValueError, ImportError) as exc:
         fail(str(exc))
+
+
+def estimator_keywords(method: str, params: list[str], aliases: dict[tuple[str, str], str | None]) -> dict:
+    """The keywords of ``--param NAME=VALUE`` items and of the alias options for ``method``.
+
+    ``aliases`` maps ``(keyword, option)``, e.g. ``("K_f", "--Kf")``, to the option's text.
+    """
+    from .observers import get
+
+    spec = get(method)
+    given = {}
+    items = [item.partition("=") for item in params or []]
+    for name, sep, value in items:
+        if not sep or not name.strip():
+            fail(f"--param must be NAME=VALUE[,VALUE...], got {name + sep + value!r}")
+    entries = [(n.strip(), f"--param {n.strip()}", v) for n, _, v in items]
+    entries += [(name, option, v) for (name, option), v in aliases.items() if v is not None]
+    for name, label, value in entries:
+        if name in given:
+            fail(f"{name} is given twice (by --param and its alias option)")
+        given[name] = spec.parse(name, value, label)
+    return given
+
+
+def print_methods() -> None:
+    """``rovo estimate --list-methods``: the registry with each method's needs and parameters."""
+    from .observers import REGISTRY
+
+    for name, spec in REGISTRY.items():
+        needs = ", ".join(k for k, v in (("model", spec.needs_model), ("torque", spec.needs_torque),
+                                         ("contact force", spec.accepts_f_ext)) if v) or "positions only"
+        console.print(f"[bold]{name}[/bold]  {spec.summary}  (uses {needs})", highlight=False)
+        for line in spec.describe():
+            console.print(f"    {line}", highlight=False, markup=False)
+
+
+@app.command()
+def estimate(
+    log: Path = typer.Argument(None, help="CSV log with header t,q1..qn,tau1..taun (s, rad, N m)."),
+    model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
+    urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo\\[urdf])."),
+    damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
+    armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
+    method: str = typer.Option("observer", help="A registered estimator (see --list-methods)."),
+    param: list[str] = typer.Option(None, "--param", help="NAME=VALUE[,VALUE...]: a parameter or option of the method (repeatable)."),
+    K: str = typer.Option(None, "--K", help="Alias of --param K=...: observer gains, 1 or n values (1/s)."),
+    K_f: str = typer.Option(None, "--Kf", help="Alias of --param K_f=...: filter gains, 1 or n values (1/s)."),
+    discretisation: str = typer.Option(None, help="Alias of --param discretisation=...: auto | zoh | semi-implicit | euler."),
+    output: Path = typer.Option(None, "-o", "--output", help="Output CSV t,v1..vn (rad/s)."),
+    list_methods: bool = typer.Option(False, "--list-methods", help="List the registered estimators and their parameters, and exit."),
+) -> None:
+    """Estimate joint velocities from a logged run and write them as CSV."""
+    from .logs import LogError, read_log, write_velocities
+    from .offline import estimate_velocities
+
+    if list_methods:
+        print_methods()
+        return
+    if log is None or output is None:
+        fail("give a LOG file and -o OUTPUT.csv (or --list-methods)")
+    try:
+        keywords = estimator_keywords(method, param, {("K", "--K"): K, ("K_f", "--Kf"): K_f,
+                                                      ("discretisation", "--discretisation"): discretisation})
+    except ValueError as exc:
+        fail(str(exc))
+    arm = load_arm(model, urdf, damping, armature)
+    try:
+        data = read_log(log, arm.n_dof)
+        v = estimate_velocities(arm, data, method, **keywords)
+        write_velocities(output, data.t, v)
     except (LogError, ValueError, FloatingPointError) as exc:
         fail(str(exc))
     console.print(f"wrote {len(data.t)} estimates to {output}", highlight=False)
@@ -424,25 +473,6 @@ def tune(
     console.print(f"results: {folder}", highlight=False)
 
 
-def _identify_model(model: str | None, urdf: Path | None, damping: str | None, armature: str | None):
-    """The arm for `rovo identify`: exactly one of --model and --urdf."""
-    from . import models
-
-    if (model is None) == (urdf is None):
-        fail("give exactly one of --model NAME and --urdf PATH")
-    if urdf is None and (damping is not None or armature is not None):
-        fail("--damping and --armature apply only with --urdf")
-    one_or_all = lambda values: values[0] if values is not None and len(values) == 1 else values  # noqa: E731
-    try:
-        if model is not None:
-            return models.load(model)
-        options = {"damping": one_or_all(parse_floats(damping, "--damping")),
-                   "armature": one_or_all(parse_floats(armature, "--armature"))}
-        return models.from_urdf(urdf, **{k: v for k, v in options.items() if v is not None})
-    except (ValueError, ImportError) as exc:
-        fail(str(exc))
-
-
 def _parse_settings(text: str | None, arm) -> dict[str, float]:
     """``"a9=2,f1=30"`` -> ``{"a9": 2.0, "f1": 30.0}``, names checked against the model."""
     if text is None:
@@ -488,7 +518,7 @@ def identify_command(
     from .identification import IdentificationError, identify, predict
     from .logs import LogError
 
-    arm = _identify_model(model, urdf, damping, armature)
+    arm = load_arm(model, urdf, damping, armature)
     logs = logs or []
     synth_options = {"--logs": n_logs, "--duration": duration, "--rate": rate, "--sigma-deg": sigma_deg, "--seed": seed, "--set": set_}
     if synthesize:

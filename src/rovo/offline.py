@@ -29,89 +29,116 @@ array([[0., 0.],
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
-from ._checks import choice, positive_gain
 from .logs import Log
 from .models.base import ArmModel
-from .observers import BackwardDifferenceEstimator, FilteredDifferenceEstimator, ReducedOrderObserver
-from .observers.reduced_order import DISCRETISATIONS
+from .observers import REGISTRY, get
+from .observers.base import EXPLICIT_LIMIT
 
-__all__ = ["METHODS", "estimate_velocities"]
-
-#: Estimation methods and the gain option each one needs.
-METHODS = {
-    "observer": "K",
-    "filtered-difference": "K_f",
-    "difference": None,
-}
+__all__ = ["LogEstimate", "estimate_log", "estimate_velocities"]
 
 
-def _check_gains(method: str, K, K_f) -> None:
-    given = {"K": K is not None, "K_f": K_f is not None}
-    needed = METHODS[method]
-    if needed is not None and not given[needed]:
-        raise ValueError(f"method {method!r} needs {needed}")
-    for option, is_given in given.items():
-        if is_given and option != needed:
-            uses = f"it uses {needed}" if needed else "it has no gain"
-            raise ValueError(f"method {method!r} does not use {option} ({uses})")
+class LogEstimate(NamedTuple):
+    """The estimate at every row of a log: ``v_hat`` ``(N, n)`` (rad/s) and the estimator's other outputs, ``(N, k)`` each."""
+
+    v_hat: np.ndarray
+    extras: dict
 
 
-def _check_stable_steps(gain: np.ndarray, option: str, dt: np.ndarray, t: np.ndarray, what: str) -> None:
-    """Reject an Euler-type update whose ``gain * dt`` reaches 2 on some interval, naming the sample."""
-    if dt.size == 0:
-        return
-    kdt = np.max(gain) * dt
-    if np.max(kdt) >= 2.0:
-        i = int(np.argmax(kdt >= 2.0))
-        raise ValueError(
-            f"{what} needs {option} * dt < 2 on every interval, but the interval of {dt[i]:.6g} s "
-            f"before sample {i + 1} (t = {t[i + 1]:.6g} s) gives {option} * dt = {kdt[i]:.3g}; "
-            f"use a smaller gain{' or discretisation=' + repr('zoh') if option == 'K' else ''}"
-        )
+def _check_stable_intervals(estimator, t: np.ndarray, dt: np.ndarray) -> None:
+    """Reject an explicit update whose ``gain * dt`` reaches the limit on some interval, naming the sample."""
+    for name, gain in estimator.explicit_gains().items():
+        if dt.size == 0:
+            return
+        kdt = float(np.max(gain)) * dt
+        if np.max(kdt) >= EXPLICIT_LIMIT:
+            i = int(np.argmax(kdt >= EXPLICIT_LIMIT))
+            raise ValueError(
+                f"{type(estimator).__name__}'s explicit update needs {name} * dt < {EXPLICIT_LIMIT:g} on every interval, "
+                f"but the interval of {dt[i]:.6g} s before sample {i + 1} (t = {t[i + 1]:.6g} s) gives "
+                f"{name} * dt = {kdt[i]:.3g}; {estimator.explicit_remedy(name)}"
+            )
 
 
-def estimate_velocities(
-    model: ArmModel,
-    log: Log,
-    method: str,
-    *,
-    K=None,
-    K_f=None,
-    discretisation: str = "auto",
-    v0=None,
-) -> np.ndarray:
-    r"""Estimate joint velocities at every row of a log.
+def estimate_log(model: ArmModel | None, log: Log, method: str, *, v0=None, **params) -> LogEstimate:
+    r"""Run the registered estimator ``method`` over every row of a log.
 
     Parameters
     ----------
-    model : ArmModel
-        The arm's model; the observer's :math:`\psi` is its forward dynamics.
-        Its ``n_dof`` must match the log.
+    model : ArmModel or None
+        The arm's model (``None`` for a model-free method). Its ``n_dof``
+        must match the log.
     log : Log
         Times, measured positions and applied torques (:func:`rovo.logs.read_log`).
-    method : {"observer", "filtered-difference", "difference"}
-        ``"observer"``: the reduced-order observer (3.2)–(3.4),
-        :class:`rovo.ReducedOrderObserver`, needs ``K``.
-        ``"filtered-difference"``: first-order position filter plus backward
-        difference (3.11a, c), :class:`rovo.FilteredDifferenceEstimator`,
-        needs ``K_f``. ``"difference"``: plain backward difference,
-        :class:`rovo.BackwardDifferenceEstimator`, takes no gain.
-    K : array_like, shape (n,) or float, optional
-        Observer gains (1/s), > 0. Only for ``"observer"``.
-    K_f : array_like, shape (n,) or float, optional
-        Position-filter gains (1/s), > 0. Only for ``"filtered-difference"``.
-    discretisation : {"auto", "zoh", "semi-implicit", "euler"}
-        The observer's update rule (see :mod:`rovo.observers.reduced_order`):
-        ``"auto"`` (default) is ``"semi-implicit"`` on the intervals at which
-        the model is stiff and ``"zoh"`` on the others; ``"zoh"`` is
-        stable for any gain and interval but not for a stiff arm,
-        ``"semi-implicit"`` is stable on both, ``"euler"`` is the thesis's
-        (3.4). Checked for every method, used only by ``"observer"``.
+    method : str
+        A name of :data:`rovo.observers.REGISTRY` (``rovo estimate --list-methods``).
     v0 : array_like, shape (n,), optional
         Velocity guess at row 0 (rad/s, default 0); it is the estimate
         returned for row 0.
+    **params
+        The method's parameters and options (``K=[20, 20]``,
+        ``discretisation="euler"``, ...); ``None`` values are ignored.
+
+    Returns
+    -------
+    LogEstimate
+    """
+    spec = get(method)
+    if not isinstance(log, Log):
+        raise ValueError(f"log must be a rovo.logs.Log (see rovo.logs.read_log), got {type(log).__name__}")
+    if model is not None and log.n_dof != model.n_dof:
+        raise ValueError(f"the log has {log.n_dof} joints but the model has {model.n_dof}")
+    t, q, tau = log.t, log.q, log.tau
+    dt = np.diff(t)
+    dt0 = float(dt[0]) if dt.size else 1.0  # the constructor's period; every update passes its own
+    est = spec.stream(model, dt=dt0, n_dof=log.n_dof, **params)
+    _check_stable_intervals(est.estimator, t, dt)
+
+    n = log.n_dof
+    v_hat = np.empty((t.shape[0], n))
+    v_hat[0] = est.reset(q[0], v0)
+    extras = {}
+
+    def record(i, estimate):
+        for k, x in estimate._asdict().items():
+            if k != "v_hat":
+                extras.setdefault(k, np.empty((t.shape[0],) + np.shape(x)))[i] = x
+
+    record(0, est.estimate)
+    dts = dt.tolist()
+    for i in range(1, t.shape[0]):
+        try:
+            v_hat[i] = est.update(q[i], tau[i - 1], dt=dts[i - 1])
+        except FloatingPointError as exc:
+            raise FloatingPointError(f"the {method} estimate became non-finite at sample {i} (t = {t[i]:.6g} s)") from exc
+        if extras or i == 1:
+            record(i, est.estimate)
+    return LogEstimate(v_hat, extras)
+
+
+def estimate_velocities(model: ArmModel | None, log: Log, method: str, *, v0=None, **params) -> np.ndarray:
+    r"""Estimate joint velocities at every row of a log: :func:`estimate_log`'s ``v_hat``.
+
+    Parameters
+    ----------
+    model : ArmModel or None
+        The arm's model; the observer's :math:`\psi` is its forward dynamics.
+        Its ``n_dof`` must match the log. ``None`` for a model-free method.
+    log : Log
+        Times, measured positions and applied torques (:func:`rovo.logs.read_log`).
+    method : str
+        A registered estimator (:data:`rovo.observers.REGISTRY`), e.g.
+        ``"observer"`` (the reduced-order observer (3.2)–(3.4), needs ``K``),
+        ``"filtered-difference"`` (3.11a, c, needs ``K_f``) or
+        ``"difference"`` (no parameter).
+    v0 : array_like, shape (n,), optional
+        Velocity guess at row 0 (rad/s, default 0).
+    **params
+        The method's parameters and options, e.g. ``K=[2.0, 1.5]``,
+        ``discretisation="euler"``.
 
     Returns
     -------
@@ -121,13 +148,13 @@ def estimate_velocities(
     Raises
     ------
     ValueError
-        For an unknown method (the message lists the methods), a missing gain
-        or one the method does not use (the message names the option), bad
-        gains or ``v0``, a log with another number of joints than the model,
-        or an Euler-type update (``"euler"`` observer, filtered difference)
-        with ``gain * dt >= 2`` on some interval of the log.
+        For an unknown method (the message lists the methods), a missing
+        parameter or one the method does not take (the message names it),
+        bad parameters or ``v0``, a log with another number of joints than
+        the model, or an explicit update (``"euler"`` observer, filtered
+        difference) whose ``gain * dt`` reaches the limit on some interval.
     FloatingPointError
-        If the estimate becomes non-finite.
+        If the estimate becomes non-finite (the message names the sample).
 
     Notes
     -----
@@ -142,38 +169,4 @@ def estimate_velocities(
     >>> log = read_log("run.csv", model.n_dof)                # doctest: +SKIP
     >>> v_hat = estimate_velocities(model, log, "observer", K=[2.0, 1.5])  # doctest: +SKIP
     """
-    if not isinstance(method, str) or method not in METHODS:
-        raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}; got {method!r}")
-    choice(discretisation, "discretisation", DISCRETISATIONS)
-    _check_gains(method, K, K_f)
-    if not isinstance(log, Log):
-        raise ValueError(f"log must be a rovo.logs.Log (see rovo.logs.read_log), got {type(log).__name__}")
-    n = model.n_dof
-    if log.n_dof != n:
-        raise ValueError(f"the log has {log.n_dof} joints but the model has {n}")
-
-    t, q, tau = log.t, log.q, log.tau
-    dt = np.diff(t)
-    dt0 = float(dt[0]) if dt.size else 1.0  # the constructor's Δ; every update passes its own
-    if method == "observer":
-        if discretisation == "euler":
-            _check_stable_steps(positive_gain(K, "K", n), "K", dt, t, "discretisation 'euler'")
-        est = ReducedOrderObserver(model, K, dt=dt0, discretisation=discretisation)
-    elif method == "filtered-difference":
-        _check_stable_steps(positive_gain(K_f, "K_f", n), "K_f", dt, t, "method 'filtered-difference'")
-        est = FilteredDifferenceEstimator(model, K_f, dt=dt0)
-    else:
-        est = BackwardDifferenceEstimator(model, dt=dt0)
-
-    v_hat = np.empty((t.shape[0], n))
-    v_hat[0] = est.reset(q[0], v0)
-    # Plain floats and lists: the streaming update is fastest on them.
-    dts = dt.tolist()
-    q_rows = q.tolist()
-    tau_rows = tau.tolist()
-    for i in range(1, t.shape[0]):
-        v_hat[i] = est.update(q_rows[i], tau_rows[i - 1], dt=dts[i - 1])
-    if not np.all(np.isfinite(v_hat)):
-        i = int(np.argmax(~np.all(np.isfinite(v_hat), axis=1)))
-        raise FloatingPointError(f"the {method} estimate became non-finite at sample {i} (t = {t[i]:.6g} s)")
-    return v_hat
+    return estimate_log(model, log, method, v0=v0, **params).v_hat

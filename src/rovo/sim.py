@@ -148,12 +148,13 @@ def simulate(
     model : ArmModel
         The arm; its torque limits are used when ``saturate``.
     controller : callable
-        ``controller(q_n, estimate, ref) -> tau`` (see :mod:`rovo.control`).
-    estimator
-        A functional estimator (``init``/``step``, see :mod:`rovo.observers`).
-        Its estimate is the velocity array, or a named tuple with a
-        ``v_hat`` field and further fields (recorded in ``Trace.extras``);
-        such an estimator gives its first estimate by ``estimate_of(state)``.
+        ``controller(q_n, v_hat, ref) -> tau`` (see :mod:`rovo.control`); a
+        controller whose class declares ``takes_estimate = True`` is handed
+        the estimator's whole :class:`~rovo.observers.base.Estimate` instead
+        of ``v_hat`` (the adaptive law reads the parameter estimate).
+    estimator : Estimator
+        A functional estimator (:mod:`rovo.observers.base`). The fields of
+        its estimate other than ``v_hat`` are recorded in ``Trace.extras``.
     trajectory : callable
         ``trajectory(t) -> Reference``: the desired motion, used for the
         trace and, unless ``reference`` is given, handed to the controller.
@@ -215,6 +216,7 @@ def simulate(
     out = {k: np.empty((B, N, n)) for k in ("q", "v", "q_meas", "v_hat", "tau")}
     lim = model.tau_max
 
+    takes_estimate = bool(getattr(controller, "takes_estimate", False))
     state = None
     extras: dict[str, np.ndarray] = {}
     diverged = np.zeros(B, dtype=bool)
@@ -227,11 +229,11 @@ def simulate(
             force = {} if environment is None else {"f_ext": environment.force(model.forward_kinematics(q))}
             if state is None:
                 state = estimator.init(q_n, v_hat)
-                estimate = estimator.estimate_of(state) if hasattr(estimator, "estimate_of") else v_hat
+                estimate = estimator.initial_estimate(state, v_hat)
             else:
                 state, estimate = estimator.step(state, q_n, tau, dt, **({"f_ext": f_prev} if force else {}))
             ref = type(handed)(*(x[i] for x in handed))
-            tau = controller(q_n, estimate, ref, **force)
+            tau = controller(q_n, estimate if takes_estimate else estimate.v_hat, ref, **force)
             if saturate:
                 tau = np.clip(tau, -lim, lim)
             bad = ~np.all(np.isfinite(tau), axis=-1)
@@ -240,13 +242,10 @@ def simulate(
                     raise FloatingPointError(f"the closed loop diverged at t = {t[i]:.4g} s (non-finite torque)")
                 diverged |= bad
             tau = np.where(diverged[:, None], 0.0, tau)
-            if isinstance(estimate, np.ndarray):
-                v_hat = estimate
-            else:
-                v_hat = estimate.v_hat
-                for k, x in estimate._asdict().items():
-                    if k != "v_hat":
-                        extras.setdefault(k, np.empty((B, N) + np.shape(x)[1:]))[:, i] = x
+            v_hat = estimate.v_hat
+            for k, x in estimate._asdict().items():
+                if k != "v_hat":
+                    extras.setdefault(k, np.empty((B, N) + np.shape(x)[1:]))[:, i] = x
             for k, x in (("q", q), ("v", v), ("q_meas", q_n), ("v_hat", v_hat), ("tau", tau)):
                 out[k][:, i] = x
             if force:

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.polynomial import Polynomial
 
 from ._checks import finite_array, positive_scalar
-from .control.reference import Reference
+from .reference import Reference
 
 # (3.10): coefficients in degrees, lowest power first, for 0 <= t <= 3 s.
 QUINTIC_DEG = (

@@ -95,9 +95,10 @@ import numpy as np
 
 from .._checks import finite_array, positive_gain, positive_scalar
 from ..control import AdaptiveTracking, ModelBasedTracking, PDGravity
-from ..control.reference import Reference
+from ..reference import Reference
 from ..models.base import ArmModel, matvec
 from ..observers import AdaptiveReducedOrder, ParameterAdaptation, ReducedOrder
+from ..observers.quarantine import Quarantined
 from ..sim import RK4Plant, simulate
 from ..trajectories import Step
 from .bounds import coriolis_extremum, workspace_samples
@@ -171,48 +172,16 @@ class _GuardedPlant:
 
 
 @dataclass
-class _GuardedObserver:
-    observer: ReducedOrder
-    guard: _Guard
-
-    @property
-    def model(self):
-        return self.observer.model
-
-    def init(self, q0, v0=None):
-        return self.observer.init(q0, v0)
-
-    def step(self, state, q, tau_prev, dt):
-        state, x_hat = self.observer.step(state, q, tau_prev, dt)
-        bad = self.guard.mark(x_hat)
-        x_hat = np.where(bad[:, None], 0.0, x_hat)
-        return state._replace(x_hat=x_hat), x_hat
-
-
-@dataclass
-class _GuardedAdaptive(_GuardedObserver):
-    """:class:`_GuardedObserver` for the adaptive estimator: a run whose x̂ or â runs away keeps the old â."""
-
-    observer: AdaptiveReducedOrder
-
-    def estimate_of(self, state):
-        return self.observer.estimate_of(state)
-
-    def step(self, state, q, tau_prev, dt):
-        new, est = self.observer.step(state, q, tau_prev, dt)
-        bad = self.guard.mark(est.v_hat) | self.guard.mark(est.a_hat, capped=False)
-        x_hat = np.where(bad[:, None], 0.0, est.v_hat)
-        a_hat = np.where(bad[:, None], state.a_hat, est.a_hat)
-        return new._replace(x_hat=x_hat, a_hat=a_hat), est._replace(v_hat=x_hat, a_hat=a_hat)
-
-
-@dataclass
 class _GuardedController:
     controller: object
     guard: _Guard
 
-    def __call__(self, q_n, v_hat, ref):
-        tau = self.controller(q_n, v_hat, ref)
+    @property
+    def takes_estimate(self) -> bool:
+        return bool(getattr(self.controller, "takes_estimate", False))
+
+    def __call__(self, q_n, estimate, ref):
+        tau = self.controller(q_n, estimate, ref)
         bad = self.guard.mark(tau, capped=False)
         return np.where(bad[:, None], 0.0, tau)
 
@@ -354,10 +323,9 @@ def _converges(model, setup, make_observer, e0, radii, *, dt, horizon, tol, wind
     guard = _Guard(1e3 * (1.0 + r_all) + 10.0 * (vmax or 0.0))
     q0, v0, vh0, a0 = setup.initial(e_all)
     observer = make_observer(a0)
-    wrap = _GuardedAdaptive if setup.theorem in ADAPTIVE_THEOREMS else _GuardedObserver
     with np.errstate(all="ignore"):
         trace = simulate(
-            model, _GuardedController(setup.controller, guard), wrap(observer, guard), setup.trajectory,
+            model, _GuardedController(setup.controller, guard), Quarantined(observer, guard), setup.trajectory,
             dt=dt, duration=horizon, q0=q0, v0=v0, v_hat0=vh0, seeds=range(len(r_all)),
             plant=_GuardedPlant(RK4Plant(model), guard),
         )

@@ -3,7 +3,7 @@
 from .adaptive import AdaptiveTracking
 from .force import ContactForceControl, HoganImpedance
 from .pd import PDGravity
-from .reference import Reference
+from ..reference import Reference
 from .tracking import ComputedTorque, ModelBasedTracking
 
 __all__ = ["AdaptiveTracking", "ComputedTorque", "ContactForceControl", "HoganImpedance", "ModelBasedTracking", "PDGravity", "Reference"]

@@ -20,11 +20,13 @@ import numpy as np
 
 from ..observers.adaptive import AdaptiveEstimate, tracking_reference
 from .gains import FeedbackLaw
-from .reference import Reference
+from ..reference import Reference
 
 
 class AdaptiveTracking(FeedbackLaw):
     """The law (4.11). ``K_p`` (N m/rad), ``K_d`` (N m s/rad); the model needs a parameterisation."""
+
+    takes_estimate = True
 
     def __call__(self, q_n, estimate: AdaptiveEstimate, ref: Reference) -> np.ndarray:
         q, v_hat = estimate.q_ctrl, estimate.v_hat

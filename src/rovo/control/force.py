@@ -30,7 +30,7 @@ import numpy as np
 from .._checks import positive_gain
 from ..models.base import ArmModel, matvec
 from ..models.cartesian import cartesian_dynamics
-from .reference import Reference
+from ..reference import Reference
 
 
 def _joint_torque(J, F_c):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -15,8 +16,12 @@ class FeedbackLaw:
     """A control law with gains ``K_p`` and ``K_d``, each ``(n,)`` or a batch ``(..., n)``.
 
     Subclasses are callables ``law(q_n, v_hat, ref) -> tau`` and document the
-    units of their gains.
+    units of their gains. A law that reads more of the estimator's estimate
+    than ``v_hat`` sets ``takes_estimate = True`` and is handed the whole
+    :class:`~rovo.observers.base.Estimate` by the simulator.
     """
+
+    takes_estimate: ClassVar[bool] = False
 
     model: ArmModel
     K_p: np.ndarray

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .gains import FeedbackLaw
-from .reference import Reference
+from ..reference import Reference
 
 
 class PDGravity(FeedbackLaw):

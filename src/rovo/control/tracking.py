@@ -24,7 +24,7 @@ import numpy as np
 
 from ..models.base import matvec
 from .gains import FeedbackLaw
-from .reference import Reference
+from ..reference import Reference
 
 
 class ModelBasedTracking(FeedbackLaw):

@@ -76,7 +76,7 @@ def build(model, method: str, gains: dict):
     """Controller and estimator of ``method`` with ``gains`` (keys as in ``GAINS``)."""
     if method == "observer":
         return ContactForceControl(model, gains["G"], gains["B"]), ReducedOrder(model, gains["K"], "euler")
-    return HoganImpedance(model, gains["M"], gains["B"], gains["G"]), FilteredDifference(model, gains["K_f"])
+    return HoganImpedance(model, gains["M"], gains["B"], gains["G"]), FilteredDifference(model.n_dof, gains["K_f"])
 
 
 def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:

@@ -41,7 +41,7 @@ def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
     model = puma()
     law = PDGravity(model, gains["K_p"], gains["K_d"])
     if method == "filtered-pd":
-        estimator, v_hat0 = FilteredDifference(model, gains["K_f"]), None
+        estimator, v_hat0 = FilteredDifference(model.n_dof, gains["K_f"]), None
     else:
         estimator, v_hat0 = ReducedOrder(model, gains["K"], "euler"), -deg(np.array(OBSERVER_ERROR_DEG_S))
     return simulate(model, law, estimator, Step(deg(np.array(STEP_TARGET_DEG))), dt=DT, duration=DURATION_S,

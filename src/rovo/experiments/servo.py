@@ -42,13 +42,13 @@ noise-free steady error is its integration error (about 1e-8 deg/s).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.linalg import expm
 
 from .. import metrics
-from ..control.reference import Reference
+from ..reference import Reference
 from ..models import LinearServo
 from ..noise import PositionSensor
 from ..observers.linear_servo import LinearFullOrder, LinearReducedOrder, full_order_error_matrix, reduced_order_error_matrix
@@ -95,26 +95,6 @@ class FeedForward:
         return np.broadcast_to(self.model.inverse_dynamics(ref.q, ref.v, ref.a), np.shape(q_n)).copy()
 
 
-@dataclass(frozen=True)
-class PositionOffsetStart:
-    """A full-order observer started with the position estimate ``q0 - offset`` (error ``offset``, rad)."""
-
-    observer: LinearFullOrder
-    offset: float
-
-    @property
-    def model(self):
-        return self.observer.model
-
-    def init(self, q0, v0=None):
-        return self.observer.init(q0, v0, q_hat0=np.asarray(q0, dtype=float) - self.offset)
-
-    def check_dt(self, dt):
-        self.observer.check_dt(dt)
-
-    def step(self, state, q, tau_prev, dt):
-        return self.observer.step(state, q, tau_prev, dt)
-
 
 def continuous_error(E: np.ndarray, e0: np.ndarray, dt: float, n_samples: int) -> np.ndarray:
     r"""Velocity error (last state) of the continuous error dynamics ė = E e from ``e0`` at t = 0, Δ, 2Δ, ...
@@ -150,10 +130,10 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
     full = LinearFullOrder.from_poles(model, [POLE, POLE])
     reduced = LinearReducedOrder.from_pole(model, POLE)
     setups = {
-        "full-order": (PositionOffsetStart(full, deg(POSITION_ERROR_DEG)), 0.0),
+        "full-order": (replace(full, position_offset=float(deg(POSITION_ERROR_DEG))), 0.0),
         "full-order-no-position-error": (full, 0.0),
         "reduced-order": (reduced, 0.0),
-        "full-order-noisy": (PositionOffsetStart(full, deg(POSITION_ERROR_DEG)), NOISE_STD_DEG),
+        "full-order-noisy": (replace(full, position_offset=float(deg(POSITION_ERROR_DEG))), NOISE_STD_DEG),
         "reduced-order-noisy": (reduced, NOISE_STD_DEG),
     }
     trajectory = RaisedCosine(deg(AMPLITUDE_DEG), 2 * np.pi * FREQUENCY_HZ)

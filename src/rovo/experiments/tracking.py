@@ -47,7 +47,7 @@ GAINS = {
 def build(model, method: str, gains: dict):
     """Controller and estimator of ``method`` with ``gains`` (keys as in ``GAINS``)."""
     if method == "computed-torque":
-        return ComputedTorque(model, gains["K_p"], gains["K_d"]), FilteredDifference(model, gains["K_f"])
+        return ComputedTorque(model, gains["K_p"], gains["K_d"]), FilteredDifference(model.n_dof, gains["K_f"])
     return ModelBasedTracking(model, gains["K_p"], gains["K_d"]), ReducedOrder(model, gains["K"], "euler")
 
 

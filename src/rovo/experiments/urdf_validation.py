@@ -108,7 +108,7 @@ def setup(robot: Robot):
     controller = ModelBasedTracking(model, w * (w * h + f), 2.0 * w * h)
     methods = {
         "observer": ReducedOrder(model, OBSERVER_K),
-        "filtered-difference": FilteredDifference(model, FILTER_K),
+        "filtered-difference": FilteredDifference(model.n_dof, FILTER_K),
     }
     return model, MujocoPlant(model), trajectory, q0, controller, methods
 
@@ -146,7 +146,7 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
             f"difference's, and the loop's mean position error {track.min():.1f}-{track.max():.1f}x below, over the joints."
         )
         # saturated at the effort limits, so that MuJoCo's state stays finite while the estimate diverges
-        explicit = simulate(model, controller, ReducedOrder(model, OBSERVER_K, "zoh"), trajectory, saturate=True,
+        explicit = simulate(model, controller, ReducedOrder(model, OBSERVER_K, "zoh", allow_stiff=True), trajectory, saturate=True,
                             allow_divergence=True, **{**common, "seeds": seeds[:1], "duration": 1.0})
         bad = ~np.all(np.isfinite(explicit.v_hat[0]), axis=-1)
         if explicit.diverged[0] or bad.any():

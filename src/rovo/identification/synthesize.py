@@ -45,7 +45,7 @@ import numpy as np
 
 from .._checks import positive_scalar
 from ..control import ComputedTorque
-from ..control.reference import Reference
+from ..reference import Reference
 from ..logs import Log, prepare_directory, write_log
 from ..noise import PositionSensor
 from ..observers.filtered_difference import FilteredDifference
@@ -262,7 +262,7 @@ def synthesize_logs(
     amplitude = _default_amplitude(truth, center) if amplitude is None else amplitude
     dt = 1.0 / rate
     controller = ComputedTorque(truth, K_p, K_d)
-    estimator = FilteredDifference(truth, K_f)
+    estimator = FilteredDifference(truth.n_dof, K_f)
     plant = RK4Plant(truth, substeps) if plant is None else plant
     seeds = [int(seed) + k for k in range(n_logs)]
     trajs = [excitation_trajectory(truth.n_dof, center=center, amplitude=amplitude, base_frequency=base_frequency,

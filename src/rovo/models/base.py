@@ -21,6 +21,15 @@ regressor of Property 5 (2.14b),
 
 with ``param_names`` naming the entries of ``theta`` and ``unknown`` naming
 the entries that an adaptive law estimates (the known/unknown split of 2.2).
+
+**Capabilities.** Besides the dynamics, a model declares what the
+estimators and tools may ask of it, each with a default here that a model
+overrides where it knows better: the friction's slope and whether it is
+linear (the stiff observer update), the damped forward dynamics
+:math:`(H + \mathrm{diag}\,e)^{-1}[\tau - \text{bias}]`, the fastest friction
+rate, a reference configuration and position limits, one-sample (``*_point``)
+forms for a streaming loop, and kinematics (:meth:`ArmModel.jacobian`, which
+raises for a model without them; :attr:`ArmModel.has_kinematics`).
 """
 
 from __future__ import annotations
@@ -96,6 +105,68 @@ class ArmModel(ABC):
         closed form that avoids array overhead.
         """
         return self.fdyn(np.asarray(q), np.asarray(v), np.asarray(tau)).tolist()
+
+    # --- capabilities (module docstring), with defaults -----------------------------
+
+    @property
+    def q_reference(self) -> np.ndarray:
+        """A representative configuration (rad): where rates are evaluated and motions are centred (default 0)."""
+        return np.zeros(self.n_dof)
+
+    @property
+    def q_min(self) -> np.ndarray:
+        """Lower position limits (rad), ``-inf`` where there is none."""
+        return np.full(self.n_dof, -np.inf)
+
+    @property
+    def q_max(self) -> np.ndarray:
+        """Upper position limits (rad), ``+inf`` where there is none."""
+        return np.full(self.n_dof, np.inf)
+
+    @property
+    def friction_is_linear(self) -> bool:
+        """True if the friction torque is :math:`Fv` (its slope is the constant ``diag(F)``)."""
+        return True
+
+    def friction_slope(self, v) -> np.ndarray:
+        r"""Diagonal of :math:`\partial(\text{friction})/\partial v` at ``v`` (N·m·s/rad), shape ``(..., n)``."""
+        return np.broadcast_to(np.diagonal(self.F), np.shape(v)).copy()
+
+    def friction_slope_point(self, v) -> list[float]:
+        """:meth:`friction_slope` of one sample, as a list."""
+        return self.friction_slope(np.asarray(v, dtype=float)).tolist()
+
+    def fdyn_damped(self, q, v, tau, e) -> np.ndarray:
+        r""":math:`(H(q) + \mathrm{diag}(e))^{-1}[\tau - \text{bias}(q, v)]`: forward dynamics with ``e`` (kg·m²) added to the motor inertia."""
+        e = np.asarray(e, dtype=float)
+        H = self.H(q) + e[..., :, None] * np.eye(self.n_dof)
+        rhs = np.asarray(tau, dtype=float) - self.bias(q, v)
+        return np.linalg.solve(H, rhs[..., None])[..., 0]
+
+    def fdyn_damped_point(self, q, v, tau, e) -> list[float]:
+        """:meth:`fdyn_damped` of one sample (plain sequences in and out)."""
+        return self.fdyn_damped(*(np.asarray(x, dtype=float) for x in (q, v, tau, e))).tolist()
+
+    @property
+    def damping_rate(self) -> float:
+        r"""Spectral radius of :math:`H^{-1}(q_{ref})S_0` (1/s), :math:`S_0` the friction slope at rest.
+
+        The fastest rate of the friction's velocity-linear part; an explicit
+        observer update diverges once Δ times it exceeds 2
+        (:func:`rovo.observers.reduced_order.stiffness`).
+        """
+        S = self.friction_slope(np.zeros(self.n_dof))
+        M = np.linalg.solve(self.H(self.q_reference), S[..., None, :] * np.eye(self.n_dof))
+        return float(np.max(np.abs(np.linalg.eigvals(M))))
+
+    @property
+    def has_kinematics(self) -> bool:
+        """True if the model has a task-space Jacobian (:meth:`jacobian`)."""
+        return False
+
+    def jacobian(self, q) -> np.ndarray:
+        """Task-space Jacobian :math:`J(q)`; a model without kinematics raises ``ValueError``."""
+        raise ValueError(f"model {self.name!r} has no kinematics (no jacobian): contact forces cannot be mapped to its joints")
 
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """Torque :math:`H(q)a + C(q, v)v + Fv + g(q)` that produces acceleration ``a``."""

@@ -166,6 +166,11 @@ class Puma560ThreeDof(ArmModel):
         y = p.a1 * np.sin(t1) + p.a2 * np.sin(t12) + p.a3 * np.sin(t123)
         return np.stack((x, y, t123), -1)
 
+    @property
+    def has_kinematics(self) -> bool:
+        """The planar subset has the end-effector kinematics of chapter 5."""
+        return True
+
     def jacobian(self, q) -> np.ndarray:
         """:math:`J = \\partial x / \\partial q` of 5.4.1, shape ``(..., 3, 3)``."""
         p = self.params

@@ -1,8 +1,12 @@
-"""Velocity estimators, each in a functional (batched) and a streaming form."""
+"""Velocity estimators under one contract (:mod:`rovo.observers.base`), each in a functional (batched) and a streaming form.
+
+:data:`REGISTRY` names the estimators that run on a log of positions and
+torques; one line per estimator below registers it.
+"""
 
 from .adaptive import AdaptiveEstimate, AdaptiveObserver, AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
-
 from .backward_difference import BackwardDifference, BackwardDifferenceEstimator
+from .base import EXPLICIT_LIMIT, Estimate, Estimator, ModelBasedEstimator, Option, Parameter
 from .filtered_difference import FilteredDifference, FilteredDifferenceEstimator
 from .linear_servo import (
     LinearFullOrder,
@@ -17,16 +21,25 @@ from .linear_servo import (
     reduced_order_pole,
 )
 from .reduced_order import ReducedOrder, ReducedOrderObserver, ReducedOrderState
+from .registry import REGISTRY, EstimatorSpec, get, register
 from .streaming import StreamingEstimator
 
+register("observer", ReducedOrder, "reduced-order observer (3.2)-(3.4), model-based", streaming=ReducedOrderObserver)
+register("adaptive", AdaptiveReducedOrder, "adaptive reduced-order observer (4.9)-(4.10): learns the model's unknown parameters")
+register("filtered-difference", FilteredDifference, "first-order position filter and backward difference (3.11)")
+register("difference", BackwardDifference, "plain backward difference")
+
 __all__ = [
+    "EXPLICIT_LIMIT",
+    "REGISTRY",
     "AdaptiveEstimate",
     "AdaptiveObserver",
     "AdaptiveReducedOrder",
-    "ParameterAdaptation",
-    "SlotineLiAdaptation",
     "BackwardDifference",
     "BackwardDifferenceEstimator",
+    "Estimate",
+    "Estimator",
+    "EstimatorSpec",
     "FilteredDifference",
     "FilteredDifferenceEstimator",
     "LinearFullOrder",
@@ -35,12 +48,19 @@ __all__ = [
     "LinearReducedOrder",
     "LinearReducedOrderObserver",
     "LinearReducedOrderState",
+    "ModelBasedEstimator",
+    "Option",
+    "Parameter",
+    "ParameterAdaptation",
     "ReducedOrder",
     "ReducedOrderObserver",
     "ReducedOrderState",
+    "SlotineLiAdaptation",
     "StreamingEstimator",
     "full_order_gains",
     "full_order_poles",
+    "get",
     "reduced_order_gain",
     "reduced_order_pole",
+    "register",
 ]

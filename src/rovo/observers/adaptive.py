@@ -66,10 +66,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import choice, explicit_step_stable, finite_array, positive_gain
-from ..control.reference import Reference
+from .._checks import choice, finite_array, positive_gain
 from ..models.base import ArmModel
-from .reduced_order import DISCRETISATIONS, damping_rate, resolve_discretisation, semi_implicit_update, update_coefficients
+from ..reference import Reference
+from .base import ModelBasedEstimator, Option, Parameter
+from .filtered_difference import first_order_filter
+from .reduced_order import DISCRETISATIONS, GAIN_K, check_not_stiff, initial_velocity, observer_update, resolve_discretisation
 from .streaming import StreamingEstimator
 
 LAWS = ("euler", "decorrelated", "euler-printed-sign")
@@ -162,7 +164,7 @@ class ParameterAdaptation:
 
 
 @dataclass(frozen=True)
-class AdaptiveReducedOrder:
+class AdaptiveReducedOrder(ModelBasedEstimator):
     """Functional form of the adaptive observer (4.9)–(4.10), or of the observer-controller law (4.12).
 
     Parameters
@@ -186,9 +188,14 @@ class AdaptiveReducedOrder:
         Initial parameter estimate (default 0).
     """
 
+    parameters = (GAIN_K, Parameter("gamma", "", "adaptation gain, one or one per unknown parameter",
+                                    low=1e-3, high=1e3, per_joint=False))
+    options = (Option("discretisation", DISCRETISATIONS, "auto", "update rule of the velocity estimate"),
+               Option("law", LAWS, "decorrelated", "parameter update law"))
+
     adaptation: ParameterAdaptation
     K: np.ndarray
-    discretisation: str = "euler"
+    discretisation: str = "auto"
     law: str = "decorrelated"
     reference: object = None
     a0: np.ndarray | None = None
@@ -197,31 +204,44 @@ class AdaptiveReducedOrder:
         object.__setattr__(self, "K", positive_gain(self.K, "K", self.model.n_dof))
         choice(self.discretisation, "discretisation", DISCRETISATIONS)
         choice(self.law, "law", LAWS)
-        object.__setattr__(self, "_rate", damping_rate(self.model) if self.discretisation == "auto" else 0.0)
+        object.__setattr__(self, "_rate", self.model.damping_rate)
         if self.law == "euler-printed-sign" and self.reference is None:
             raise ValueError("law 'euler-printed-sign' is the observer-controller law: give a reference")
+
+    @classmethod
+    def create(cls, model, n_dof, *, K, gamma, discretisation="auto", law="decorrelated", bounds=None, a0=None):
+        """The adaptive observer (4.9)–(4.10) without a reference, from the registry's keywords."""
+        return cls(ParameterAdaptation(model, gamma, bounds), K, discretisation, law, None, a0)
 
     @property
     def model(self) -> ArmModel:
         return self.adaptation.model
 
+    def explicit_gains(self) -> dict[str, np.ndarray]:
+        """``K`` under Euler's rule (4.9); nothing otherwise."""
+        return {"K": self.K} if self.discretisation == "euler" else {}
+
+    def explicit_remedy(self, name: str) -> str:
+        return "use discretisation='zoh' or a smaller K or dt"
+
     def check_dt(self, dt: float) -> None:
-        if self.discretisation == "euler":
-            explicit_step_stable(self.K, dt, "K", "use discretisation='zoh' or a smaller K or dt")
+        """As the reduced-order observer's: Euler's limit in ``K``, and no explicit rule on a stiff arm."""
+        super().check_dt(dt)
+        check_not_stiff(resolve_discretisation(self.discretisation, self._rate, dt), self._rate, dt, False)
 
     def init(self, q0, v0=None) -> AdaptiveState:
         q0 = np.asarray(q0, dtype=float)
-        x0 = np.zeros_like(q0) if v0 is None else np.broadcast_to(np.asarray(v0, dtype=float), q0.shape).copy()
+        x0 = initial_velocity(q0, v0)
         p_u = len(self.model.unknown)
         a0 = np.zeros(p_u) if self.a0 is None else finite_array(self.a0, "a0", last_dim=p_u)
         a0 = np.broadcast_to(a0, q0.shape[:-1] + (p_u,)).copy()
         empty = np.full(q0.shape + (p_u,), np.nan)  # no regressor before the first sample
         return AdaptiveState(x0, q0.copy(), a0, np.zeros(q0.shape[:-1]), empty, empty.copy())
 
-    def estimate_of(self, state: AdaptiveState) -> AdaptiveEstimate:
+    def initial_estimate(self, state: AdaptiveState, v0) -> AdaptiveEstimate:
         return AdaptiveEstimate(state.x_hat, state.a_hat, state.q_prev)
 
-    def step(self, state: AdaptiveState, q, tau_prev, dt: float):
+    def step(self, state: AdaptiveState, q, tau_prev, dt: float, f_ext=None):
         """One sample: returns ``(new_state, AdaptiveEstimate)``."""
         self.check_dt(dt)
         ad = self.adaptation
@@ -231,11 +251,7 @@ class AdaptiveReducedOrder:
         psi = estimated.fdyn(q1, x1, tau_prev)
         dq = q - q1
         rule = resolve_discretisation(self.discretisation, self._rate, dt)
-        if rule == "semi-implicit":
-            x_hat = semi_implicit_update(estimated, self.K, q1, x1, tau_prev, q, dt)
-        else:
-            coef_a, coef_psi, coef_q = update_coefficients(self.K, dt, rule)
-            x_hat = coef_a * x1 + coef_psi * psi + coef_q * dq
+        x_hat = observer_update(estimated, self.K, rule, q1, x1, tau_prev, q, dt)
 
         y_obs = ad.unknown_regressor(q1, x1, psi)
         if self.reference is not None:
@@ -279,19 +295,18 @@ class AdaptiveObserver(StreamingEstimator):
     law : str
         ``"decorrelated"`` (default, unbiased under position noise) or
         ``"euler"`` (the thesis's (4.10)); see the module docstring.
-    discretisation : {"euler", "zoh", "semi-implicit", "auto"}
-        Update of the velocity estimate (the thesis's (4.9) by default; see
-        :mod:`rovo.observers.reduced_order` for the others).
+    discretisation : {"auto", "euler", "zoh", "semi-implicit"}
+        Update of the velocity estimate: ``"auto"`` (default) as for
+        :class:`~rovo.observers.reduced_order.ReducedOrderObserver` (ZOH, or
+        semi-implicit on a stiff arm); ``"euler"`` is the thesis's (4.9).
     bounds : (lo, hi), optional
         Box for the parameter estimate.
     a0 : array_like, optional
         Initial parameter estimate (default 0).
     """
 
-    needs_torque = True
-
     def __init__(self, model: ArmModel, K, gamma, dt: float, *, law: str = "decorrelated",
-                 discretisation: str = "euler", bounds=None, a0=None):
+                 discretisation: str = "auto", bounds=None, a0=None):
         super().__init__(
             AdaptiveReducedOrder(ParameterAdaptation(model, gamma, bounds), K, discretisation, law, None, a0), dt
         )
@@ -301,8 +316,6 @@ class AdaptiveObserver(StreamingEstimator):
         """The current estimate of the unknown parameters (``model.unknown``)."""
         return None if self._state is None else self._state.a_hat.copy()
 
-    def update(self, q, tau_prev=None, *, dt: float | None = None) -> np.ndarray:
-        return super().update(q, tau_prev, dt=dt).v_hat
 
 
 class SlotineLiState(NamedTuple):
@@ -315,7 +328,7 @@ class SlotineLiState(NamedTuple):
 
 
 @dataclass(frozen=True)
-class SlotineLiAdaptation:
+class SlotineLiAdaptation(ModelBasedEstimator):
     r"""Slotine–Li's adaptation with a filtered-difference velocity (baseline of 4.4.5).
 
     At sample *i*: :math:`q_f, \dot q_f` from (3.11c), then
@@ -324,6 +337,9 @@ class SlotineLiAdaptation:
     from the position the law uses (``filtered_position``: :math:`q_f`, the
     thesis's variant; else the measurement).
     """
+
+    parameters = (Parameter("K_f", "1/s", "position-filter gain per joint", low=0.5, high=1000.0),
+                  Parameter("gamma", "", "adaptation gain", low=1e-3, high=1e3, per_joint=False))
 
     adaptation: ParameterAdaptation
     K_f: np.ndarray
@@ -338,8 +354,9 @@ class SlotineLiAdaptation:
     def model(self) -> ArmModel:
         return self.adaptation.model
 
-    def check_dt(self, dt: float) -> None:
-        explicit_step_stable(self.K_f, dt, "K_f", "use a smaller K_f or dt")
+    def explicit_gains(self) -> dict[str, np.ndarray]:
+        """``K_f``: the filter (3.11c) is Euler's rule."""
+        return {"K_f": self.K_f}
 
     def init(self, q0, v0=None) -> SlotineLiState:
         q0 = np.asarray(q0, dtype=float)
@@ -347,15 +364,15 @@ class SlotineLiAdaptation:
         a0 = np.zeros(p_u) if self.a0 is None else finite_array(self.a0, "a0", last_dim=p_u)
         return SlotineLiState(q0.copy(), q0.copy(), np.broadcast_to(a0, q0.shape[:-1] + (p_u,)).copy(), np.zeros(q0.shape[:-1]))
 
-    def estimate_of(self, state: SlotineLiState) -> AdaptiveEstimate:
+    def initial_estimate(self, state: SlotineLiState, v0) -> AdaptiveEstimate:
         q_ctrl = state.q_f if self.filtered_position else state.q_prev
         return AdaptiveEstimate(np.zeros_like(state.q_f), state.a_hat, q_ctrl)
 
-    def step(self, state: SlotineLiState, q, tau_prev, dt: float):
+    def step(self, state: SlotineLiState, q, tau_prev, dt: float, f_ext=None):
         self.check_dt(dt)
         ad = self.adaptation
         q = np.asarray(q, dtype=float)
-        q_f = state.q_f - dt * self.K_f * (state.q_f - state.q_prev)
+        q_f = first_order_filter(state.q_f, state.q_prev, self.K_f, dt)
         v_f = (q_f - state.q_f) / dt
         t = state.t + dt
         q_ctrl = q_f if self.filtered_position else q

@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..models.base import ArmModel
+from .base import Estimate, Estimator, joint_count
 from .streaming import StreamingEstimator
 
 
@@ -18,25 +18,28 @@ class BackwardDifferenceState(NamedTuple):
 
 
 @dataclass(frozen=True)
-class BackwardDifference:
-    """Functional form, batched."""
+class BackwardDifference(Estimator):
+    """Functional form, batched; ``n_dof`` the number of joints (or a model, for its ``n_dof``)."""
 
-    model: ArmModel
+    needs_model = False
+    needs_torque = False
+
+    n_dof: int
+
+    def __post_init__(self):
+        object.__setattr__(self, "n_dof", joint_count(self.n_dof))
 
     def init(self, q0, v0=None) -> BackwardDifferenceState:
         return BackwardDifferenceState(np.array(q0, dtype=float))
 
-    def check_dt(self, dt: float) -> None:
-        """Every period > 0 is admissible."""
-
     def step(self, state: BackwardDifferenceState, q, tau_prev, dt: float, f_ext=None):
-        """Returns ``(new_state, (q - q_prev) / dt)``; ``tau_prev`` and ``f_ext`` are unused."""
+        """Returns ``(new_state, Estimate((q - q_prev) / dt))``; ``tau_prev`` is unused."""
         q = np.array(q, dtype=float)
-        return BackwardDifferenceState(q), (q - state.q_prev) / dt
+        return BackwardDifferenceState(q), Estimate((q - state.q_prev) / dt)
 
 
 class BackwardDifferenceEstimator(StreamingEstimator):
-    """Streaming backward difference."""
+    """Streaming backward difference; ``model_or_n`` is the arm's model or its number of joints."""
 
-    def __init__(self, model: ArmModel, dt: float):
-        super().__init__(BackwardDifference(model), dt)
+    def __init__(self, model_or_n, dt: float):
+        super().__init__(BackwardDifference(model_or_n), dt)

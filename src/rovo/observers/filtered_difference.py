@@ -20,9 +20,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import explicit_step_stable, positive_gain
-from ..models.base import ArmModel
+from .._checks import positive_gain
+from .base import Estimate, Estimator, Parameter, joint_count
 from .streaming import StreamingEstimator
+
+
+def first_order_filter(q_f, q_prev, K_f, dt: float):
+    r"""One Euler step of (3.11a): :math:`q_f(i) = q_f(i-1) - \Delta K_f[q_f(i-1) - q_n(i-1)]`."""
+    return q_f - dt * K_f * (q_f - q_prev)
 
 
 class FilteredDifferenceState(NamedTuple):
@@ -33,33 +38,49 @@ class FilteredDifferenceState(NamedTuple):
 
 
 @dataclass(frozen=True)
-class FilteredDifference:
-    """Functional form of (3.11a, c), batched. ``K_f`` in 1/s, > 0."""
+class FilteredDifference(Estimator):
+    """Functional form of (3.11a, c), batched.
 
-    model: ArmModel
+    Parameters
+    ----------
+    n_dof : int or ArmModel
+        Number of joints (a model is accepted for its ``n_dof``).
+    K_f : array_like
+        Filter gains (1/s), > 0, one per joint (leading axes: a batch).
+    """
+
+    needs_model = False
+    needs_torque = False
+    parameters = (Parameter("K_f", "1/s", "position-filter gain per joint", low=0.5, high=1000.0),)
+
+    n_dof: int
     K_f: np.ndarray
 
     def __post_init__(self):
-        object.__setattr__(self, "K_f", positive_gain(self.K_f, "K_f", self.model.n_dof))
+        object.__setattr__(self, "n_dof", joint_count(self.n_dof))
+        object.__setattr__(self, "K_f", positive_gain(self.K_f, "K_f", self.n_dof))
 
     def init(self, q0, v0=None) -> FilteredDifferenceState:
         q0 = np.asarray(q0, dtype=float)
         q_f = q0.copy() if v0 is None else q0 - np.asarray(v0, dtype=float) / self.K_f
         return FilteredDifferenceState(q_f, q0.copy())
 
-    def check_dt(self, dt: float) -> None:
-        """Reject a period at which the Euler filter (3.11c) diverges (``K_f dt >= 2``)."""
-        explicit_step_stable(self.K_f, dt, "K_f", "use a smaller K_f or dt")
+    def explicit_gains(self) -> dict[str, np.ndarray]:
+        """``K_f``: the filter (3.11c) is Euler's rule."""
+        return {"K_f": self.K_f}
 
     def step(self, state: FilteredDifferenceState, q, tau_prev, dt: float, f_ext=None):
-        """One step of (3.11c); ``tau_prev`` and ``f_ext`` are unused (no model). Returns ``(new_state, qdot_f)``."""
+        """One step of (3.11c); ``tau_prev`` is unused (no model). Returns ``(new_state, Estimate(qdot_f))``."""
         self.check_dt(dt)
-        q_f = state.q_f - dt * self.K_f * (state.q_f - state.q_prev)
-        return FilteredDifferenceState(q_f, np.array(q, dtype=float)), (q_f - state.q_f) / dt
+        q_f = first_order_filter(state.q_f, state.q_prev, self.K_f, dt)
+        return FilteredDifferenceState(q_f, np.array(q, dtype=float)), Estimate((q_f - state.q_f) / dt)
 
 
 class FilteredDifferenceEstimator(StreamingEstimator):
-    """Streaming form of :class:`FilteredDifference`: ``update(q)`` returns q̇_f (rad/s)."""
+    """Streaming form of :class:`FilteredDifference`: ``update(q)`` returns q̇_f (rad/s).
 
-    def __init__(self, model: ArmModel, K_f, dt: float):
-        super().__init__(FilteredDifference(model, K_f), dt)
+    ``model_or_n`` is the arm's model or its number of joints.
+    """
+
+    def __init__(self, model_or_n, K_f, dt: float):
+        super().__init__(FilteredDifference(model_or_n, K_f), dt)

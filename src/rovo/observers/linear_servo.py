@@ -109,6 +109,8 @@ import numpy as np
 from scipy.signal import cont2discrete
 
 from .._checks import choice, finite_array
+from .base import Estimate, ModelBasedEstimator
+from .reduced_order import initial_velocity
 from .streaming import StreamingEstimator
 
 DISCRETISATIONS = ("zoh", "euler")
@@ -279,7 +281,7 @@ class LinearFullOrderState(NamedTuple):
 
 
 @dataclass(frozen=True)
-class LinearFullOrder:
+class LinearFullOrder(ModelBasedEstimator):
     r"""Functional form of the discrete full-order observer (1.3) of the servo (batched states).
 
     Parameters
@@ -308,6 +310,7 @@ class LinearFullOrder:
     model: object
     l: np.ndarray
     discretisation: str = "zoh"
+    position_offset: float = 0.0
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     _poles: np.ndarray = field(default=None, init=False, repr=False, compare=False)
 
@@ -360,12 +363,10 @@ class LinearFullOrder:
         r"""Eigenvalues of :math:`\Phi`: :math:`e^{p_k\Delta}` (``"zoh"``) or :math:`1 + p_k\Delta` (``"euler"``)."""
         return _sorted(np.linalg.eigvals(self.coefficients(dt)[0]))
 
-    def init(self, q0, v0=None, *, q_hat0=None) -> LinearFullOrderState:
-        """State at the first sample: position estimate ``q_hat0`` (default the measured ``q0``), velocity ``v0`` (default 0)."""
+    def init(self, q0, v0=None) -> LinearFullOrderState:
+        """State at the first sample: position estimate ``q0 - position_offset``, velocity ``v0`` (default 0)."""
         q0 = np.asarray(q0, dtype=float)
-        v0 = np.zeros_like(q0) if v0 is None else np.broadcast_to(np.asarray(v0, dtype=float), q0.shape).copy()
-        q_hat = q0.copy() if q_hat0 is None else np.broadcast_to(np.asarray(q_hat0, dtype=float), q0.shape).copy()
-        return LinearFullOrderState(q_hat, v0, q0.copy())
+        return LinearFullOrderState(q0 - self.position_offset, initial_velocity(q0, v0), q0.copy())
 
     def check_dt(self, dt: float) -> None:
         """Reject a period at which the Euler recursion is unstable (a pole :math:`|1 + p\\Delta| \\ge 1`)."""
@@ -377,8 +378,8 @@ class LinearFullOrder:
                     "use discretisation='zoh' or a smaller dt"
                 )
 
-    def step(self, state: LinearFullOrderState, q, tau_prev, dt: float):
-        """One update; returns ``(new_state, v_hat)`` with ``v_hat`` the velocity estimate (rad/s)."""
+    def step(self, state: LinearFullOrderState, q, tau_prev, dt: float, f_ext=None):
+        """One update; returns ``(new_state, Estimate(v_hat))`` with ``v_hat`` the velocity estimate (rad/s)."""
         self.check_dt(dt)
         Phi, gamma_u, gamma_y = self.coefficients(dt)
         (p00, p01), (p10, p11) = Phi.tolist()
@@ -387,7 +388,7 @@ class LinearFullOrder:
         q_hat, v_hat, y, u = state.q_hat, state.v_hat, state.q_prev, tau_prev
         q_new = p00 * q_hat + p01 * v_hat + gu0 * u + gy0 * y
         v_new = p10 * q_hat + p11 * v_hat + gu1 * u + gy1 * y
-        return LinearFullOrderState(q_new, v_new, np.array(q, dtype=float)), v_new
+        return LinearFullOrderState(q_new, v_new, np.array(q, dtype=float)), Estimate(v_new)
 
 
 class LinearFullOrderObserver(StreamingEstimator):
@@ -411,8 +412,6 @@ class LinearFullOrderObserver(StreamingEstimator):
         Sampling period Δ (s); ``update(..., dt=...)`` overrides it per sample.
     discretisation : {"zoh", "euler"}
     """
-
-    needs_torque = True
 
     def __init__(self, model, l, dt: float, *, discretisation: str = "zoh"):
         super().__init__(LinearFullOrder(model, l, discretisation), dt)
@@ -449,7 +448,7 @@ class LinearReducedOrderState(NamedTuple):
 
 
 @dataclass(frozen=True)
-class LinearReducedOrder:
+class LinearReducedOrder(ModelBasedEstimator):
     r"""Functional form of the discrete reduced-order observer (1.9) of the servo (batched states).
 
     Parameters
@@ -531,9 +530,7 @@ class LinearReducedOrder:
 
     def init(self, q0, v0=None) -> LinearReducedOrderState:
         """State at the first sample: position ``q0``, estimate ``v0`` (default 0)."""
-        q0 = np.asarray(q0, dtype=float)
-        v0 = np.zeros_like(q0) if v0 is None else np.broadcast_to(np.asarray(v0, dtype=float), q0.shape).copy()
-        return LinearReducedOrderState(v0, q0.copy())
+        return LinearReducedOrderState(initial_velocity(q0, v0), np.array(q0, dtype=float))
 
     def check_dt(self, dt: float) -> None:
         """Reject a period at which the Euler recursion is unstable (:math:`|1 + p\\Delta| \\ge 1`)."""
@@ -543,13 +540,13 @@ class LinearReducedOrder:
                 "use discretisation='zoh' or a smaller dt"
             )
 
-    def step(self, state: LinearReducedOrderState, q, tau_prev, dt: float):
-        """One update; returns ``(new_state, v_hat)`` (rad/s)."""
+    def step(self, state: LinearReducedOrderState, q, tau_prev, dt: float, f_ext=None):
+        """One update; returns ``(new_state, Estimate(v_hat))`` (rad/s)."""
         self.check_dt(dt)
         alpha, beta_q, beta_n, beta_u = self.coefficients(dt)
         q = np.array(q, dtype=float)
         v_hat = alpha * state.v_hat + beta_q * (q - state.q_prev) + beta_n * state.q_prev + beta_u * tau_prev
-        return LinearReducedOrderState(v_hat, q), v_hat
+        return LinearReducedOrderState(v_hat, q), Estimate(v_hat)
 
 
 class LinearReducedOrderObserver(StreamingEstimator):
@@ -573,8 +570,6 @@ class LinearReducedOrderObserver(StreamingEstimator):
         Sampling period Δ (s); ``update(..., dt=...)`` overrides it per sample.
     discretisation : {"zoh", "euler"}
     """
-
-    needs_torque = True
 
     def __init__(self, model, l_r, dt: float, *, discretisation: str = "zoh"):
         super().__init__(LinearReducedOrder(model, l_r, discretisation), dt)

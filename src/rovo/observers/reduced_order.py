@@ -63,16 +63,17 @@ added to its motor inertia — for a URDF model one ``pin.aba`` on a cached
 model, so the stiff update costs what the explicit one does. The Coriolis
 part :math:`H^{-1}2C` stays explicit: its rate is :math:`|\dot q|` times a
 few 1/s (2–5 1/s per rad/s on the UR5 and Panda), far below
-:math:`1/\Delta`. A model may supply ``friction_slope(v)`` and
-``fdyn_damped(q, v, tau, e)`` (and ``*_point`` forms for the streaming
-observer); otherwise :math:`S = \mathrm{diag}(F)` and :math:`H + E` is
-solved densely.
+:math:`1/\Delta`. The model's capabilities ``friction_slope(v)`` and
+``fdyn_damped(q, v, tau, e)`` (and their ``*_point`` forms for the streaming
+observer, :class:`~rovo.models.base.ArmModel`) supply :math:`S` and the
+solve; their defaults are :math:`S = \mathrm{diag}(F)` and a dense solve of
+:math:`H + E`.
 
 **The rule of ``"auto"``**: ``"semi-implicit"`` if
 :math:`\Delta\,\rho(H^{-1}(q_{ref})S_0) > 0.5` (:func:`stiffness`), where
 :math:`\rho` is the spectral radius, :math:`q_{ref}` the model's
 ``q_reference`` (0 if it has none) and :math:`S_0` the friction slope at
-rest (the model's ``damping_rate`` if it provides one). At 0.5 the explicit
+rest (the model's ``damping_rate``). At 0.5 the explicit
 error factor of the fastest friction mode is still 0.5, a factor 4 from
 divergence; the analytic thesis arms are far below it (PUMA 2-DOF: 0.02 at
 4 ms), so for them ``"auto"`` is ``"zoh"``.
@@ -82,8 +83,8 @@ divergence; the analytic thesis arms are far below it (PUMA 2-DOF: 0.02 at
 :math:`\dot y = H^{-1}[\tau - C(q, y)y - Fy - g - J^TF_{ext}]`, so the same
 observer takes :math:`\tau - J^T(q)F_{ext}` in place of :math:`\tau` in
 :math:`\psi`: ``step(..., f_ext=...)`` / ``update(q, tau_prev, f_ext=...)``
-with the force measured at the sample of ``tau_prev``. The model needs a
-``jacobian``.
+with the force measured at the sample of ``tau_prev``. The model needs
+kinematics (``has_kinematics``).
 """
 
 from __future__ import annotations
@@ -93,18 +94,31 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import choice, explicit_step_stable, finite_array, positive_gain
+from .._checks import choice, finite_array, positive_gain
 from ..models.base import ArmModel
-from .streaming import StreamingEstimator
+from .base import EXPLICIT_LIMIT, Estimate, ModelBasedEstimator, Option, Parameter
+from .streaming import StreamingEstimator, check_finite_estimate
 
 DISCRETISATIONS = ("euler", "zoh", "semi-implicit", "auto")
 
 #: ``"auto"`` chooses ``"semi-implicit"`` above this value of :func:`stiffness`.
 STIFF_THRESHOLD = 0.5
 
+#: The observer gain, as every observer of the family declares it.
+GAIN_K = Parameter("K", "1/s", "observer gain per joint", low=0.1, high=1000.0)
+
+#: The update rule, as every observer of the family declares it.
+DISCRETISATION = Option("discretisation", DISCRETISATIONS, "auto", "update rule of the velocity estimate")
+
+
+def zoh_factor(kdt):
+    r""":math:`\varphi = (1 - e^{-k\Delta})/(k\Delta)`, the zero-order-hold factor of gain :math:`k` over :math:`\Delta`."""
+    kdt = np.asarray(kdt, dtype=float)
+    return -np.expm1(-kdt) / kdt
+
 
 def update_coefficients(K, dt, discretisation: str):
-    """Coefficients ``(a, b_psi, b_q)`` of one observer update (module docstring).
+    """Coefficients ``(a, b_psi, b_q)`` of one explicit observer update (module docstring).
 
     ``K`` may be a float, a sequence or an array; the result has its shape.
     """
@@ -112,46 +126,19 @@ def update_coefficients(K, dt, discretisation: str):
     kdt = K * dt
     if discretisation == "euler":
         return 1.0 - kdt, np.full_like(K, dt), K
-    phi = -np.expm1(-kdt) / kdt
+    phi = zoh_factor(kdt)
     return np.exp(-kdt), dt * phi, K * phi
 
 
-def friction_slope(model: ArmModel, v) -> np.ndarray:
-    r"""Diagonal of :math:`\partial(\text{friction})/\partial v` at ``v`` (N·m·s/rad), shape ``(..., n)``.
-
-    The model's ``friction_slope`` if it has one, else the diagonal of ``F``.
-    """
-    fn = getattr(model, "friction_slope", None)
-    if fn is not None:
-        return np.asarray(fn(v), dtype=float)
-    return np.broadcast_to(np.diagonal(model.F), np.shape(v)).copy()
-
-
-def fdyn_damped(model: ArmModel, q, v, tau, e) -> np.ndarray:
-    r""":math:`(H(q) + \mathrm{diag}(e))^{-1}[\tau - \text{bias}(q, v)]`: the model's ``fdyn_damped`` or a dense solve."""
-    fn = getattr(model, "fdyn_damped", None)
-    if fn is not None:
-        return fn(q, v, tau, e)
-    e = np.asarray(e, dtype=float)
-    H = model.H(q) + e[..., :, None] * np.eye(model.n_dof)
-    rhs = np.asarray(tau, dtype=float) - model.bias(q, v)
-    return np.linalg.solve(H, rhs[..., None])[..., 0]
-
-
-def damping_rate(model: ArmModel) -> float:
-    r"""Spectral radius of :math:`H^{-1}(q_{ref})S_0` (1/s): the model's ``damping_rate`` or computed."""
-    rate = getattr(model, "damping_rate", None)
-    if rate is not None:
-        return float(rate)
-    q_ref = np.asarray(getattr(model, "q_reference", np.zeros(model.n_dof)), dtype=float)
-    S = friction_slope(model, np.zeros(model.n_dof))
-    M = np.linalg.solve(model.H(q_ref), S[..., None, :] * np.eye(model.n_dof))
-    return float(np.max(np.abs(np.linalg.eigvals(M))))
+def explicit_update(K, dt: float, rule: str, x_prev, psi, dq) -> np.ndarray:
+    r"""(3.4a) or its ZOH form: :math:`\hat x(i) = a\hat x(i-1) + b_\psi\psi(i-1) + b_q[q(i) - q(i-1)]`, batched."""
+    a, b_psi, b_q = update_coefficients(K, dt, rule)
+    return a * x_prev + b_psi * psi + b_q * dq
 
 
 def stiffness(model: ArmModel, dt: float) -> float:
     r""":math:`\Delta\,\rho(H^{-1}(q_{ref})S_0)`, the number the ``"auto"`` rule compares with 0.5."""
-    return float(dt) * damping_rate(model)
+    return float(dt) * model.damping_rate
 
 
 def resolve_discretisation(discretisation: str, rate: float, dt: float) -> str:
@@ -161,22 +148,49 @@ def resolve_discretisation(discretisation: str, rate: float, dt: float) -> str:
     return "semi-implicit" if dt * rate > STIFF_THRESHOLD else "zoh"
 
 
+def check_not_stiff(rule: str, rate: float, dt: float, allow_stiff: bool) -> None:
+    r"""Refuse an explicit rule (``"euler"``, ``"zoh"``) at a period where the arm is stiff.
+
+    The friction term multiplies the error by :math:`1 - \Delta\lambda` per
+    sample, so the explicit update diverges near :math:`\Delta\rho = 2`;
+    refused from :data:`~rovo.observers.base.EXPLICIT_LIMIT` on, unless
+    ``allow_stiff``.
+    """
+    if allow_stiff or rule == "semi-implicit" or dt * rate < EXPLICIT_LIMIT:
+        return
+    raise ValueError(
+        f"discretisation {rule!r} diverges on this arm at dt = {dt:g}: its friction makes it stiff "
+        f"(dt * rho(H^-1 dF/dv) = {dt * rate:.3g} >= {EXPLICIT_LIMIT:g}); use discretisation='semi-implicit' or 'auto' "
+        "(or allow_stiff=True to run it anyway)"
+    )
+
+
 def semi_implicit_update(model: ArmModel, K, q_prev, x_prev, tau_prev, q, dt: float) -> np.ndarray:
     """The ``"semi-implicit"`` update (module docstring), batched; returns x̂(i)."""
     K = np.asarray(K, dtype=float)
-    kdt = K * dt
-    mu = dt * (-np.expm1(-kdt) / kdt)
+    mu = dt * zoh_factor(K * dt)
     w = (np.asarray(q, dtype=float) - q_prev) / dt - x_prev
-    e = mu * friction_slope(model, x_prev)
-    psi = fdyn_damped(model, q_prev, x_prev, tau_prev - e * K * w, e)
+    e = mu * model.friction_slope(x_prev)
+    psi = model.fdyn_damped(q_prev, x_prev, tau_prev - e * K * w, e)
     return x_prev + mu * (psi + K * w)
+
+
+def observer_update(model: ArmModel, K, rule: str, q_prev, x_prev, tau_prev, q, dt: float) -> np.ndarray:
+    """One update of the velocity estimate by ``rule`` (resolved), batched: x̂(i)."""
+    if rule == "semi-implicit":
+        return semi_implicit_update(model, K, q_prev, x_prev, tau_prev, q, dt)
+    return explicit_update(K, dt, rule, x_prev, model.fdyn(q_prev, x_prev, tau_prev), np.asarray(q) - q_prev)
 
 
 def contact_joint_torque(model: ArmModel, q, f_ext) -> np.ndarray:
     """:math:`J^T(q)F_{ext}`; ``ValueError`` if the model has no kinematics."""
-    if not hasattr(model, "jacobian"):
-        raise ValueError(f"f_ext needs a model with kinematics (a jacobian); {model.name!r} has none")
     return np.einsum("...ji,...j->...i", model.jacobian(q), np.asarray(f_ext, dtype=float))
+
+
+def initial_velocity(q0, v0) -> np.ndarray:
+    """``v0`` broadcast to the shape of ``q0`` as a new float array (zeros if ``None``)."""
+    q0 = np.asarray(q0, dtype=float)
+    return np.zeros_like(q0) if v0 is None else np.broadcast_to(np.asarray(v0, dtype=float), q0.shape).copy()
 
 
 class ReducedOrderState(NamedTuple):
@@ -187,7 +201,7 @@ class ReducedOrderState(NamedTuple):
 
 
 @dataclass(frozen=True)
-class ReducedOrder:
+class ReducedOrder(ModelBasedEstimator):
     """Functional form of the reduced-order observer (batched).
 
     Parameters
@@ -199,17 +213,24 @@ class ReducedOrder:
     discretisation : {"auto", "zoh", "semi-implicit", "euler"}
         Update rule (module docstring); ``"auto"`` picks ``"semi-implicit"``
         or ``"zoh"`` from the model's stiffness at each step's period.
+    allow_stiff : bool
+        Run an explicit rule even where the arm is stiff at the period used
+        (it then diverges; :func:`check_not_stiff` refuses it otherwise).
     """
+
+    accepts_f_ext = True
+    parameters = (GAIN_K,)
+    options = (DISCRETISATION,)
 
     model: ArmModel
     K: np.ndarray
     discretisation: str = "auto"
+    allow_stiff: bool = False
 
     def __post_init__(self):
         object.__setattr__(self, "K", positive_gain(self.K, "K", self.model.n_dof))
         choice(self.discretisation, "discretisation", DISCRETISATIONS)
-        rate = damping_rate(self.model) if self.discretisation == "auto" else 0.0
-        object.__setattr__(self, "_rate", rate)
+        object.__setattr__(self, "_rate", self.model.damping_rate)
 
     def resolved(self, dt: float) -> str:
         """The update rule used at period ``dt`` (``"auto"`` resolved by the rule of the module docstring)."""
@@ -217,28 +238,27 @@ class ReducedOrder:
 
     def init(self, q0, v0=None) -> ReducedOrderState:
         """State at the first sample: position ``q0``, estimate ``v0`` (default 0)."""
-        q0 = np.asarray(q0, dtype=float)
-        v0 = np.zeros_like(q0) if v0 is None else np.broadcast_to(np.asarray(v0, dtype=float), q0.shape).copy()
-        return ReducedOrderState(v0, q0.copy())
+        return ReducedOrderState(initial_velocity(q0, v0), np.array(q0, dtype=float))
+
+    def explicit_gains(self) -> dict[str, np.ndarray]:
+        """``K`` under Euler's rule (3.4), which is explicit in it; nothing otherwise."""
+        return {"K": self.K} if self.discretisation == "euler" else {}
+
+    def explicit_remedy(self, name: str) -> str:
+        return "use discretisation='zoh' or a smaller K or dt"
 
     def check_dt(self, dt: float) -> None:
-        """Reject a period at which the Euler update (3.4) diverges (``K dt >= 2``)."""
-        if self.discretisation == "euler":
-            explicit_step_stable(self.K, dt, "K", "use discretisation='zoh' or a smaller K or dt")
+        """Refuse a period where Euler's rule diverges in ``K``, or where an explicit rule meets a stiff arm."""
+        super().check_dt(dt)
+        check_not_stiff(self.resolved(dt), self._rate, dt, self.allow_stiff)
 
     def step(self, state: ReducedOrderState, q, tau_prev, dt: float, f_ext=None):
-        """One update (3.4a) or its ZOH form, (5.5) with ``f_ext``; returns ``(new_state, x_hat)``."""
+        """One update (3.4a) or its ZOH form, (5.5) with ``f_ext``; returns ``(new_state, Estimate)``."""
         self.check_dt(dt)
         if f_ext is not None:
             tau_prev = tau_prev - contact_joint_torque(self.model, state.q_prev, f_ext)
-        rule = self.resolved(dt)
-        if rule == "semi-implicit":
-            x_hat = semi_implicit_update(self.model, self.K, state.q_prev, state.x_hat, tau_prev, q, dt)
-            return ReducedOrderState(x_hat, np.array(q, dtype=float)), x_hat
-        psi = self.model.fdyn(state.q_prev, state.x_hat, tau_prev)
-        a, b_psi, b_q = update_coefficients(self.K, dt, rule)
-        x_hat = a * state.x_hat + b_psi * psi + b_q * (q - state.q_prev)
-        return ReducedOrderState(x_hat, np.array(q, dtype=float)), x_hat
+        x_hat = observer_update(self.model, self.K, self.resolved(dt), state.q_prev, state.x_hat, tau_prev, q, dt)
+        return ReducedOrderState(x_hat, np.array(q, dtype=float)), Estimate(x_hat)
 
 
 class ReducedOrderObserver(StreamingEstimator):
@@ -263,20 +283,19 @@ class ReducedOrderObserver(StreamingEstimator):
         ``"auto"`` (default): ``"zoh"`` (stable for any gain), or
         ``"semi-implicit"`` on a model that is stiff at ``dt`` (module
         docstring); or the thesis's Euler (3.4).
+    allow_stiff : bool
+        Run an explicit rule on a stiff arm anyway (see :class:`ReducedOrder`).
 
     Notes
     -----
     ``update`` runs on plain floats through the model's ``fdyn_point``, so one
-    sample costs a few microseconds on the analytic models; it agrees with the
-    batched :class:`ReducedOrder` to rounding.
+    sample costs a few microseconds on the analytic models (a measured 4×
+    over the generic array path, ``benchmarks/bench_core.py``); it agrees with
+    the batched :class:`ReducedOrder` to rounding.
     """
 
-    needs_torque = True
-
-    def __init__(self, model: ArmModel, K, dt: float, *, discretisation: str = "auto"):
-        functional = ReducedOrder(model, K, discretisation)
-        if functional.K.ndim != 1:
-            raise ValueError(f"K must have shape ({model.n_dof},) for a streaming observer, got {functional.K.shape}")
+    def __init__(self, model: ArmModel, K, dt: float, *, discretisation: str = "auto", allow_stiff: bool = False):
+        functional = ReducedOrder(model, K, discretisation, allow_stiff)
         super().__init__(functional, dt)
         self._K = functional.K.tolist()
         self._coef_dt = None
@@ -288,6 +307,10 @@ class ReducedOrderObserver(StreamingEstimator):
         if not self._ready:
             return None
         return ReducedOrderState(np.array(self._x), np.array(self._q))
+
+    @property
+    def estimate(self) -> Estimate | None:
+        return Estimate(np.array(self._x)) if self._ready else None
 
     def reset(self, q0, v0=None) -> np.ndarray:
         v_hat = super().reset(q0, v0)
@@ -305,12 +328,11 @@ class ReducedOrderObserver(StreamingEstimator):
             self.estimator.check_dt(dt)
             self._rule = self.estimator.resolved(dt)
             if self._rule == "semi-implicit":
-                kdt = np.asarray(self._K) * dt
-                mu = dt * (-np.expm1(-kdt) / kdt)
+                mu = dt * zoh_factor(np.asarray(self._K) * dt)
                 self._coef = list(zip(mu.tolist(), self._K))
                 model = self.estimator.model
-                if getattr(model, "friction_is_linear", True):  # E and E K constant while dt is
-                    self._e = (mu * friction_slope(model, np.zeros(self.n_dof))).tolist()
+                if model.friction_is_linear:  # E and E K constant while dt is
+                    self._e = (mu * model.friction_slope(np.zeros(self.n_dof))).tolist()
                     self._ek = [e * k for e, k in zip(self._e, self._K)]
                 else:
                     self._e = self._ek = None
@@ -327,48 +349,49 @@ class ReducedOrderObserver(StreamingEstimator):
         w = [(qi - qpi) * inv_dt - xi for qi, qpi, xi in zip(q, qp, x)]
         e, ek = self._e, self._ek
         if e is None:
-            slope_point = getattr(model, "friction_slope_point", None)
-            slope = slope_point(x) if slope_point is not None else friction_slope(model, np.array(x)).tolist()
-            e = [mu * s for (mu, _), s in zip(coef, slope)]
+            e = [mu * s for (mu, _), s in zip(coef, model.friction_slope_point(x))]
             ek = [ej * k for ej, (_, k) in zip(e, coef)]
         tau_e = [t - c * wj for t, c, wj in zip(tau_prev, ek, w)]
-        damped_point = getattr(model, "fdyn_damped_point", None)
-        if damped_point is not None:
-            psi = damped_point(qp, x, tau_e, e)
-        else:
-            psi = fdyn_damped(model, np.array(qp), np.array(x), np.array(tau_e), np.array(e)).tolist()
+        psi = model.fdyn_damped_point(qp, x, tau_e, e)
         return [xi + mu * (p + k * wj) for xi, (mu, k), p, wj in zip(x, coef, psi, w)]
 
     def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
-        q, tau_prev, dt = self._check_update(q, tau_prev, dt)
+        q, tau_prev, dt = self._check_update(q, tau_prev, dt, f_ext)
         model = self.estimator.model
         if f_ext is not None:
             f_ext = finite_array(f_ext, "f_ext")
             tau_prev = (np.array(tau_prev) - contact_joint_torque(model, np.array(self._q), f_ext)).tolist()
         coef = self._coefficients(dt)
-        if self._rule == "semi-implicit":
-            self._x = self._semi_implicit(model, q, tau_prev, dt)
-        else:
-            psi = model.fdyn_point(self._q, self._x, tau_prev)
-            self._x = [
-                a * x + b_psi * p + b_q * (qi - qp)
-                for (a, b_psi, b_q), x, p, qi, qp in zip(coef, self._x, psi, q, self._q)
-            ]
-        self._q = q
-        return np.array(self._x)
+        try:
+            if self._rule == "semi-implicit":
+                x = self._semi_implicit(model, q, tau_prev, dt)
+            else:
+                psi = model.fdyn_point(self._q, self._x, tau_prev)
+                x = [a * xi + b_psi * p + b_q * (qi - qp)
+                     for (a, b_psi, b_q), xi, p, qi, qp in zip(coef, self._x, psi, q, self._q)]
+        except (OverflowError, ZeroDivisionError) as exc:
+            raise FloatingPointError(f"the observer's update {self._count} overflowed ({exc}); its last good state is kept") from exc
+        check_finite_estimate(x, self._count)
+        self._x, self._q = x, q
+        return np.array(x)
 
 
 __all__ = [
+    "DISCRETISATION",
+    "DISCRETISATIONS",
+    "GAIN_K",
     "ReducedOrder",
     "ReducedOrderObserver",
     "ReducedOrderState",
-    "update_coefficients",
-    "DISCRETISATIONS",
     "STIFF_THRESHOLD",
-    "damping_rate",
-    "fdyn_damped",
-    "friction_slope",
+    "check_not_stiff",
+    "contact_joint_torque",
+    "explicit_update",
+    "initial_velocity",
+    "observer_update",
     "resolve_discretisation",
     "semi_implicit_update",
     "stiffness",
+    "update_coefficients",
+    "zoh_factor",
 ]

@@ -1,41 +1,64 @@
-"""The streaming contract shared by every velocity estimator (SPEC 8).
+"""The streaming form of every velocity estimator (SPEC 8).
 
-Each estimator exists in two forms:
+A functional estimator (:mod:`rovo.observers.base`) is pure and batched; a
+control loop wants an object: ``reset(q0, v0=None)``, then one
+``update(q, tau_prev)`` per sample, returning the estimate of that sample.
+:class:`StreamingEstimator` is that object for any functional estimator.
+Estimators with a measured faster single-sample path subclass it and
+override :meth:`~StreamingEstimator.update` (the reduced-order observer).
 
-* a *functional* form — a frozen description (model and gains) with pure
-  ``init(q0, v0) -> state`` and ``step(state, q, tau_prev, dt) -> (state, v_hat)``
-  that work on batches ``(..., n)``; the simulator runs many seeds or gain
-  sets through it at once;
-* a *streaming* object for a control loop: ``reset(q0, v0=None)``, then one
-  ``update(q, tau_prev)`` per sample, returning the estimate of that sample.
-
-:class:`StreamingEstimator` is the object form of any functional estimator;
-estimators with a faster single-sample path override :meth:`update`.
+Inputs are checked strictly: a sample is a sequence (or 1-D array) of ``n``
+real numbers — not a string, a mapping, booleans or complex numbers — and
+the period a real number > 0. Outputs are checked too: a non-finite estimate
+raises ``FloatingPointError`` naming the sample, and the estimator keeps the
+last good state (:attr:`StreamingEstimator.state`) so a caller can inspect
+it or ``reset``.
 """
 
 from __future__ import annotations
 
 import math
+from numbers import Real
 
 import numpy as np
 
 from .._checks import finite_array, positive_scalar
+from .base import Estimate
 
 
 def point(value, name: str, n: int) -> list[float]:
-    """One sample of ``n`` finite floats as a list, or a ``ValueError`` naming ``name``."""
-    if isinstance(value, np.ndarray) and value.shape == (n,):
-        out = value.tolist()
+    """One sample of ``n`` finite real numbers as a list, or a ``ValueError`` naming ``name``."""
+    if isinstance(value, np.ndarray):
+        if value.shape != (n,) or value.dtype.kind not in "fiu":
+            raise ValueError(f"{name} must be a real array of shape ({n},), got {value.dtype} of shape {value.shape}")
+        out = value.astype(float).tolist()
+    elif isinstance(value, (list, tuple)):
+        if not all(isinstance(x, Real) and not isinstance(x, (bool, np.bool_)) for x in value):
+            raise ValueError(f"{name} must be a sequence of {n} real numbers, got {value!r}")
+        out = [float(x) for x in value]
     else:
-        try:
-            out = [float(x) for x in value]
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"{name} must be a sequence of {n} numbers, got {value!r}") from exc
-        if len(out) != n:
-            raise ValueError(f"{name} must have {n} entries (one per joint), got {len(out)}")
+        raise ValueError(f"{name} must be a sequence of {n} numbers (list, tuple or array), got {type(value).__name__}")
+    if len(out) != n:
+        raise ValueError(f"{name} must have {n} entries (one per joint), got {len(out)}")
     if not all(map(math.isfinite, out)):
         raise ValueError(f"{name} must be finite, got {out}")
     return out
+
+
+def period(value, name: str = "dt") -> float:
+    """A sampling period: a real number (not a bool or a string), finite and > 0."""
+    if not isinstance(value, Real) or isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be a number of seconds, got {value!r}")
+    return positive_scalar(value, name)
+
+
+def check_finite_estimate(v_hat, count: int) -> None:
+    """Raise ``FloatingPointError`` if the estimate of update number ``count`` is not finite."""
+    if not all(map(math.isfinite, v_hat)):
+        raise FloatingPointError(
+            f"the estimate became non-finite at update {count} (the inputs were finite: the estimator diverged; "
+            "its last good state is kept, see .state)"
+        )
 
 
 class StreamingEstimator:
@@ -43,41 +66,58 @@ class StreamingEstimator:
 
     Parameters
     ----------
-    estimator
-        A functional estimator: ``init``, ``step``, ``check_dt`` and attribute ``model``.
+    estimator : Estimator
+        A functional estimator (:class:`rovo.observers.base.Estimator`).
     dt : float
-        Sampling period Δ in seconds; ``update(..., dt=...)`` overrides it
-        for one sample (variable Δ from log timestamps).
+        Nominal sampling period Δ in seconds; ``update(..., dt=...)``
+        overrides it for one sample (variable Δ from log timestamps).
     """
-
-    needs_torque = False
 
     def __init__(self, estimator, dt: float):
         self.estimator = estimator
-        self.n_dof = estimator.model.n_dof
-        self.dt = positive_scalar(dt, "dt")
+        self.n_dof = estimator.n_dof
+        for p in (p for p in estimator.parameters if p.per_joint):
+            shape = np.shape(getattr(estimator, p.name))
+            if shape != (self.n_dof,):
+                raise ValueError(f"{p.name} must have shape ({self.n_dof},) (one value per joint) for a streaming "
+                                 f"estimator, got {shape}")
+        self.dt = period(dt)
         estimator.check_dt(self.dt)
         self._state = None
+        self._estimate = None
         self._ready = False
+        self._count = 0
+
+    @property
+    def needs_torque(self) -> bool:
+        """True if ``update`` needs ``tau_prev``."""
+        return self.estimator.needs_torque
 
     @property
     def state(self):
-        """The estimator's state after the last ``reset``/``update``, as arrays."""
+        """The estimator's state after the last good ``reset``/``update``, as arrays."""
         return self._state
+
+    @property
+    def estimate(self) -> Estimate | None:
+        """The full estimate of the last sample (``v_hat`` and whatever else the estimator reports)."""
+        return self._estimate
 
     def reset(self, q0, v0=None) -> np.ndarray:
         """Start from position ``q0`` (rad) and velocity guess ``v0`` (rad/s, default 0).
 
         Returns the estimate of the first sample (``v0``).
         """
-        n = (self.n_dof,)
-        q0 = finite_array(q0, "q0", shape=n)
-        v0 = np.zeros(n) if v0 is None else finite_array(v0, "v0", shape=n)
+        n = self.n_dof
+        q0 = np.array(point(q0, "q0", n))
+        v0 = np.zeros(n) if v0 is None else np.array(point(v0, "v0", n))
         self._state = self.estimator.init(q0, v0)
+        self._estimate = self.estimator.initial_estimate(self._state, v0)
         self._ready = True
+        self._count = 0
         return v0.copy()
 
-    def _check_update(self, q, tau_prev, dt):
+    def _check_update(self, q, tau_prev, dt, f_ext=None):
         if not self._ready:
             raise RuntimeError("call reset(q0) before update()")
         q = point(q, "q", self.n_dof)
@@ -87,16 +127,25 @@ class StreamingEstimator:
             tau_prev = [0.0] * self.n_dof
         else:
             tau_prev = point(tau_prev, "tau_prev", self.n_dof)
-        dt = self.dt if dt is None else positive_scalar(dt, "dt")
+        if f_ext is not None and not self.estimator.accepts_f_ext:
+            raise ValueError(f"f_ext is not used by {type(self.estimator).__name__}: it takes no contact force")
+        dt = self.dt if dt is None else period(dt)
+        self._count += 1
         return q, tau_prev, dt
 
     def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
         """Take the sample ``q`` (rad) and the torque held since the last one; return v̂ (rad/s).
 
         ``f_ext`` is the contact force measured with ``tau_prev``, for
-        estimators that use it (the reduced-order observer, (5.5)).
+        estimators that accept it (the reduced-order observer, (5.5)). The
+        full estimate is :attr:`estimate`.
         """
-        q, tau_prev, dt = self._check_update(q, tau_prev, dt)
+        q, tau_prev, dt = self._check_update(q, tau_prev, dt, f_ext)
+        self.estimator.check_dt(dt)
         extra = {} if f_ext is None else {"f_ext": finite_array(f_ext, "f_ext")}
-        self._state, v_hat = self.estimator.step(self._state, np.array(q), np.array(tau_prev), dt, **extra)
+        with np.errstate(all="ignore"):
+            state, estimate = self.estimator.step(self._state, np.array(q), np.array(tau_prev), dt, **extra)
+        v_hat = np.asarray(estimate.v_hat, dtype=float)
+        check_finite_estimate(v_hat.tolist(), self._count)
+        self._state, self._estimate = state, estimate
         return v_hat

@@ -30,6 +30,11 @@ class KinematicsMixin:
         """Position of ``frame`` (default :attr:`frame`) in the root frame (m), shape ``(..., 3)``."""
         return self.frame_placement(q, frame)[..., :3, 3]
 
+    @property
+    def has_kinematics(self) -> bool:
+        """URDF arms have kinematics at every frame."""
+        return True
+
     def jacobian(self, q, frame=None) -> np.ndarray:
         r"""Frame Jacobian, shape ``(..., 6, n)``: rows (linear; angular) velocity in root-aligned axes."""
         pin, fid, n = self._pin, self._frame_id(frame), self.n_dof

@@ -71,8 +71,8 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         self.joint_names = tuple(pin_model.names[1:])
         by_name = {j.name: j for j in desc.joints}
         joints = [by_name[j] for j in self.joint_names]
-        self.q_min = np.array([j.lower for j in joints])
-        self.q_max = np.array([j.upper for j in joints])
+        self._q_min = np.array([j.lower for j in joints])
+        self._q_max = np.array([j.upper for j in joints])
         self.v_max = np.array([j.velocity for j in joints])
         self._tau_max = np.array([j.effort for j in joints])
         self.coulomb_velocity = float(coulomb_velocity)
@@ -83,7 +83,7 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
                 margin = np.where(np.isfinite(span), 0.1 * span, 0.0)
                 inside = (self.q_min + margin <= 0) & (self.q_max - margin >= 0)
             reference = np.where(inside, 0.0, 0.5 * (np.where(inside, 0.0, self.q_min) + np.where(inside, 0.0, self.q_max)))
-        self.q_reference = np.asarray(reference, dtype=float)
+        self._q_reference = np.asarray(reference, dtype=float)
         fid = pin_model.getFrameId(payload_link)
         frame_obj = pin_model.frames[fid]
         self._payload_joint = frame_obj.parentJoint
@@ -268,6 +268,21 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         if self._has_coulomb:
             out = out + self._coulomb * np.tanh(v / self.coulomb_velocity)
         return out
+
+    @property
+    def q_min(self) -> np.ndarray:
+        """Lower joint limits from the URDF (rad; ``-inf`` for continuous joints)."""
+        return self._q_min
+
+    @property
+    def q_max(self) -> np.ndarray:
+        """Upper joint limits from the URDF (rad; ``+inf`` for continuous joints)."""
+        return self._q_max
+
+    @property
+    def q_reference(self) -> np.ndarray:
+        """Reference configuration: 0 where it is well inside the limits, else their midpoint."""
+        return self._q_reference
 
     def friction_slope(self, v) -> np.ndarray:
         r"""Diagonal of :math:`\partial(Fv + \tau_c(v))/\partial v`: :math:`f_j + f_{c,j}(1 - \tanh^2(v_j/v_s))/v_s`."""

@@ -1,4 +1,4 @@
-"""The desired motion handed to a controller at one sample."""
+"""The desired motion handed to a controller at one sample (a neutral module: trajectories produce it, controllers and the adaptive observer-controller read it)."""
 
 from __future__ import annotations
 

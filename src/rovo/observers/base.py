@@ -1,0 +1,187 @@
+r"""The estimator contract, declared (SPEC 8).
+
+Every velocity estimator of rovo is a *functional* estimator: a frozen
+description (model, gains, options) with pure functions over batches
+``(..., n)``,
+
+* ``init(q0, v0) -> state`` — the state at the first sample;
+* ``initial_estimate(state, v0) -> Estimate`` — what it reports there;
+* ``step(state, q, tau_prev, dt, f_ext=None) -> (state, Estimate)`` — one
+  sample: the position :math:`q(i)`, the torque :math:`\tau(i-1)` held since
+  the last sample, the period :math:`\Delta_i` (variable), and for the
+  estimators that take it the contact force measured with ``tau_prev``.
+
+An :class:`Estimate` always has ``v_hat`` (rad/s); estimators that know more
+return a named tuple whose first field is ``v_hat`` and whose other fields
+(an acceleration, a disturbance, a parameter estimate, a covariance) the
+simulator records per sample.
+
+Class attributes declare what an estimator needs — ``needs_model``,
+``needs_torque``, ``accepts_f_ext`` — and which parameters it has
+(:class:`Parameter`: name, unit, default, tuning range) and which options
+(:class:`Option`: a choice among named rules). The registry
+(:mod:`rovo.observers.registry`), the offline estimator, the command line and
+the tuner read nothing else. :class:`~rovo.observers.streaming.StreamingEstimator`
+runs any of them sample by sample.
+
+An explicit (Euler-type) update :math:`x(i) = (1 - k\Delta)x(i-1) + \dots` is
+stable only for :math:`k\Delta < 2`; an estimator names the gains under such a
+limit with :meth:`Estimator.explicit_gains`, and :meth:`Estimator.check_dt`
+refuses a period that breaks it (:data:`EXPLICIT_LIMIT`).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Any, ClassVar, NamedTuple
+
+import numpy as np
+
+#: Largest admitted :math:`k\Delta` of an explicit update. The linear part is
+#: stable below 2, but the nonlinear loop (3.4) adds :math:`\Delta H^{-1}(F +
+#: 2C)` to it: on the PUMA 2-DOF at :math:`k\Delta = 1.99` the error of the
+#: observer grows to :math:`10^3` rad/s. At 1.5 the linear error factor is
+#: :math:`-0.5`, which leaves a margin of 0.5 for the model's own rates.
+EXPLICIT_LIMIT = 1.5
+
+
+class Estimate(NamedTuple):
+    """What every estimator reports at a sample: the velocity estimate (rad/s)."""
+
+    v_hat: np.ndarray
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A tunable parameter of an estimator.
+
+    Attributes
+    ----------
+    name : str
+        Keyword of the estimator's constructor (``"K"``, ``"K_f"``, ...).
+    unit : str
+        Physical unit (``"1/s"``, ``"rad"``, ``"N·m"``, ``""``).
+    doc : str
+        One line saying what it is.
+    default : float or None
+        Value used when none is given; ``None`` makes the parameter required.
+    low, high : float
+        Search range for tuning (per entry).
+    per_joint : bool
+        One value per joint (a scalar is broadcast); else a scalar or the
+        estimator's own length (documented in ``doc``).
+    log_scale : bool
+        Search the range log-uniformly.
+    integer : bool
+        An integer parameter (a window length, an order).
+    """
+
+    name: str
+    unit: str
+    doc: str
+    default: float | None = None
+    low: float = 1e-2
+    high: float = 1e3
+    per_joint: bool = True
+    log_scale: bool = True
+    integer: bool = False
+
+    @property
+    def required(self) -> bool:
+        """True if the parameter has no default."""
+        return self.default is None
+
+
+@dataclass(frozen=True)
+class Option:
+    """A non-tunable choice of an estimator (an update rule, a law)."""
+
+    name: str
+    choices: tuple[str, ...]
+    default: str
+    doc: str
+
+
+class Estimator(ABC):
+    """Abstract base of every functional estimator (module docstring).
+
+    Subclasses are frozen dataclasses. They set the class attributes and
+    implement :meth:`init` and :meth:`step`, and have ``n_dof``: a
+    model-free estimator stores it as a field, a model-based one derives
+    from :class:`ModelBasedEstimator`.
+    """
+
+    n_dof: int
+
+    #: The estimator uses the arm's dynamic model.
+    needs_model: ClassVar[bool] = False
+    #: The estimator uses the applied torque (``tau_prev``).
+    needs_torque: ClassVar[bool] = True
+    #: The estimator takes a measured contact force in ``step(..., f_ext=...)``.
+    accepts_f_ext: ClassVar[bool] = False
+    #: Tunable parameters, keywords of the constructor.
+    parameters: ClassVar[tuple[Parameter, ...]] = ()
+    #: Named choices, keywords of the constructor.
+    options: ClassVar[tuple[Option, ...]] = ()
+
+    @abstractmethod
+    def init(self, q0, v0=None) -> Any:
+        """State at the first sample: position ``q0`` (rad), velocity guess ``v0`` (rad/s, default 0)."""
+
+    def initial_estimate(self, state, v0) -> Estimate:
+        """The estimate at the first sample (``v0``); estimators that report more override it."""
+        return Estimate(np.asarray(v0, dtype=float))
+
+    @abstractmethod
+    def step(self, state, q, tau_prev, dt: float, f_ext=None) -> tuple[Any, Estimate]:
+        """One sample: returns ``(new_state, Estimate)``."""
+
+    def explicit_gains(self) -> dict[str, np.ndarray]:
+        r"""Gains (1/s) of an explicit update, whose :math:`k\Delta` must stay below :data:`EXPLICIT_LIMIT`."""
+        return {}
+
+    def check_dt(self, dt: float) -> None:
+        r"""Refuse a period at which an explicit update of this estimator diverges (:math:`k\Delta \ge` limit)."""
+        for name, gain in self.explicit_gains().items():
+            worst = float(np.max(gain)) * dt
+            if worst >= EXPLICIT_LIMIT:
+                raise ValueError(
+                    f"{name} * dt must be < {EXPLICIT_LIMIT:g} on every joint for {type(self).__name__}'s "
+                    f"explicit update (got {worst:.3g} with dt = {dt:g}); {self.explicit_remedy(name)}"
+                )
+
+    def explicit_remedy(self, name: str) -> str:
+        """What to do when the gain ``name`` breaks the explicit limit."""
+        return f"use a smaller {name} or dt"
+
+    @classmethod
+    def create(cls, model, n_dof: int, **params) -> "Estimator":
+        """Build from the registry's keywords: ``cls(model, **params)``, or ``cls(n_dof, **params)`` without a model."""
+        return cls(model, **params) if cls.needs_model else cls(n_dof, **params)
+
+
+class ModelBasedEstimator(Estimator):
+    """An estimator that uses the arm's dynamic model (attribute ``model``)."""
+
+    needs_model: ClassVar[bool] = True
+
+    @property
+    def n_dof(self) -> int:
+        """Number of joints of the model."""
+        return self.model.n_dof
+
+
+def joint_count(model_or_n) -> int:
+    """``n_dof`` of a model, or a positive int itself (the first argument of a model-free estimator)."""
+    if isinstance(model_or_n, (int, np.integer)) and not isinstance(model_or_n, bool):
+        if model_or_n < 1:
+            raise ValueError(f"n_dof must be >= 1, got {model_or_n}")
+        return int(model_or_n)
+    n = getattr(model_or_n, "n_dof", None)
+    if n is None:
+        raise ValueError(f"expected a model or a number of joints, got {model_or_n!r}")
+    return int(n)
+
+
+__all__ = ["EXPLICIT_LIMIT", "Estimate", "Estimator", "ModelBasedEstimator", "Option", "Parameter", "joint_count"]
