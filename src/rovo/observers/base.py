@@ -92,6 +92,14 @@ class Parameter:
         """True if the parameter has no default."""
         return self.default is None
 
+    @property
+    def typical(self) -> float:
+        """The default, or without one the middle of the range (geometric on a log scale): a first value to try."""
+        if self.default is not None:
+            return float(self.default)
+        middle = float(np.sqrt(self.low * self.high)) if self.log_scale else 0.5 * (self.low + self.high)
+        return float(round(middle)) if self.integer else middle
+
 
 @dataclass(frozen=True)
 class Option:

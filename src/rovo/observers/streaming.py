@@ -78,8 +78,8 @@ class StreamingEstimator:
         self.n_dof = estimator.n_dof
         for p in (p for p in estimator.parameters if p.per_joint):
             shape = np.shape(getattr(estimator, p.name))
-            if shape != (self.n_dof,):
-                raise ValueError(f"{p.name} must have shape ({self.n_dof},) (one value per joint) for a streaming "
+            if shape not in ((), (self.n_dof,)):
+                raise ValueError(f"{p.name} must be a scalar or have shape ({self.n_dof},) (one value per joint) for a streaming "
                                  f"estimator, got {shape}")
         self.dt = period(dt)
         estimator.check_dt(self.dt)

@@ -1,6 +1,7 @@
-"""Chatter-constrained gain tuning with Optuna (beyond the thesis's hand tuning of 3.6.1)."""
+"""Tuning with Optuna: chatter-constrained controller gains (beyond the thesis's hand tuning of 3.6.1), and any registered estimator's parameters on logs with a known velocity."""
 
+from .estimators import EstimatorTuning, score_estimator, tune_estimator
 from .problems import TuningProblem, all_problems, get_problem
 from .study import TuneResult, evaluate, tune
 
-__all__ = ["TuneResult", "TuningProblem", "all_problems", "evaluate", "get_problem", "tune"]
+__all__ = ["EstimatorTuning", "score_estimator", "tune_estimator", "TuneResult", "TuningProblem", "all_problems", "evaluate", "get_problem", "tune"]

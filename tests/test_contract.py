@@ -1,0 +1,217 @@
+"""The estimator contract, checked for every estimator in the registry.
+
+Each registered estimator must: give the same estimate in its batched
+functional form and its streaming form (to 1e-12 over 1,000 samples with
+jittered periods); refuse bad input with a ``ValueError`` naming the
+argument; estimate a real log to within a sane error of the truth; list its
+parameters in ``rovo estimate --list-methods``; and be tunable by
+:func:`rovo.tuning.tune_estimator`. A user's estimator (the README's
+example) registers and passes the same checks with nothing else touched.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import rovo
+from rovo.cli import app
+from rovo.identification.synthesize import synthesize_logs
+from rovo.logs import Log
+from rovo.observers import REGISTRY, Estimate, Estimator, Parameter, register
+from rovo.observers.registry import get
+from rovo.offline import estimate_velocities
+from rovo.tuning import tune_estimator
+
+N_STEPS = 1000
+
+
+@pytest.fixture(scope="module")
+def model():
+    """The PUMA 2-DOF with the payload parameterisation: every registered estimator runs on it."""
+    return rovo.models.load("puma560-2dof-payload")
+
+
+@pytest.fixture(scope="module")
+def run(model):
+    """A 250 Hz excitation log with 0.0818° noise and its true velocity, with jittered timestamps."""
+    (syn,) = synthesize_logs(model, n_logs=1, duration=(N_STEPS + 1) * 0.004, seed=4)
+    log = syn.log
+    rng = np.random.default_rng(1)
+    t = log.t + np.concatenate(([0.0], rng.uniform(-4e-4, 4e-4, len(log.t) - 1)))
+    return Log(t, log.q, log.tau), syn.v
+
+
+def typical(spec) -> dict:
+    return {p.name: p.typical for p in spec.parameters}
+
+
+def _functional_batch(estimator, q, tau, t, v0):
+    """The functional form over a batch of 3 copies of the log (each shifted in position): estimates (3, N, n)."""
+    offsets = np.array([0.0, 0.01, -0.02])[:, None]
+    qb = q[None] + offsets[..., None]
+    state = estimator.init(qb[:, 0], np.broadcast_to(v0, qb[:, 0].shape))
+    out = [np.broadcast_to(v0, qb[:, 0].shape)]
+    for i in range(1, q.shape[0]):
+        state, est = estimator.step(state, qb[:, i], np.broadcast_to(tau[i - 1], qb[:, i].shape), t[i] - t[i - 1])
+        out.append(np.asarray(est.v_hat))
+    return np.stack(out, axis=1), qb
+
+
+@pytest.mark.parametrize("name", list(REGISTRY))
+def test_batched_functional_form_equals_streaming_form(name, model, run):
+    spec = get(name)
+    log, _ = run
+    v0 = np.array([0.05, -0.02])
+    functional = spec.build(model, **typical(spec))
+    batch, qb = _functional_batch(functional, log.q, log.tau, log.t, v0)
+    for b in range(3):
+        stream = spec.stream(model, dt=0.004, **typical(spec))
+        got = [stream.reset(qb[b, 0], v0)]
+        for i in range(1, len(log.t)):
+            got.append(stream.update(qb[b, i], log.tau[i - 1], dt=log.t[i] - log.t[i - 1]))
+        np.testing.assert_allclose(np.array(got), batch[b], rtol=0, atol=1e-12)
+    assert len(log.t) > N_STEPS
+
+
+@pytest.mark.parametrize("name", list(REGISTRY))
+def test_offline_estimate_is_the_streaming_loop_and_tracks_the_truth(name, model, run):
+    spec = get(name)
+    log, v_true = run
+    v_hat = estimate_velocities(model, log, name, **typical(spec))
+    stream = spec.stream(model, dt=0.004, **typical(spec))
+    assert np.array_equal(v_hat[0], stream.reset(log.q[0]))
+    for i in (1, 2, 3):
+        np.testing.assert_array_equal(v_hat[i], stream.update(log.q[i], log.tau[i - 1], dt=log.t[i] - log.t[i - 1]))
+    # with its typical parameters every estimator is a working one: no worse than the plain difference
+    late = log.t > 1.0
+    rms = np.sqrt(np.mean((v_hat[late] - v_true[late]) ** 2, axis=0))
+    crude = np.sqrt(np.mean((estimate_velocities(model, log, "difference")[late] - v_true[late]) ** 2, axis=0))
+    assert np.all(rms <= 1.1 * crude), (rms, crude)
+
+
+BAD_UPDATES = [
+    (dict(q="12"), "q must be"),
+    (dict(q={0: 1.0, 1: 2.0}), "q must be"),
+    (dict(q=[1.0]), "q must have 2 entries"),
+    (dict(q=[1.0, np.nan]), "q must be finite"),
+    (dict(q=[True, False]), "q must be a sequence of 2 real numbers"),
+    (dict(q=[1 + 1j, 0.0]), "q must be a sequence of 2 real numbers"),
+    (dict(q=np.zeros((2, 2))), "q must be a real array of shape"),
+    (dict(tau_prev=[1.0, 2.0, 3.0]), "tau_prev must have 2 entries"),
+    (dict(dt=True), "dt must be a number of seconds"),
+    (dict(dt="0.004"), "dt must be a number of seconds"),
+    (dict(dt=-0.004), "dt must be finite and > 0"),
+    (dict(f_ext=[1.0, 0.0]), "f_ext"),
+]
+
+
+@pytest.mark.parametrize("name", list(REGISTRY))
+@pytest.mark.parametrize("bad,words", BAD_UPDATES, ids=[w for _, w in BAD_UPDATES])
+def test_bad_input_is_a_clear_error_and_keeps_the_state(name, bad, words, model):
+    spec = get(name)
+    stream = spec.stream(model, dt=0.004, **typical(spec))
+    if words == "f_ext" and spec.accepts_f_ext:
+        pytest.skip("takes a contact force (the model decides whether it can map it)")
+    with pytest.raises(RuntimeError, match="reset"):
+        stream.update([0.0, 0.0], [0.0, 0.0])
+    stream.reset([0.1, 0.2])
+    stream.update([0.1, 0.2], [1.0, 1.0])
+    before = stream.state
+    args = {"q": [0.1, 0.2], "tau_prev": [1.0, 1.0], **bad}
+    with pytest.raises(ValueError, match=words):
+        stream.update(args.pop("q"), args.pop("tau_prev"), **args)
+    for old, new in zip(before, stream.state):
+        np.testing.assert_array_equal(old, new)
+
+
+@pytest.mark.parametrize("name", list(REGISTRY))
+def test_parameters_are_declared_for_tuning_and_the_command_line(name):
+    spec = get(name)
+    for p in spec.parameters:
+        assert isinstance(p.unit, str) and p.doc
+        assert 0 < p.low < p.high if p.log_scale else p.low < p.high
+        assert p.low <= p.typical <= p.high
+    for o in spec.options:
+        assert o.default in o.choices
+    out = CliRunner().invoke(app, ["estimate", "--list-methods"])
+    assert out.exit_code == 0
+    assert name in out.output and all(k in out.output for k in spec.keywords())
+
+
+@pytest.mark.parametrize("name", ["observer", "filtered-difference"])
+def test_missing_and_unknown_keywords_name_the_parameter(name, model):
+    spec = get(name)
+    required = [p.name for p in spec.parameters if p.required]
+    with pytest.raises(ValueError, match=f"needs {required[0]}"):
+        spec.build(model)
+    with pytest.raises(ValueError, match="does not use bogus"):
+        spec.build(model, **typical(spec), bogus=1.0)
+
+
+# -- a user's estimator, exactly as in the README ------------------------------------------
+
+
+class EmaState(NamedTuple):
+    q_prev: np.ndarray
+    v: np.ndarray
+
+
+@dataclass(frozen=True)
+class ExponentialDifference(Estimator):
+    """Backward difference smoothed by an exponential moving average of weight ``alpha``."""
+
+    needs_torque = False
+    parameters = (Parameter("alpha", "", "smoothing weight of the new difference", low=0.01, high=1.0),)
+
+    n_dof: int
+    alpha: float
+
+    def init(self, q0, v0=None):
+        return EmaState(np.array(q0, dtype=float), np.zeros_like(q0) if v0 is None else np.array(v0, dtype=float))
+
+    def step(self, state, q, tau_prev, dt, f_ext=None):
+        v = state.v + self.alpha * ((q - state.q_prev) / dt - state.v)
+        return EmaState(np.array(q, dtype=float), v), Estimate(v)
+
+
+@pytest.fixture
+def user_estimator():
+    spec = register("ema-difference", ExponentialDifference, "EMA-smoothed backward difference")
+    yield spec
+    del REGISTRY["ema-difference"]
+
+
+def test_a_users_estimator_registers_runs_streams_and_tunes(user_estimator, model, run, tmp_path):
+    log, v_true = run
+    v_hat = estimate_velocities(model, log, "ema-difference", alpha=0.3)
+    stream = user_estimator.stream(model, dt=0.004, alpha=0.3)
+    stream.reset(log.q[0])
+    np.testing.assert_allclose(stream.update(log.q[1], dt=log.t[1] - log.t[0]), v_hat[1], rtol=0, atol=1e-15)
+    tuned = tune_estimator("ema-difference", model, [(log, v_true)], n_trials=12, seed=0)
+    assert 0.01 <= tuned.keywords["alpha"] <= 1.0
+    from rovo.tuning import score_estimator
+
+    assert tuned.score <= score_estimator("ema-difference", model, [(log, v_true)], {"alpha": 0.3}) + 1e-12
+    out = CliRunner().invoke(app, ["estimate", "--list-methods"])
+    assert "ema-difference" in out.output and "alpha" in out.output
+    with pytest.raises(ValueError, match="already registered"):
+        register("ema-difference", ExponentialDifference, "twice")
+
+
+def test_tuning_respects_the_explicit_limit(model, run):
+    """The filter (3.11c) is explicit in K_f: the search never leaves K_f * dt below the limit."""
+    from rovo.tuning.estimators import search_space
+
+    log, _ = run
+    dt_min = float(np.min(np.diff(log.t)))
+    (dim,) = search_space("filtered-difference", model, 2, dt_min)
+    assert dim.high * dt_min < rovo.observers.EXPLICIT_LIMIT
+    (k,) = search_space("observer", model, 2, dt_min)
+    assert k.high == 1000.0  # ZOH by default: no limit
+    (k,) = search_space("observer", model, 2, dt_min, fixed={"discretisation": "euler"})
+    assert k.high * dt_min < rovo.observers.EXPLICIT_LIMIT
