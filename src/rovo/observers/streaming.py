@@ -28,14 +28,19 @@ from .base import Estimate
 
 def point(value, name: str, n: int) -> list[float]:
     """One sample of ``n`` finite real numbers as a list, or a ``ValueError`` naming ``name``."""
-    if isinstance(value, np.ndarray):
+    kind = type(value)
+    if kind is list or kind is tuple:
+        for x in value:
+            if type(x) is not float:  # the common case (floats) costs one type check per entry
+                if not isinstance(x, Real) or isinstance(x, (bool, np.bool_)):
+                    raise ValueError(f"{name} must be a sequence of {n} real numbers, got {value!r}")
+                value = [float(x) for x in value]
+                break
+        out = list(value)
+    elif isinstance(value, np.ndarray):
         if value.shape != (n,) or value.dtype.kind not in "fiu":
             raise ValueError(f"{name} must be a real array of shape ({n},), got {value.dtype} of shape {value.shape}")
         out = value.astype(float).tolist()
-    elif isinstance(value, (list, tuple)):
-        if not all(isinstance(x, Real) and not isinstance(x, (bool, np.bool_)) for x in value):
-            raise ValueError(f"{name} must be a sequence of {n} real numbers, got {value!r}")
-        out = [float(x) for x in value]
     else:
         raise ValueError(f"{name} must be a sequence of {n} numbers (list, tuple or array), got {type(value).__name__}")
     if len(out) != n:
@@ -53,8 +58,13 @@ def period(value, name: str = "dt") -> float:
 
 
 def check_finite_estimate(v_hat, count: int) -> None:
-    """Raise ``FloatingPointError`` if the estimate of update number ``count`` is not finite."""
-    if not all(map(math.isfinite, v_hat)):
+    """Raise ``FloatingPointError`` if the estimate of update number ``count`` is not finite.
+
+    One sum tells: it is NaN or infinite when an entry is (or, harmlessly,
+    when finite entries beyond 1e308 overflow it), and ``s - s`` is then NaN.
+    """
+    total = sum(v_hat)
+    if total - total != 0.0:
         raise FloatingPointError(
             f"the estimate became non-finite at update {count} (the inputs were finite: the estimator diverged; "
             "its last good state is kept, see .state)"
