@@ -11,8 +11,7 @@ example) registers and passes the same checks with nothing else touched.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import NamedTuple
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,7 +21,7 @@ import rovo
 from rovo.cli import app
 from rovo.identification.synthesize import synthesize_logs
 from rovo.logs import Log
-from rovo.observers import REGISTRY, Estimate, Estimator, Parameter, register
+from rovo.observers import REGISTRY, register
 from rovo.observers.registry import get
 from rovo.offline import estimate_velocities
 from rovo.tuning import tune_estimator
@@ -156,37 +155,23 @@ def test_missing_and_unknown_keywords_name_the_parameter(name, model):
 # -- a user's estimator, exactly as in the README ------------------------------------------
 
 
-class EmaState(NamedTuple):
-    q_prev: np.ndarray
-    v: np.ndarray
-
-
-@dataclass(frozen=True)
-class ExponentialDifference(Estimator):
-    """Backward difference smoothed by an exponential moving average of weight ``alpha``."""
-
-    needs_torque = False
-    parameters = (Parameter("alpha", "", "smoothing weight of the new difference", low=0.01, high=1.0),)
-
-    n_dof: int
-    alpha: float
-
-    def init(self, q0, v0=None):
-        return EmaState(np.array(q0, dtype=float), np.zeros_like(q0) if v0 is None else np.array(v0, dtype=float))
-
-    def step(self, state, q, tau_prev, dt, f_ext=None):
-        v = state.v + self.alpha * ((q - state.q_prev) / dt - state.v)
-        return EmaState(np.array(q, dtype=float), v), Estimate(v)
+def readme_example() -> str:
+    """The code block of the README that follows "Adding an estimator is one file and one line"."""
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    after = text.split("**Adding an estimator is one file and one line.**", 1)[1]
+    return after.split("```python\n", 1)[1].split("```", 1)[0]
 
 
 @pytest.fixture
 def user_estimator():
-    spec = register("ema-difference", ExponentialDifference, "EMA-smoothed backward difference")
-    yield spec
+    namespace = {}
+    exec(compile(readme_example(), "README.md", "exec"), namespace)  # registers "ema-difference"
+    yield REGISTRY["ema-difference"], namespace["ExponentialDifference"]
     del REGISTRY["ema-difference"]
 
 
-def test_a_users_estimator_registers_runs_streams_and_tunes(user_estimator, model, run, tmp_path):
+def test_a_users_estimator_registers_runs_streams_and_tunes(user_estimator, model, run):
+    user_estimator, ExponentialDifference = user_estimator
     log, v_true = run
     v_hat = estimate_velocities(model, log, "ema-difference", alpha=0.3)
     stream = user_estimator.stream(model, dt=0.004, alpha=0.3)
