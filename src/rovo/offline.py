@@ -40,6 +40,9 @@ from .observers.base import EXPLICIT_LIMIT
 
 __all__ = ["LogEstimate", "estimate_log", "estimate_velocities"]
 
+#: Rows converted to plain floats at a time (bounds the memory of a long log).
+CHUNK_ROWS = 4096
+
 
 class LogEstimate(NamedTuple):
     """The estimate at every row of a log: ``v_hat`` ``(N, n)`` (rad/s) and the estimator's other outputs, ``(N, k)`` each."""
@@ -108,14 +111,21 @@ def estimate_log(model: ArmModel | None, log: Log, method: str, *, v0=None, **pa
                 extras.setdefault(k, np.empty((t.shape[0],) + np.shape(x)))[i] = x
 
     record(0, est.estimate)
-    dts = dt.tolist()
-    for i in range(1, t.shape[0]):
-        try:
-            v_hat[i] = est.update(q[i], tau[i - 1], dt=dts[i - 1])
-        except FloatingPointError as exc:
-            raise FloatingPointError(f"the {method} estimate became non-finite at sample {i} (t = {t[i]:.6g} s)") from exc
-        if extras or i == 1:
-            record(i, est.estimate)
+    reports_more = len(est.estimate) > 1
+    # rows as plain floats (the streaming update's fastest input), a chunk at a time to bound the memory
+    for start in range(1, t.shape[0], CHUNK_ROWS):
+        stop = min(start + CHUNK_ROWS, t.shape[0])
+        q_rows, tau_rows, dts = q[start:stop].tolist(), tau[start - 1:stop - 1].tolist(), dt[start - 1:stop - 1].tolist()
+        chunk = []
+        for k, (q_i, tau_i, dt_i) in enumerate(zip(q_rows, tau_rows, dts)):
+            try:
+                chunk.append(est.update(q_i, tau_i, dt=dt_i))
+            except FloatingPointError as exc:
+                i = start + k
+                raise FloatingPointError(f"the {method} estimate became non-finite at sample {i} (t = {t[i]:.6g} s)") from exc
+            if reports_more:
+                record(start + k, est.estimate)
+        v_hat[start:stop] = chunk
     return LogEstimate(v_hat, extras)
 
 

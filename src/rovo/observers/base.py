@@ -40,9 +40,10 @@ import numpy as np
 
 #: Largest admitted :math:`k\Delta` of an explicit update. The linear part is
 #: stable below 2, but the nonlinear loop (3.4) adds :math:`\Delta H^{-1}(F +
-#: 2C)` to it: on the PUMA 2-DOF at :math:`k\Delta = 1.99` the error of the
-#: observer grows to :math:`10^3` rad/s. At 1.5 the linear error factor is
-#: :math:`-0.5`, which leaves a margin of 0.5 for the model's own rates.
+#: 2C)` to it: in the thesis's noise-free PUMA 2-DOF tracking loop the Euler
+#: observer holds to :math:`k\Delta = 1.7` and its error reaches
+#: :math:`10^3` rad/s at 1.9. At 1.5 the linear error factor is :math:`-0.5`,
+#: a margin of 0.5 for the model's own rates (tests/test_streaming_guarantees.py).
 EXPLICIT_LIMIT = 1.5
 
 

@@ -112,9 +112,15 @@ DISCRETISATION = Option("discretisation", DISCRETISATIONS, "auto", "update rule 
 
 
 def zoh_factor(kdt):
-    r""":math:`\varphi = (1 - e^{-k\Delta})/(k\Delta)`, the zero-order-hold factor of gain :math:`k` over :math:`\Delta`."""
+    r""":math:`\varphi = (1 - e^{-k\Delta})/(k\Delta)`, the zero-order-hold factor of gain :math:`k` over :math:`\Delta`.
+
+    Below :math:`k\Delta = 10^{-8}` its series :math:`1 - k\Delta/2` (exact to
+    rounding there) replaces the quotient, which would be 0/0 for a
+    subnormal :math:`k\Delta`.
+    """
     kdt = np.asarray(kdt, dtype=float)
-    return -np.expm1(-kdt) / kdt
+    tiny = kdt < 1e-8
+    return np.where(tiny, 1.0 - 0.5 * kdt, -np.expm1(-kdt) / np.where(tiny, 1.0, kdt))
 
 
 def update_coefficients(K, dt, discretisation: str):
@@ -324,7 +330,8 @@ class ReducedOrderObserver(StreamingEstimator):
         return self.estimator.resolved(self.dt)
 
     def _coefficients(self, dt: float):
-        if dt != self._coef_dt:
+        # periods from a log's timestamps differ in their last bits: within 1e-9 of the cached one, keep it
+        if self._coef_dt is None or abs(dt - self._coef_dt) > 1e-9 * dt:
             self.estimator.check_dt(dt)
             self._rule = self.estimator.resolved(dt)
             if self._rule == "semi-implicit":

@@ -32,9 +32,9 @@ def point(value, name: str, n: int) -> list[float]:
     if kind is list or kind is tuple:
         for x in value:
             if type(x) is not float:  # the common case (floats) costs one type check per entry
-                if not isinstance(x, Real) or isinstance(x, (bool, np.bool_)):
+                if not all(isinstance(y, Real) and not isinstance(y, (bool, np.bool_)) for y in value):
                     raise ValueError(f"{name} must be a sequence of {n} real numbers, got {value!r}")
-                value = [float(x) for x in value]
+                value = [float(y) for y in value]
                 break
         out = list(value)
     elif isinstance(value, np.ndarray):
@@ -52,6 +52,8 @@ def point(value, name: str, n: int) -> list[float]:
 
 def period(value, name: str = "dt") -> float:
     """A sampling period: a real number (not a bool or a string), finite and > 0."""
+    if type(value) is float and 0.0 < value < math.inf:  # the common case, checked cheaply
+        return value
     if not isinstance(value, Real) or isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{name} must be a number of seconds, got {value!r}")
     return positive_scalar(value, name)
@@ -66,8 +68,9 @@ def check_finite_estimate(v_hat, count: int) -> None:
     total = sum(v_hat)
     if total - total != 0.0:
         raise FloatingPointError(
-            f"the estimate became non-finite at update {count} (the inputs were finite: the estimator diverged; "
-            "its last good state is kept, see .state)"
+            f"the estimate became non-finite at update {count}: the inputs were finite, so the estimator diverged "
+            "(a gain, a period or a speed beyond what its update holds on this arm); its last good state is kept "
+            "(.state), reset() to start again"
         )
 
 
