@@ -7,7 +7,8 @@ over the same functional :class:`~rovo.observers.ReducedOrder` (the path
 every other estimator takes), and of one bare ``model.fdyn_point`` call, with
 the ratios update / fdyn_point and generic / fast. The first ratio is what
 the contract costs on top of the model; the second is why the observer keeps
-its own streaming class.
+its own streaming class. Last, the adaptive observer's update (its one-sample
+path on the planar family) against the reduced-order observer's.
 
 Run: ``python benchmarks/bench_streaming.py``.
 """
@@ -47,6 +48,15 @@ def time_updates(obs, n: int) -> float:
     return median_call_us(lambda: obs.update(qs[next(it) & 4095], tau))
 
 
+def bench_adaptive() -> None:
+    """The adaptive observer (4.9)-(4.10) on the PUMA 2-DOF with its payload unknown, against the reduced-order observer."""
+    model = rovo.models.load("puma560-2dof-payload")
+    adaptive = time_updates(rovo.AdaptiveObserver(model, [30, 20], 5.0, 0.004, bounds=(0.0, 5.0)), 2)
+    reduced = time_updates(rovo.ReducedOrderObserver(model, [30, 20], 0.004), 2)
+    print(f"AdaptiveObserver.update {adaptive:.2f} us, ReducedOrderObserver.update {reduced:.2f} us, "
+          f"ratio {adaptive / reduced:.2f} (target <= 3)")
+
+
 def main() -> None:
     print(f"{'arm':12s} {'update (us)':>12s} {'generic (us)':>13s} {'fdyn_point (us)':>16s} {'update/fdyn':>12s} {'generic/update':>15s}")
     for name, model, dt, K in arms():
@@ -56,6 +66,7 @@ def main() -> None:
         q, v, tau = [0.3] * n, [0.1] * n, [1.0] * n
         bare = median_call_us(lambda: model.fdyn_point(q, v, tau))
         print(f"{name:12s} {fast:12.2f} {generic:13.2f} {bare:16.2f} {fast / bare:12.2f} {generic / fast:15.2f}")
+    bench_adaptive()
 
 
 if __name__ == "__main__":

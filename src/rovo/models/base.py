@@ -160,6 +160,18 @@ class ArmModel(ABC):
         return float(np.max(np.abs(np.linalg.eigvals(M))))
 
     @property
+    def unknown_point_form(self):
+        """A one-sample form of the dynamics in the unknown parameters, for a fast adaptive streaming loop, or ``None``.
+
+        Models that are linear in a few lumped coefficients (the planar
+        two-joint family) return an object with ``coefficients(a)``,
+        ``fdyn(c, q, v, tau)``, ``unknown_regressor(q, x, a)`` and
+        ``inertia_positive(c, q)`` on plain floats
+        (:class:`rovo.models.planar_two_link.PlanarPointForm`).
+        """
+        return None
+
+    @property
     def has_kinematics(self) -> bool:
         """True if the model has a task-space Jacobian (:meth:`jacobian`)."""
         return False

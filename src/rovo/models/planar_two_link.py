@@ -48,6 +48,59 @@ def _fdyn_components(c, q1, q2, v1, v2, t1, t2, cos, sin):
     return (epsilon * r1 - h12 * r2) / det, (h11 * r2 - h12 * r1) / det
 
 
+def _coefficient_rows(q1, q2, x1, x2, a1, a2, xi1, xi2, cos, sin):
+    """The two rows of the coefficient regressor :math:`Y_c` (module docstring); floats or arrays."""
+    c1, c2, s2, c12 = cos(q1), cos(q2), sin(q2), cos(q1 + q2)
+    row1 = (a1, 2.0 * c2 * a1 + c2 * a2 - s2 * (x2 * xi1 + (x1 + x2) * xi2), a2, 0.0, xi1, 0.0, c1, c12)
+    row2 = (0.0, c2 * a1 + s2 * x1 * xi1, a1, a2, 0.0, xi2, 0.0, c12)
+    return row1, row2
+
+
+class PlanarPointForm:
+    """One-sample dynamics of a :class:`PlanarTwoLink` in its unknown parameters, on plain floats.
+
+    The coefficients are affine in the unknown parameters ``a``:
+    :math:`c = c_k + M_u a` (:class:`~rovo.models.parameterisation.LinearParameterisation`),
+    so an adaptive loop needs no model object per sample.
+    """
+
+    def __init__(self, model: "PlanarTwoLink"):
+        p = model.parameterisation
+        known = p.matrix[:, p.known_index] @ model.theta[p.known_index]
+        self._c_known = known.tolist()
+        m_u = p.matrix[:, p.unknown_index]
+        self.n_unknown = m_u.shape[1]
+        self._entries = [(i, j, float(m_u[i, j])) for i, j in zip(*np.nonzero(m_u))]  # M_u is sparse
+
+    def coefficients(self, a) -> list[float]:
+        """Lumped coefficients with the unknown parameters set to ``a``."""
+        c = list(self._c_known)
+        for i, j, m in self._entries:
+            c[i] += m * a[j]
+        return c
+
+    def fdyn(self, c, q, v, tau) -> tuple[float, float]:
+        """Forward dynamics (3.1) with coefficients ``c``."""
+        return _fdyn_components(c, q[0], q[1], v[0], v[1], tau[0], tau[1], math.cos, math.sin)
+
+    def unknown_regressor(self, q, x, a) -> list[list[float]]:
+        """The unknown columns of the regressor (2.14a), :math:`Y_c(q, x, a) M_u`, as two rows."""
+        rows = _coefficient_rows(q[0], q[1], x[0], x[1], a[0], a[1], x[0], x[1], math.cos, math.sin)
+        out = [[0.0] * self.n_unknown for _ in rows]
+        for i, j, m in self._entries:
+            out[0][j] += rows[0][i] * m
+            out[1][j] += rows[1][i] * m
+        return out
+
+    @staticmethod
+    def inertia_positive(c, q) -> bool:
+        r"""True if :math:`H(q) \succ 0` with coefficients ``c``."""
+        alpha, beta, delta, epsilon = c[:4]
+        c2 = math.cos(q[1])
+        h11, h12 = alpha + 2.0 * beta * c2, delta + beta * c2
+        return h11 > 0.0 and h11 * epsilon - h12 * h12 > 0.0
+
+
 class PlanarTwoLink(Parameterised, ArmModel):
     """A planar two-joint arm given by a linear parameterisation of its coefficients.
 
@@ -139,6 +192,13 @@ class PlanarTwoLink(Parameterised, ArmModel):
             return super().fdyn_point(q, v, tau)
         return list(_fdyn_components(self._c_point, q[0], q[1], v[0], v[1], tau[0], tau[1], math.cos, math.sin))
 
+    @property
+    def unknown_point_form(self) -> PlanarPointForm | None:
+        """:class:`PlanarPointForm` of this arm (``None`` for batched parameters or no unknown ones)."""
+        if self.theta.ndim != 1 or not self.unknown:
+            return None
+        return PlanarPointForm(self)
+
     # -- regressor (Property 5) -----------------------------------------------------
     def coefficient_regressor(self, q, x, a, xi=None):
         r"""Regressor in the eight coefficients: :math:`Y_c c = H a + C(q,x)\xi + F\xi + g`.
@@ -147,23 +207,10 @@ class PlanarTwoLink(Parameterised, ArmModel):
         """
         q, x, a = (np.asarray(z, dtype=float) for z in (q, x, a))
         xi = x if xi is None else np.asarray(xi, dtype=float)
-        c1, c2, s2 = np.cos(q[..., 0]), np.cos(q[..., 1]), np.sin(q[..., 1])
-        c12 = np.cos(q[..., 0] + q[..., 1])
-        a1, a2, x1, x2, xi1, xi2 = a[..., 0], a[..., 1], x[..., 0], x[..., 1], xi[..., 0], xi[..., 1]
-        shape = np.broadcast_shapes(c1.shape, a1.shape, x1.shape, xi1.shape)
-        zero = np.zeros(shape)
-        row1 = (
-            a1 + zero,
-            2.0 * c2 * a1 + c2 * a2 - s2 * (x2 * xi1 + (x1 + x2) * xi2),
-            a2 + zero,
-            zero,
-            xi1 + zero,
-            zero,
-            c1 + zero,
-            c12 + zero,
-        )
-        row2 = (zero, c2 * a1 + s2 * x1 * xi1, a1 + zero, a2 + zero, zero, xi2 + zero, zero, c12 + zero)
-        return np.stack((np.stack(row1, -1), np.stack(row2, -1)), -2)
+        rows = _coefficient_rows(q[..., 0], q[..., 1], x[..., 0], x[..., 1], a[..., 0], a[..., 1], xi[..., 0],
+                                 xi[..., 1], np.cos, np.sin)
+        shape = np.broadcast_shapes(q[..., 0].shape, a[..., 0].shape, x[..., 0].shape, xi[..., 0].shape)
+        return np.stack([np.stack([np.broadcast_to(e, shape) for e in row], -1) for row in rows], -2)
 
     def regressor(self, q, x, a, xi=None):
         r"""Regressor (2.14) in the model's parameters: :math:`Y\theta = Ha + C(q,x)\xi + F\xi + g`.

@@ -25,7 +25,8 @@ from .registry import REGISTRY, EstimatorSpec, get, register
 from .streaming import StreamingEstimator
 
 register("observer", ReducedOrder, "reduced-order observer (3.2)-(3.4), model-based", streaming=ReducedOrderObserver)
-register("adaptive", AdaptiveReducedOrder, "adaptive reduced-order observer (4.9)-(4.10): learns the model's unknown parameters")
+register("adaptive", AdaptiveReducedOrder, "adaptive reduced-order observer (4.9)-(4.10): learns the model's unknown parameters",
+         streaming=AdaptiveObserver)
 register("filtered-difference", FilteredDifference, "first-order position filter and backward difference (3.11)")
 register("difference", BackwardDifference, "plain backward difference")
 

@@ -71,8 +71,16 @@ from ..models.base import ArmModel
 from ..reference import Reference
 from .base import ModelBasedEstimator, Option, Parameter
 from .filtered_difference import first_order_filter
-from .reduced_order import DISCRETISATIONS, GAIN_K, check_not_stiff, initial_velocity, observer_update, resolve_discretisation
-from .streaming import StreamingEstimator
+from .reduced_order import (
+    DISCRETISATIONS,
+    GAIN_K,
+    check_not_stiff,
+    initial_velocity,
+    observer_update,
+    resolve_discretisation,
+    update_coefficients,
+)
+from .streaming import StreamingEstimator, check_finite_estimate
 
 LAWS = ("euler", "decorrelated", "euler-printed-sign")
 
@@ -310,12 +318,84 @@ class AdaptiveObserver(StreamingEstimator):
         super().__init__(
             AdaptiveReducedOrder(ParameterAdaptation(model, gamma, bounds), K, discretisation, law, None, a0), dt
         )
+        self._point = model.unknown_point_form if law in ("euler", "decorrelated") else None
+        ad = self.estimator.adaptation
+        self._gamma = ad.gamma.tolist()
+        self._box = None if ad.bounds is None else (ad.bounds[0].tolist(), ad.bounds[1].tolist())
+        self._coef_dt = None
+        self._lists = None
+
+    def _coefficients(self, dt: float):
+        if self._coef_dt is None or abs(dt - self._coef_dt) > 1e-9 * dt:
+            self.estimator.check_dt(dt)
+            self._rule = resolve_discretisation(self.estimator.discretisation, self.estimator._rate, dt)
+            self._coef = list(zip(*(c.tolist() for c in update_coefficients(self.estimator.K, dt, self._rule))))
+            self._coef_dt = dt
+        return self._coef
+
+    def _materialise(self) -> None:
+        """The fast path keeps plain floats; turn them into the functional state's arrays."""
+        if self._lists is not None:
+            x, q, a, t, y = self._lists
+            self._state = AdaptiveState(np.array(x), np.array(q), np.array(a), np.array(t), np.array(y),
+                                        np.zeros((len(q), len(a))))
+            self._lists = None
+
+    @property
+    def state(self) -> AdaptiveState | None:
+        self._materialise()
+        return self._state
 
     @property
     def a_hat(self) -> np.ndarray | None:
         """The current estimate of the unknown parameters (``model.unknown``)."""
-        return None if self._state is None else self._state.a_hat.copy()
+        state = self.state
+        return None if state is None else state.a_hat.copy()
 
+    @property
+    def estimate(self) -> AdaptiveEstimate | None:
+        state = self.state
+        return None if state is None else AdaptiveEstimate(state.x_hat, state.a_hat, state.q_prev)
+
+    def reset(self, q0, v0=None) -> np.ndarray:
+        self._lists = None
+        return super().reset(q0, v0)
+
+    def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
+        """One sample of (4.9)–(4.10); on a model with a one-sample form (the planar family) it runs on plain floats."""
+        if self._point is None:
+            return super().update(q, tau_prev, f_ext, dt=dt)
+        q, tau_prev, dt = self._check_update(q, tau_prev, dt, f_ext)
+        coef = self._coefficients(dt)
+        if self._rule == "semi-implicit":
+            self._materialise()
+            return super().update(q, tau_prev, dt=dt)
+        if self._lists is None:
+            st = self._state
+            y = None if np.isnan(st.y_obs).any() else st.y_obs.tolist()
+            self._lists = (st.x_hat.tolist(), st.q_prev.tolist(), st.a_hat.tolist(), float(st.t_prev), y)
+        x_hat = self._point_step(q, tau_prev, dt, coef)
+        return np.array(x_hat)
+
+    def _point_step(self, q, tau, dt, coef) -> list[float]:
+        """The functional step without a reference (``y_ctr = 0``), on floats; commits the new state."""
+        point = self._point
+        x1, q1, a1, t_prev, y_prev = self._lists
+        c = point.coefficients(a1)
+        psi = point.fdyn(c, q1, x1, tau)
+        dq = [qi - qj for qi, qj in zip(q, q1)]
+        x_hat = [a * x + b_psi * p + b_q * d for (a, b_psi, b_q), x, p, d in zip(coef, x1, psi, dq)]
+        check_finite_estimate(x_hat, self._count)
+        y_obs = point.unknown_regressor(q1, x1, psi)
+        ya = y_prev if (self.estimator.law == "decorrelated" and y_prev is not None) else y_obs
+        w0, w1 = dt * x1[0] - dq[0], dt * x1[1] - dq[1]
+        a_new = [a + g * (r0 * w0 + r1 * w1) for a, g, r0, r1 in zip(a1, self._gamma, ya[0], ya[1])]
+        if self._box is not None:
+            a_new = [min(max(a, lo), hi) for a, lo, hi in zip(a_new, *self._box)]
+        if not point.inertia_positive(point.coefficients(a_new), q):
+            a_new = a1
+        self._lists = (x_hat, q, a_new, t_prev + dt, y_obs)
+        return x_hat
 
 
 class SlotineLiState(NamedTuple):
