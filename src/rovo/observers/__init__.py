@@ -8,6 +8,7 @@ from .adaptive import AdaptiveEstimate, AdaptiveObserver, AdaptiveReducedOrder, 
 from .backward_difference import BackwardDifference, BackwardDifferenceEstimator
 from .base import EXPLICIT_LIMIT, Estimate, Estimator, ModelBasedEstimator, Option, Parameter
 from .filtered_difference import FilteredDifference, FilteredDifferenceEstimator
+from .kalman_kinematic import KalmanCA, KalmanCV
 from .linear_servo import (
     LinearFullOrder,
     LinearFullOrderObserver,
@@ -28,6 +29,8 @@ register("observer", ReducedOrder, "reduced-order observer (3.2)-(3.4), model-ba
 register("adaptive", AdaptiveReducedOrder, "adaptive reduced-order observer (4.9)-(4.10): learns the model's unknown parameters")
 register("filtered-difference", FilteredDifference, "first-order position filter and backward difference (3.11)")
 register("difference", BackwardDifference, "plain backward difference")
+register("kalman-cv", KalmanCV, "constant-velocity Kalman filter per joint (white acceleration), model-free")
+register("kalman-ca", KalmanCA, "constant-acceleration Kalman filter per joint (white jerk), model-free")
 
 __all__ = [
     "EXPLICIT_LIMIT",
