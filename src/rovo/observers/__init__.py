@@ -9,6 +9,7 @@ from .backward_difference import BackwardDifference, BackwardDifferenceEstimator
 from .base import EXPLICIT_LIMIT, Estimate, Estimator, ModelBasedEstimator, Option, Parameter
 from .filtered_difference import FilteredDifference, FilteredDifferenceEstimator
 from .kalman_kinematic import KalmanCA, KalmanCV
+from .levant import Levant
 from .linear_servo import (
     LinearFullOrder,
     LinearFullOrderObserver,
@@ -31,6 +32,7 @@ register("filtered-difference", FilteredDifference, "first-order position filter
 register("difference", BackwardDifference, "plain backward difference")
 register("kalman-cv", KalmanCV, "constant-velocity Kalman filter per joint (white acceleration), model-free")
 register("kalman-ca", KalmanCA, "constant-acceleration Kalman filter per joint (white jerk), model-free")
+register("levant", Levant, "Levant's arbitrary-order robust exact differentiator (homogeneous discretisation), model-free")
 
 __all__ = [
     "EXPLICIT_LIMIT",
