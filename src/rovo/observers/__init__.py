@@ -24,6 +24,7 @@ from .linear_servo import (
 )
 from .reduced_order import ReducedOrder, ReducedOrderObserver, ReducedOrderState
 from .registry import REGISTRY, EstimatorSpec, get, register
+from .savitzky_golay import SavitzkyGolay
 from .streaming import StreamingEstimator
 
 register("observer", ReducedOrder, "reduced-order observer (3.2)-(3.4), model-based", streaming=ReducedOrderObserver)
@@ -33,6 +34,7 @@ register("difference", BackwardDifference, "plain backward difference")
 register("kalman-cv", KalmanCV, "constant-velocity Kalman filter per joint (white acceleration), model-free")
 register("kalman-ca", KalmanCA, "constant-acceleration Kalman filter per joint (white jerk), model-free")
 register("levant", Levant, "Levant's arbitrary-order robust exact differentiator (homogeneous discretisation), model-free")
+register("savitzky-golay", SavitzkyGolay, "causal Savitzky-Golay: slope of a least-squares polynomial on the last samples, model-free")
 
 __all__ = [
     "EXPLICIT_LIMIT",
