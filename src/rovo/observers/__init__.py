@@ -8,6 +8,7 @@ from .adaptive import AdaptiveEstimate, AdaptiveObserver, AdaptiveReducedOrder, 
 from .backward_difference import BackwardDifference, BackwardDifferenceEstimator
 from .base import EXPLICIT_LIMIT, Estimate, Estimator, ModelBasedEstimator, Option, Parameter
 from .filtered_difference import FilteredDifference, FilteredDifferenceEstimator
+from .high_gain import HighGain
 from .kalman_kinematic import KalmanCA, KalmanCV
 from .levant import Levant
 from .linear_servo import (
@@ -35,6 +36,7 @@ register("kalman-cv", KalmanCV, "constant-velocity Kalman filter per joint (whit
 register("kalman-ca", KalmanCA, "constant-acceleration Kalman filter per joint (white jerk), model-free")
 register("levant", Levant, "Levant's arbitrary-order robust exact differentiator (homogeneous discretisation), model-free")
 register("savitzky-golay", SavitzkyGolay, "causal Savitzky-Golay: slope of a least-squares polynomial on the last samples, model-free")
+register("high-gain", HighGain, "linear high-gain observer, binomial poles at -1/eps, exactly sampled, model-free")
 
 __all__ = [
     "EXPLICIT_LIMIT",
