@@ -8,6 +8,9 @@ from .adaptive import AdaptiveEstimate, AdaptiveObserver, AdaptiveReducedOrder, 
 from .backward_difference import BackwardDifference, BackwardDifferenceEstimator
 from .base import EXPLICIT_LIMIT, Estimate, Estimator, ModelBasedEstimator, Option, Parameter
 from .filtered_difference import FilteredDifference, FilteredDifferenceEstimator
+from .high_gain import HighGain
+from .kalman_kinematic import KalmanCA, KalmanCV
+from .levant import Levant
 from .linear_servo import (
     LinearFullOrder,
     LinearFullOrderObserver,
@@ -22,6 +25,7 @@ from .linear_servo import (
 )
 from .reduced_order import ReducedOrder, ReducedOrderObserver, ReducedOrderState
 from .registry import REGISTRY, EstimatorSpec, get, register
+from .savitzky_golay import SavitzkyGolay
 from .streaming import StreamingEstimator
 
 register("observer", ReducedOrder, "reduced-order observer (3.2)-(3.4), model-based", streaming=ReducedOrderObserver)
@@ -29,6 +33,11 @@ register("adaptive", AdaptiveReducedOrder, "adaptive reduced-order observer (4.9
          streaming=AdaptiveObserver)
 register("filtered-difference", FilteredDifference, "first-order position filter and backward difference (3.11)")
 register("difference", BackwardDifference, "plain backward difference")
+register("kalman-cv", KalmanCV, "constant-velocity Kalman filter per joint (white acceleration), model-free")
+register("kalman-ca", KalmanCA, "constant-acceleration Kalman filter per joint (white jerk), model-free")
+register("levant", Levant, "Levant's arbitrary-order robust exact differentiator (homogeneous discretisation), model-free")
+register("savitzky-golay", SavitzkyGolay, "causal Savitzky-Golay: slope of a least-squares polynomial on the last samples, model-free")
+register("high-gain", HighGain, "linear high-gain observer, binomial poles at -1/eps, exactly sampled, model-free")
 
 __all__ = [
     "EXPLICIT_LIMIT",
