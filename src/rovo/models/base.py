@@ -28,7 +28,9 @@ overrides where it knows better: the friction's slope and whether it is
 linear (the stiff observer update), the damped forward dynamics
 :math:`(H + \mathrm{diag}\,e)^{-1}[\tau - \text{bias}]`, the fastest friction
 rate, a reference configuration and position limits, one-sample (``*_point``)
-forms for a streaming loop, and kinematics (:meth:`ArmModel.jacobian`, which
+forms for a streaming loop, the inertia product :math:`H(q)a` and the
+Jacobians of the forward dynamics (``fdyn_derivatives``, ``fdyn_damped_derivatives``:
+the extended Kalman filter; the default raises), and kinematics (:meth:`ArmModel.jacobian`, which
 raises for a model without them; :attr:`ArmModel.has_kinematics`).
 """
 
@@ -158,6 +160,58 @@ class ArmModel(ABC):
         S = self.friction_slope(np.zeros(self.n_dof))
         M = np.linalg.solve(self.H(self.q_reference), S[..., None, :] * np.eye(self.n_dof))
         return float(np.max(np.abs(np.linalg.eigvals(M))))
+
+    def inertia_product(self, q, a) -> np.ndarray:
+        r""":math:`H(q)\,a` (N·m for ``a`` in rad/s²), shape ``(..., n)``: the derivative :math:`\partial\tau/\partial\ddot q` of the inverse dynamics applied to ``a``."""
+        return matvec(self.H(q), np.asarray(a, dtype=float))
+
+    def inertia_product_point(self, q, a) -> list[float]:
+        """:meth:`inertia_product` of one sample (plain sequences in and out)."""
+        return self.inertia_product(np.asarray(q, dtype=float), np.asarray(a, dtype=float)).tolist()
+
+    def fdyn_derivatives(self, q, v, tau) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r"""Jacobians of the forward dynamics :math:`\ddot q = H^{-1}[\tau - \text{bias}(q, v)]`.
+
+        Returns ``(dq, dv, dtau)``, each of shape ``(..., n, n)`` with
+        ``[..., i, j]`` the derivative of :math:`\ddot q_i` with respect to
+        :math:`q_j`, :math:`v_j`, :math:`\tau_j`:
+
+        .. math::
+
+            \frac{\partial\ddot q}{\partial q_j} = -H^{-1}\Big[\frac{\partial\,\text{bias}}{\partial q_j}
+                + \frac{\partial H}{\partial q_j}\ddot q\Big],\quad
+            \frac{\partial\ddot q}{\partial v} = -H^{-1}\frac{\partial\,\text{bias}}{\partial v},\quad
+            \frac{\partial\ddot q}{\partial\tau} = H^{-1}.
+
+        Models provide them in closed form or by their dynamics library (never
+        by finite differences); the default raises ``ValueError`` naming the model.
+        """
+        raise ValueError(
+            f"model {self.name!r} ({type(self).__name__}) has no forward-dynamics derivatives (fdyn_derivatives): "
+            "the extended Kalman filter needs them; use an analytic planar arm, the servo or a URDF model"
+        )
+
+    def fdyn_damped_derivatives(self, q, v, tau, e) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r"""Jacobians of :meth:`fdyn_damped`, :math:`\tilde a = (H + E)^{-1}[\tau - \text{bias}]` with :math:`E = \mathrm{diag}(e)` held.
+
+        Returns ``(dq, dv, dtau)`` as :meth:`fdyn_derivatives`. The default
+        takes :meth:`fdyn_derivatives` at the torque
+        :math:`\tau' = \tau - E\tilde a`, whose undamped acceleration is
+        :math:`\tilde a`: differentiating :math:`(H + E)\tilde a = \tau - \text{bias}`
+        gives :math:`\partial\tilde a = (I + H^{-1}E)^{-1}\,\partial\ddot q|_{\tau'}`
+        for the :math:`q` and :math:`v` Jacobians and
+        :math:`(H + E)^{-1} = (I + H^{-1}E)^{-1}H^{-1}` for the torque one.
+        """
+        e = np.asarray(e, dtype=float)
+        a = self.fdyn_damped(q, v, tau, e)
+        dq, dv, dtau = self.fdyn_derivatives(q, v, np.asarray(tau, dtype=float) - e * a)
+        W = np.eye(self.n_dof) + dtau * e[..., None, :]
+        return tuple(np.linalg.solve(W, J) for J in (dq, dv, dtau))
+
+    def fdyn_damped_derivatives_point(self, q, v, tau, e) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """One sample: ``(a, dq, dv, dtau)``, the damped acceleration and its Jacobians (:meth:`fdyn_damped_derivatives`), as new arrays."""
+        args = [np.asarray(x, dtype=float) for x in (q, v, tau, e)]
+        return (self.fdyn_damped(*args),) + tuple(self.fdyn_damped_derivatives(*args))
 
     @property
     def has_kinematics(self) -> bool:

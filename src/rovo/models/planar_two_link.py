@@ -48,6 +48,14 @@ def _fdyn_components(c, q1, q2, v1, v2, t1, t2, cos, sin):
     return (epsilon * r1 - h12 * r2) / det, (h11 * r2 - h12 * r1) / det
 
 
+def _inertia_product_components(c, q2, a1, a2, cos):
+    """:math:`H(q)a` component by component; works on floats or arrays."""
+    alpha, beta, delta, epsilon = c[:4]
+    c2 = cos(q2)
+    h12 = delta + beta * c2
+    return (alpha + 2.0 * beta * c2) * a1 + h12 * a2, h12 * a1 + epsilon * a2
+
+
 class PlanarTwoLink(Parameterised, ArmModel):
     """A planar two-joint arm given by a linear parameterisation of its coefficients.
 
@@ -138,6 +146,67 @@ class PlanarTwoLink(Parameterised, ArmModel):
         if self._c_point is None:
             return super().fdyn_point(q, v, tau)
         return list(_fdyn_components(self._c_point, q[0], q[1], v[0], v[1], tau[0], tau[1], math.cos, math.sin))
+
+    def inertia_product(self, q, a):
+        q, a = np.asarray(q, dtype=float), np.asarray(a, dtype=float)
+        return np.stack(_inertia_product_components(self._c, q[..., 1], a[..., 0], a[..., 1], np.cos), -1)
+
+    def inertia_product_point(self, q, a):
+        if self._c_point is None:
+            return super().inertia_product_point(q, a)
+        return list(_inertia_product_components(self._c_point, q[1], a[0], a[1], math.cos))
+
+    # -- derivatives (the extended Kalman filter) -----------------------------------
+    def fdyn_derivatives(self, q, v, tau):
+        r"""Jacobians of the forward dynamics in closed form, ``(dq, dv, dtau)`` each ``(..., 2, 2)``.
+
+        With :math:`a = H^{-1}(\tau - b)`, :math:`b = C(q, v)v + Fv + g(q)`:
+
+        .. math::
+
+            \frac{\partial a}{\partial v} = -H^{-1}(2C(q, v) + F), \qquad
+            \frac{\partial a}{\partial\tau} = H^{-1}, \qquad
+            \frac{\partial a}{\partial q_j} = -H^{-1}\Big[\frac{\partial(Cv)}{\partial q_j}
+                + \frac{\partial g}{\partial q_j} + \frac{\partial H}{\partial q_j}a\Big],
+
+        where :math:`\partial(C(q,v)v)/\partial v = 2C(q, v)` by Property 3
+        (:math:`C(q,x)\xi = C(q,\xi)x`), only :math:`q_2` enters :math:`H` and
+        :math:`Cv`: :math:`\partial H/\partial q_2 = -\beta s_2\begin{bmatrix}2 & 1\\ 1 & 0\end{bmatrix}`,
+        :math:`\partial(Cv)/\partial q_2 = \beta c_2[-(2v_1v_2 + v_2^2),\ v_1^2]^T`, and
+        :math:`\partial g/\partial q = -\begin{bmatrix}\gamma_1s_1 + \gamma_2s_{12} & \gamma_2s_{12}\\
+        \gamma_2s_{12} & \gamma_2s_{12}\end{bmatrix}`.
+        """
+        return self.fdyn_damped_derivatives(q, v, tau, np.zeros(2))
+
+    def fdyn_damped_derivatives(self, q, v, tau, e):
+        r"""Jacobians of :meth:`fdyn_damped`: those of :meth:`fdyn_derivatives` with :math:`H + \mathrm{diag}(e)` for :math:`H` (``e`` held)."""
+        q, v, tau, e = (np.asarray(x, dtype=float) for x in (q, v, tau, e))
+        alpha, beta, delta, epsilon, f1, f2, gamma1, gamma2 = self._c
+        q1, q2, v1, v2 = q[..., 0], q[..., 1], v[..., 0], v[..., 1]
+        c2, s2 = np.cos(q2), np.sin(q2)
+        gs12 = gamma2 * np.sin(q1 + q2)
+        h11 = alpha + 2.0 * beta * c2 + e[..., 0]
+        h12 = delta + beta * c2
+        h22 = epsilon + e[..., 1]
+        h11, h12, h22 = np.broadcast_arrays(h11, h12, h22, v1, tau[..., 0])[:3]
+        det = h11 * h22 - h12 * h12
+        inv = np.stack((np.stack((h22, -h12), -1), np.stack((-h12, h11), -1)), -2) / det[..., None, None]
+        bs2 = beta * s2
+        bias = np.stack((-bs2 * (2.0 * v1 * v2 + v2 * v2) + f1 * v1 + gamma1 * np.cos(q1) + gamma2 * np.cos(q1 + q2),
+                         bs2 * v1 * v1 + f2 * v2 + gamma2 * np.cos(q1 + q2)), -1)
+        a = np.einsum("...ij,...j->...i", inv, tau - bias)
+        bc2 = beta * c2
+        # d(bias)/dq + (dH/dq) a, column by column (q1: gravity only)
+        col1 = np.stack((-gamma1 * np.sin(q1) - gs12, -gs12), -1)
+        col2 = np.stack((-bc2 * (2.0 * v1 * v2 + v2 * v2) - gs12 - bs2 * (2.0 * a[..., 0] + a[..., 1]),
+                         bc2 * v1 * v1 - gs12 - bs2 * a[..., 0]), -1)
+        zero = np.zeros_like(bs2 * v1)
+        # 2C + F
+        two_c_f = np.stack((np.stack((-2.0 * bs2 * v2 + f1 + zero, -2.0 * bs2 * (v1 + v2)), -1),
+                            np.stack((2.0 * bs2 * v1, f2 + zero), -1)), -2)
+        dq = -inv @ np.stack((col1, col2), -1)
+        dv = -inv @ two_c_f
+        return dq, dv, np.broadcast_to(inv, dq.shape).copy()
 
     # -- regressor (Property 5) -----------------------------------------------------
     def coefficient_regressor(self, q, x, a, xi=None):

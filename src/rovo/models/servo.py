@@ -82,6 +82,12 @@ class LinearServo(ArmModel):
     def fdyn_point(self, q, v, tau):
         return [(tau[0] - self.params.b * v[0]) / self.params.m]
 
+    def fdyn_derivatives(self, q, v, tau):
+        r"""Jacobians of :math:`\ddot q = (\tau - b\dot q)/m`: ``(0, -b/m, 1/m)``, each ``(..., 1, 1)``."""
+        shape = np.broadcast_shapes(np.shape(q), np.shape(v), np.shape(tau))[:-1] + (1, 1)
+        m, b = self.params.m, self.params.b
+        return np.zeros(shape), np.full(shape, -b / m), np.full(shape, 1.0 / m)
+
     def regressor(self, q, x, a, xi=None):
         """Regressor: ``[a, xi] @ (m, b) = m a + b xi``; shape ``(..., 1, 2)``."""
         a = np.asarray(a, dtype=float)

@@ -135,6 +135,7 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         self._has_coulomb = bool(np.any(self._coulomb != 0))
         self._has_damping = bool(np.any(self._damping != 0))
         self._damped = None  # [key, model, data] of fdyn_damped_point
+        self._inertial = None  # (gravity-free model, data, zeros, q scratch) of inertia_product_point
 
     # -- parameters -----------------------------------------------------------------
     def with_theta(self, theta) -> "UrdfModel":
@@ -369,6 +370,11 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         """
         if self._batch:
             return self.fdyn_damped(np.asarray(q), np.asarray(v), np.asarray(tau), np.asarray(e)).tolist()
+        m, d = self._damped_model(e)
+        return self._aba_point(m, d, q, v, tau)
+
+    def _damped_model(self, e):
+        """The cached Pinocchio model (and data) with ``e`` added to the armature (``e`` compared by identity, then value)."""
         cached = self._damped
         if cached is None or (cached[0] is not e and cached[3] != list(e)):
             if cached is None:
@@ -377,7 +383,70 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
             cached[1].armature = self._armature + np.asarray(e, dtype=float)
             cached[3] = list(e)
         cached[0] = e
-        return self._aba_point(cached[1], cached[2], q, v, tau)
+        return cached[1], cached[2]
+
+    # -- derivatives (the extended Kalman filter) -----------------------------------
+    def _aba_derivatives(self, m, d, q, v, tau):
+        r"""``(ddq, dq, dv, dtau)`` by ``pin.computeABADerivatives`` on the torque less the friction.
+
+        Pinocchio differentiates :math:`\mathrm{ABA}(q, v, \tau_{net})`; the
+        friction :math:`F v + \tau_c(v)` is rovo's, so
+        :math:`\partial\ddot q/\partial v = \partial\mathrm{ABA}/\partial v - M^{-1}\,\mathrm{diag}(\partial(Fv + \tau_c)/\partial v)`.
+        Pinocchio returns views of ``d``: they are copied.
+        """
+        tau_net = np.asarray(tau, dtype=float) - self.friction(np.asarray(v, dtype=float))
+        dq, dv, minv = self._pin.computeABADerivatives(m, d, q, v, tau_net)
+        dv = dv - minv * self.friction_slope(v)
+        return d.ddq.copy(), dq.copy(), dv, minv.copy()
+
+    def fdyn_derivatives(self, q, v, tau):
+        r"""Jacobians ``(dq, dv, dtau)`` of the forward dynamics by Pinocchio's ABA derivatives (:math:`\partial\ddot q/\partial\tau = M^{-1}`), batched."""
+        return self.fdyn_damped_derivatives(q, v, tau, np.zeros(self.n_dof))
+
+    def fdyn_damped_derivatives(self, q, v, tau, e):
+        r"""Jacobians of :meth:`fdyn_damped` (``e`` held): the ABA derivatives of the arm with ``e`` added to its armature, batched."""
+        n = self.n_dof
+        q, v, tau, e = (self._check(x, k) for x, k in ((q, "q"), (v, "v"), (tau, "tau"), (e, "e")))
+
+        def derivatives(m, d, q, v, t, e):
+            base = m.armature.copy()
+            m.armature = base + e
+            try:
+                return np.stack(self._aba_derivatives(m, d, q, v, t)[1:])
+            finally:
+                m.armature = base
+
+        out = self._loop(derivatives, [q, v, tau, e], (3, n, n))
+        return out[..., 0, :, :], out[..., 1, :, :], out[..., 2, :, :]
+
+    def fdyn_damped_derivatives_point(self, q, v, tau, e):
+        """One sample: ``(a, dq, dv, dtau)`` by one ``pin.computeABADerivatives`` on the cached damped model (:meth:`fdyn_damped_point`)."""
+        if self._batch:
+            return super().fdyn_damped_derivatives_point(q, v, tau, e)
+        m, d = self._damped_model(e)
+        return self._aba_derivatives(m, d, np.asarray(q, dtype=float), np.asarray(v, dtype=float), tau)
+
+    def inertia_product(self, q, a):
+        """:math:`H(q)a` by ``pin.crba`` (with the armature), batched."""
+        pin = self._pin
+
+        def product(m, d, q, a):
+            M = pin.crba(m, d, q)
+            return (np.triu(M) + np.triu(M, 1).T) @ a
+
+        return self._loop(product, [self._check(q, "q"), self._check(a, "a")], (self.n_dof,))
+
+    def inertia_product_point(self, q, a):
+        """:math:`H(q)a` of one sample: ``pin.rnea`` at zero velocity on a cached copy of the model without gravity."""
+        if self._batch:
+            return super().inertia_product_point(q, a)
+        if self._inertial is None:
+            m = self._models[0].copy()
+            m.gravity.setZero()
+            self._inertial = (m, m.createData(), np.zeros(self.n_dof), np.zeros(self.n_dof))
+        m, d, zero, qa = self._inertial
+        qa[:] = q
+        return self._pin.rnea(m, d, qa, zero, np.asarray(a, dtype=float)).tolist()
 
     def inverse_dynamics(self, q, v, a):
         """Torque for acceleration ``a``: ``pin.rnea`` (with the armature) plus friction."""
