@@ -7,6 +7,7 @@ torques; one line per estimator below registers it.
 from .adaptive import AdaptiveEstimate, AdaptiveObserver, AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
 from .backward_difference import BackwardDifference, BackwardDifferenceEstimator
 from .base import EXPLICIT_LIMIT, Estimate, Estimator, ModelBasedEstimator, Option, Parameter
+from .disturbance import DisturbanceEstimate, DisturbanceObserver, DisturbanceReducedOrder
 from .filtered_difference import FilteredDifference, FilteredDifferenceEstimator
 from .linear_servo import (
     LinearFullOrder,
@@ -29,6 +30,9 @@ register("adaptive", AdaptiveReducedOrder, "adaptive reduced-order observer (4.9
 register("filtered-difference", FilteredDifference, "first-order position filter and backward difference (3.11)")
 register("difference", BackwardDifference, "plain backward difference")
 
+register("observer-dob", DisturbanceReducedOrder, "reduced-order observer with a disturbance state: integral action against model error",
+         streaming=DisturbanceObserver)
+
 __all__ = [
     "EXPLICIT_LIMIT",
     "REGISTRY",
@@ -37,6 +41,9 @@ __all__ = [
     "AdaptiveReducedOrder",
     "BackwardDifference",
     "BackwardDifferenceEstimator",
+    "DisturbanceEstimate",
+    "DisturbanceObserver",
+    "DisturbanceReducedOrder",
     "Estimate",
     "Estimator",
     "EstimatorSpec",
