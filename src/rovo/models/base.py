@@ -209,7 +209,11 @@ class ArmModel(ABC):
         return tuple(np.linalg.solve(W, J) for J in (dq, dv, dtau))
 
     def fdyn_damped_derivatives_point(self, q, v, tau, e) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """One sample: ``(a, dq, dv, dtau)``, the damped acceleration and its Jacobians (:meth:`fdyn_damped_derivatives`), as new arrays."""
+        """One sample: ``(a, dq, dv, dtau)``, the damped acceleration and its Jacobians (:meth:`fdyn_damped_derivatives`).
+
+        A model may return views of its own scratch arrays, valid until its
+        next one-sample call (the URDF model does); copy them to keep them.
+        """
         args = [np.asarray(x, dtype=float) for x in (q, v, tau, e)]
         return (self.fdyn_damped(*args),) + tuple(self.fdyn_damped_derivatives(*args))
 

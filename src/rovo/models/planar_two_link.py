@@ -56,6 +56,38 @@ def _inertia_product_components(c, q2, a1, a2, cos):
     return (alpha + 2.0 * beta * c2) * a1 + h12 * a2, h12 * a1 + epsilon * a2
 
 
+def _damped_derivative_components(c, q1, q2, v1, v2, t1, t2, e1, e2, cos, sin):
+    r"""The damped acceleration and its Jacobians (:meth:`PlanarTwoLink.fdyn_derivatives`), entry by entry.
+
+    Returns ``(a1, a2)``, then the row-major entries of ``dq``, ``dv`` and
+    ``dtau`` (4 each); works on floats or arrays.
+    """
+    alpha, beta, delta, epsilon, f1, f2, gamma1, gamma2 = c
+    c2, s2 = cos(q2), sin(q2)
+    gc12, gs12 = gamma2 * cos(q1 + q2), gamma2 * sin(q1 + q2)
+    h11 = alpha + 2.0 * beta * c2 + e1
+    h12 = delta + beta * c2
+    h22 = epsilon + e2
+    det = h11 * h22 - h12 * h12
+    i11, i12, i22 = h22 / det, -h12 / det, h11 / det  # (H + E)^{-1}
+    bs2, bc2 = beta * s2, beta * c2
+    cv1, cv2 = -(2.0 * v1 * v2 + v2 * v2), v1 * v1  # C(q, v)v / (beta s2)
+    r1 = t1 - bs2 * cv1 - f1 * v1 - gamma1 * cos(q1) - gc12
+    r2 = t2 - bs2 * cv2 - f2 * v2 - gc12
+    a1, a2 = i11 * r1 + i12 * r2, i12 * r1 + i22 * r2
+    # d(bias)/dq + (dH/dq) a: column q1 (gravity only) and column q2
+    b11, b21 = -gamma1 * sin(q1) - gs12, -gs12
+    b12 = bc2 * cv1 - gs12 - bs2 * (2.0 * a1 + a2)
+    b22 = bc2 * cv2 - gs12 - bs2 * a1
+    # 2C(q, v) + F
+    w11, w12 = f1 - 2.0 * bs2 * v2, -2.0 * bs2 * (v1 + v2)
+    w21, w22 = 2.0 * bs2 * v1, f2
+    return (a1, a2,
+            -(i11 * b11 + i12 * b21), -(i11 * b12 + i12 * b22), -(i12 * b11 + i22 * b21), -(i12 * b12 + i22 * b22),
+            -(i11 * w11 + i12 * w21), -(i11 * w12 + i12 * w22), -(i12 * w11 + i22 * w21), -(i12 * w12 + i22 * w22),
+            i11, i12, i12, i22)
+
+
 class PlanarTwoLink(Parameterised, ArmModel):
     """A planar two-joint arm given by a linear parameterisation of its coefficients.
 
@@ -181,32 +213,20 @@ class PlanarTwoLink(Parameterised, ArmModel):
     def fdyn_damped_derivatives(self, q, v, tau, e):
         r"""Jacobians of :meth:`fdyn_damped`: those of :meth:`fdyn_derivatives` with :math:`H + \mathrm{diag}(e)` for :math:`H` (``e`` held)."""
         q, v, tau, e = (np.asarray(x, dtype=float) for x in (q, v, tau, e))
-        alpha, beta, delta, epsilon, f1, f2, gamma1, gamma2 = self._c
-        q1, q2, v1, v2 = q[..., 0], q[..., 1], v[..., 0], v[..., 1]
-        c2, s2 = np.cos(q2), np.sin(q2)
-        gs12 = gamma2 * np.sin(q1 + q2)
-        h11 = alpha + 2.0 * beta * c2 + e[..., 0]
-        h12 = delta + beta * c2
-        h22 = epsilon + e[..., 1]
-        h11, h12, h22 = np.broadcast_arrays(h11, h12, h22, v1, tau[..., 0])[:3]
-        det = h11 * h22 - h12 * h12
-        inv = np.stack((np.stack((h22, -h12), -1), np.stack((-h12, h11), -1)), -2) / det[..., None, None]
-        bs2 = beta * s2
-        bias = np.stack((-bs2 * (2.0 * v1 * v2 + v2 * v2) + f1 * v1 + gamma1 * np.cos(q1) + gamma2 * np.cos(q1 + q2),
-                         bs2 * v1 * v1 + f2 * v2 + gamma2 * np.cos(q1 + q2)), -1)
-        a = np.einsum("...ij,...j->...i", inv, tau - bias)
-        bc2 = beta * c2
-        # d(bias)/dq + (dH/dq) a, column by column (q1: gravity only)
-        col1 = np.stack((-gamma1 * np.sin(q1) - gs12, -gs12), -1)
-        col2 = np.stack((-bc2 * (2.0 * v1 * v2 + v2 * v2) - gs12 - bs2 * (2.0 * a[..., 0] + a[..., 1]),
-                         bc2 * v1 * v1 - gs12 - bs2 * a[..., 0]), -1)
-        zero = np.zeros_like(bs2 * v1)
-        # 2C + F
-        two_c_f = np.stack((np.stack((-2.0 * bs2 * v2 + f1 + zero, -2.0 * bs2 * (v1 + v2)), -1),
-                            np.stack((2.0 * bs2 * v1, f2 + zero), -1)), -2)
-        dq = -inv @ np.stack((col1, col2), -1)
-        dv = -inv @ two_c_f
-        return dq, dv, np.broadcast_to(inv, dq.shape).copy()
+        shape = np.broadcast_shapes(q.shape, v.shape, tau.shape, e.shape, np.shape(self._c[0]) + (2,))[:-1]
+        parts = _damped_derivative_components(
+            self._c, q[..., 0], q[..., 1], v[..., 0], v[..., 1], tau[..., 0], tau[..., 1], e[..., 0], e[..., 1], np.cos, np.sin
+        )
+        parts = [np.broadcast_to(x, shape) for x in parts[2:]]
+        return tuple(np.stack((np.stack(parts[k:k + 2], -1), np.stack(parts[k + 2:k + 4], -1)), -2) for k in (0, 4, 8))
+
+    def fdyn_damped_derivatives_point(self, q, v, tau, e):
+        """One sample in closed form on floats: ``(a, dq, dv, dtau)`` as arrays."""
+        if self._c_point is None:
+            return super().fdyn_damped_derivatives_point(q, v, tau, e)
+        p = _damped_derivative_components(self._c_point, float(q[0]), float(q[1]), float(v[0]), float(v[1]), float(tau[0]),
+                                          float(tau[1]), float(e[0]), float(e[1]), math.cos, math.sin)
+        return (np.array(p[:2]),) + tuple(np.array(((p[k], p[k + 1]), (p[k + 2], p[k + 3]))) for k in (2, 6, 10))
 
     # -- regressor (Property 5) -----------------------------------------------------
     def coefficient_regressor(self, q, x, a, xi=None):

@@ -386,45 +386,55 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         return cached[1], cached[2]
 
     # -- derivatives (the extended Kalman filter) -----------------------------------
-    def _aba_derivatives(self, m, d, q, v, tau):
-        r"""``(ddq, dq, dv, dtau)`` by ``pin.computeABADerivatives`` on the torque less the friction.
-
-        Pinocchio differentiates :math:`\mathrm{ABA}(q, v, \tau_{net})`; the
-        friction :math:`F v + \tau_c(v)` is rovo's, so
-        :math:`\partial\ddot q/\partial v = \partial\mathrm{ABA}/\partial v - M^{-1}\,\mathrm{diag}(\partial(Fv + \tau_c)/\partial v)`.
-        Pinocchio returns views of ``d``: they are copied.
-        """
-        tau_net = np.asarray(tau, dtype=float) - self.friction(np.asarray(v, dtype=float))
-        dq, dv, minv = self._pin.computeABADerivatives(m, d, q, v, tau_net)
-        dv = dv - minv * self.friction_slope(v)
-        return d.ddq.copy(), dq.copy(), dv, minv.copy()
-
     def fdyn_derivatives(self, q, v, tau):
         r"""Jacobians ``(dq, dv, dtau)`` of the forward dynamics by Pinocchio's ABA derivatives (:math:`\partial\ddot q/\partial\tau = M^{-1}`), batched."""
         return self.fdyn_damped_derivatives(q, v, tau, np.zeros(self.n_dof))
 
     def fdyn_damped_derivatives(self, q, v, tau, e):
-        r"""Jacobians of :meth:`fdyn_damped` (``e`` held): the ABA derivatives of the arm with ``e`` added to its armature, batched."""
-        n = self.n_dof
+        r"""Jacobians of :meth:`fdyn_damped` (``e`` held) by ``pin.computeABADerivatives`` of the arm with ``e`` added to its armature, batched.
+
+        Pinocchio differentiates :math:`\mathrm{ABA}(q, v, \tau_{net})` with
+        :math:`\tau_{net} = \tau - Fv - \tau_c(v)` (the friction is rovo's), so
+        :math:`\partial\tilde a/\partial v = \partial\mathrm{ABA}/\partial v - (M + E)^{-1}\,\mathrm{diag}(S)`,
+        :math:`S` the friction slope.
+        """
+        pin, n = self._pin, self.n_dof
         q, v, tau, e = (self._check(x, k) for x, k in ((q, "q"), (v, "v"), (tau, "tau"), (e, "e")))
 
         def derivatives(m, d, q, v, t, e):
             base = m.armature.copy()
             m.armature = base + e
             try:
-                return np.stack(self._aba_derivatives(m, d, q, v, t)[1:])
+                return np.stack(pin.computeABADerivatives(m, d, q, v, t))
             finally:
                 m.armature = base
 
-        out = self._loop(derivatives, [q, v, tau, e], (3, n, n))
-        return out[..., 0, :, :], out[..., 1, :, :], out[..., 2, :, :]
+        out = self._loop(derivatives, [q, v, tau - self.friction(v), e], (3, n, n))
+        dq, dv, minv = out[..., 0, :, :], out[..., 1, :, :], out[..., 2, :, :]
+        return dq, dv - minv * self.friction_slope(v)[..., None, :], minv
 
     def fdyn_damped_derivatives_point(self, q, v, tau, e):
-        """One sample: ``(a, dq, dv, dtau)`` by one ``pin.computeABADerivatives`` on the cached damped model (:meth:`fdyn_damped_point`)."""
+        """One sample by one ``pin.computeABADerivatives`` on the cached damped model (:meth:`fdyn_damped_point`).
+
+        Returns ``(a, dq, dv, dtau)`` as views of that model's Pinocchio data:
+        valid until the model's next one-sample call.
+        """
         if self._batch:
             return super().fdyn_damped_derivatives_point(q, v, tau, e)
         m, d = self._damped_model(e)
-        return self._aba_derivatives(m, d, np.asarray(q, dtype=float), np.asarray(v, dtype=float), tau)
+        qa, va, ta = self._qa, self._va, self._ta
+        qa[:] = q
+        va[:] = v
+        if self._has_coulomb:
+            ta[:] = np.asarray(tau, dtype=float) - self.friction(va)
+            slope = self.friction_slope(va)
+        else:
+            np.multiply(self._damping, va, out=ta)
+            np.subtract(tau, ta, out=ta)
+            slope = self._damping
+        dq, dv, minv = self._pin.computeABADerivatives(m, d, qa, va, ta)
+        dv -= minv * slope
+        return d.ddq, dq, dv, minv
 
     def inertia_product(self, q, a):
         """:math:`H(q)a` by ``pin.crba`` (with the armature), batched."""
