@@ -8,6 +8,14 @@ from .adaptive import AdaptiveEstimate, AdaptiveObserver, AdaptiveReducedOrder, 
 from .backward_difference import BackwardDifference, BackwardDifferenceEstimator
 from .base import EXPLICIT_LIMIT, Estimate, Estimator, ModelBasedEstimator, Option, Parameter
 from .disturbance import DisturbanceEstimate, DisturbanceObserver, DisturbanceReducedOrder
+from .ekf import (
+    EkfDisturbanceEstimate,
+    EkfEstimate,
+    ExtendedKalman,
+    ExtendedKalmanDisturbance,
+    ExtendedKalmanDisturbanceFilter,
+    ExtendedKalmanFilter,
+)
 from .filtered_difference import FilteredDifference, FilteredDifferenceEstimator
 from .linear_servo import (
     LinearFullOrder,
@@ -32,6 +40,10 @@ register("difference", BackwardDifference, "plain backward difference")
 
 register("observer-dob", DisturbanceReducedOrder, "reduced-order observer with a disturbance state: integral action against model error",
          streaming=DisturbanceObserver)
+register("ekf", ExtendedKalman, "extended Kalman filter of position and velocity on the model (torque process noise)",
+         streaming=ExtendedKalmanFilter)
+register("ekf-disturbance", ExtendedKalmanDisturbance, "extended Kalman filter with a random-walk torque disturbance state",
+         streaming=ExtendedKalmanDisturbanceFilter)
 
 __all__ = [
     "EXPLICIT_LIMIT",
@@ -44,9 +56,15 @@ __all__ = [
     "DisturbanceEstimate",
     "DisturbanceObserver",
     "DisturbanceReducedOrder",
+    "EkfDisturbanceEstimate",
+    "EkfEstimate",
     "Estimate",
     "Estimator",
     "EstimatorSpec",
+    "ExtendedKalman",
+    "ExtendedKalmanDisturbance",
+    "ExtendedKalmanDisturbanceFilter",
+    "ExtendedKalmanFilter",
     "FilteredDifference",
     "FilteredDifferenceEstimator",
     "LinearFullOrder",

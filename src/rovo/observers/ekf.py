@@ -1,0 +1,416 @@
+r"""A model-based extended Kalman filter of the arm's position and velocity (and a torque disturbance).
+
+**Model.** The state is :math:`s = (q, v)`, or :math:`s = (q, v, d)` with a
+torque disturbance :math:`d` (N·m) on the arm (``ekf-disturbance``). Over
+the period :math:`\Delta` from sample :math:`i-1` to :math:`i` the torque
+:math:`\tau(i-1)` is held (SPEC 0), and the arm obeys the model's forward
+dynamics with :math:`\tau + d + w`, where :math:`w` is the *torque error
+held over the sample* — an unknown N·m-scale model and actuation error,
+zero mean with standard deviation :math:`\sigma_\tau` per joint and
+independent between samples. The disturbance is a random walk,
+:math:`d(i) = d(i-1) + w_d`, :math:`\mathrm{Var}\,w_d = \sigma_d^2\Delta`
+(:math:`\sigma_d` in N·m/√s). The measurement is :math:`y(i) = q(i) + n(i)`,
+:math:`n \sim N(0, \sigma_q^2)` (default 0.0818°, the thesis's encoder noise).
+
+**Discretisation** (prediction over one period). With
+:math:`E = \Delta\,\mathrm{diag}(S)` for the friction slope :math:`S` at
+:math:`\hat v(i-1)` (the model's ``friction_slope``),
+
+.. math::
+
+    \tilde a = (H + E)^{-1}[\tau + d - C(q, v)v - Fv - g(q)], \qquad
+    v^- = v + \Delta\tilde a, \qquad
+    q^- = q + \tfrac{\Delta}{2}(v + v^-), \qquad d^- = d,
+
+all at :math:`(q, v, d)(i-1)` — the velocity by the linearly implicit Euler
+step in the friction (the friction at :math:`v^-`, linearised), the position
+by the trapezoidal rule. Why this step:
+
+* *stiff arms*: :math:`H^{-1}F` reaches :math:`10^3`–:math:`10^4` 1/s on
+  light wrists with joint damping (see :mod:`rovo.observers.reduced_order`);
+  an explicit step multiplies a friction mode by :math:`1 - \Delta\lambda`
+  and diverges once :math:`\Delta\lambda > 2`, while this one multiplies it
+  by :math:`1/(1 + \Delta\lambda) \in (0, 1)` for every period, as the
+  observer's semi-implicit rule does. The Coriolis and gravity rates
+  (a few 1/s) stay explicit. Unlike the exact discretisation of the
+  linearisation (a matrix exponential of size :math:`2n` or :math:`3n` per
+  sample), it costs one forward-dynamics derivative call of the arm with
+  :math:`E` added to its motor inertia (``fdyn_damped_derivatives``:
+  ``pin.computeABADerivatives`` on a cached model for URDF arms, closed
+  form for the planar ones).
+* *no lag*: under a constant acceleration the trapezoidal position is exact
+  (:math:`q^- = q + \Delta v + \Delta^2\tilde a/2`); a backward-Euler
+  position :math:`q + \Delta v^-` would make the filter's velocity lag by
+  :math:`\Delta\ddot q/2`.
+
+The filter linearises this map (the EKF of the discrete model, :math:`E`
+held): with :math:`J_q, J_v, B = \partial\tilde a/\partial(q, v, \tau)` and
+:math:`V = [\Delta J_q,\ I + \Delta J_v,\ \Delta B]` the Jacobian of
+:math:`v^-` with respect to :math:`(q, v, d)`,
+
+.. math::
+
+    \Phi = \begin{bmatrix} [I,\ \tfrac{\Delta}{2}I,\ 0] + \tfrac{\Delta}{2}V \\ V \\ [0,\ 0,\ I]\end{bmatrix},
+    \qquad
+    \Gamma = \frac{\partial s^-}{\partial\tau} = \begin{bmatrix}\tfrac{\Delta^2}{2}B \\ \Delta B \\ 0\end{bmatrix},
+
+(without :math:`d`, the first two block rows and columns) and
+
+.. math::
+
+    P^- = \Phi P\Phi^T + \Gamma\,\mathrm{diag}(\sigma_\tau^2)\,\Gamma^T + \mathrm{diag}(0, 0, \sigma_d^2\Delta),
+
+then the measurement update with :math:`S = P^-_{qq} + \mathrm{diag}(\sigma_q^2)`,
+:math:`K = P^-_{\cdot q}S^{-1}`, :math:`s = s^- + K(y - q^-)`,
+:math:`P = P^- - KP^-_{q\cdot}` (symmetrised). On a linear model (the servo)
+this is exactly the linear Kalman filter of the discretisation above
+(``tests/test_ekf.py``). The estimate at sample :math:`i` is the posterior
+after :math:`y(i)`, with :math:`\tau(i-1)` held over the period; it reports
+the velocity, its variance (the diagonal of :math:`P_{vv}`) and, with the
+disturbance, :math:`\hat d`. Under a constant torque offset the
+disturbance state takes it up, so the velocity has no steady-state bias.
+
+**Initial state**: :math:`q(0) = y(0)`, :math:`v(0) = v_0`, :math:`d(0) = 0`
+with :math:`P(0) = \mathrm{diag}(\sigma_q^2, \sigma_{v0}^2, \sigma_{d0}^2)`
+(``v0_std`` 1 rad/s, ``d0_std`` 10 N·m by default).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar, NamedTuple
+
+import numpy as np
+from scipy.linalg import lapack
+
+from .._checks import finite_array
+from ..models.base import ArmModel
+from .base import ModelBasedEstimator, Parameter
+from .reduced_order import initial_velocity
+from .streaming import StreamingEstimator, check_finite_estimate
+
+#: 0.0818°, the position noise of the thesis's chapters 3–4, in rad.
+THESIS_SIGMA_Q = float(np.deg2rad(0.0818))
+
+SIGMA_TAU = Parameter("sigma_tau", "N·m", "std of the torque error held over each sample (process noise)",
+                      default=1.0, low=1e-3, high=1e3)
+SIGMA_Q = Parameter("sigma_q", "rad", "std of the position measurement noise", default=THESIS_SIGMA_Q, low=1e-5, high=1e-1)
+SIGMA_D = Parameter("sigma_d", "N·m/√s", "random-walk intensity of the torque disturbance",
+                    default=1.0, low=1e-3, high=1e3)
+
+
+class EkfState(NamedTuple):
+    """State of the filter: the mean ``x`` = (q̂, v̂[, d̂]) ``(..., m)`` and its covariance ``P`` ``(..., m, m)``."""
+
+    x: np.ndarray
+    P: np.ndarray
+
+
+class EkfEstimate(NamedTuple):
+    """Velocity estimate (rad/s) and its variance (rad²/s²)."""
+
+    v_hat: np.ndarray
+    v_var: np.ndarray
+
+
+class EkfDisturbanceEstimate(NamedTuple):
+    """Velocity estimate (rad/s), its variance (rad²/s²), and the torque disturbance estimate (N·m)."""
+
+    v_hat: np.ndarray
+    v_var: np.ndarray
+    d_hat: np.ndarray
+
+
+def positive_std(value, name: str, n: int) -> np.ndarray:
+    """A per-joint standard deviation > 0 broadcast to ``(..., n)``, or a ``ValueError`` naming ``name``."""
+    arr = finite_array(value, name)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape[-1] != n:
+        raise ValueError(f"{name} must have {n} entries (one per joint), got shape {arr.shape}")
+    if np.any(arr <= 0):
+        raise ValueError(f"{name} must be > 0 on every joint, got {arr.tolist()}")
+    return arr
+
+
+def predicted_mean(x, a, dt: float, n: int) -> np.ndarray:
+    r"""The prediction :math:`s^-` (module docstring) from the mean ``x`` and the damped acceleration ``a``."""
+    q, v = x[..., :n], x[..., n:2 * n]
+    v_new = v + dt * a
+    return np.concatenate((q + 0.5 * dt * (v + v_new), v_new, x[..., 2 * n:]), axis=-1)
+
+
+def transition(Jq, Jv, B, dt: float, disturbance: bool) -> tuple[np.ndarray, np.ndarray]:
+    r""":math:`\Phi` ``(..., m, m)`` and :math:`\Gamma` ``(..., m, n)`` of the module docstring from the damped Jacobians."""
+    n = Jq.shape[-1]
+    eye, zero = np.broadcast_to(np.eye(n), Jq.shape), np.zeros(Jq.shape)
+    dB = dt * B
+    V = [dt * Jq, eye + dt * Jv] + ([dB] if disturbance else [])
+    Q = [eye + 0.5 * dt * V[0], 0.5 * dt * (eye + V[1])] + ([0.5 * dt * dB] if disturbance else [])
+    rows = [Q, V] + ([[zero, zero, eye]] if disturbance else [])
+    Phi = np.concatenate([np.concatenate(r, axis=-1) for r in rows], axis=-2)
+    Gamma = np.concatenate([0.5 * dt * dB, dB] + ([zero] if disturbance else []), axis=-2)
+    return Phi, Gamma
+
+
+def measurement_update(x, P, y, var_q) -> tuple[np.ndarray, np.ndarray]:
+    """The Kalman update with the position measurement ``y`` of variance ``var_q`` (per joint), batched."""
+    n = y.shape[-1]
+    S = P[..., :n, :n] + var_q[..., None] * np.eye(n)
+    gain_t = np.linalg.solve(S, P[..., :n, :])  # K^T = S^{-1} P_{q.}
+    x = x + np.einsum("...ij,...i->...j", gain_t, y - x[..., :n])
+    P = P - P[..., :, :n] @ gain_t
+    return x, 0.5 * (P + np.swapaxes(P, -1, -2))
+
+
+@dataclass(frozen=True)
+class ExtendedKalman(ModelBasedEstimator):
+    """Functional form of the extended Kalman filter of position and velocity (batched; module docstring).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm's model; it needs ``fdyn_damped_derivatives`` (the planar
+        arms, the servo, URDF arms).
+    sigma_tau : array_like, shape (n,) or (..., n)
+        Std of the torque error held over each sample (N·m), > 0.
+    sigma_q : array_like, shape (n,) or (..., n)
+        Std of the position measurement noise (rad), > 0.
+    v0_std : float
+        Std of the initial velocity guess (rad/s).
+    """
+
+    needs_torque = True
+    disturbance: ClassVar[bool] = False
+    parameters = (SIGMA_TAU, SIGMA_Q)
+
+    model: ArmModel
+    sigma_tau: np.ndarray = SIGMA_TAU.default
+    sigma_q: np.ndarray = SIGMA_Q.default
+    v0_std: float = 1.0
+
+    def __post_init__(self):
+        n = self.model.n_dof
+        for p in self.parameters:
+            object.__setattr__(self, p.name, positive_std(getattr(self, p.name), p.name, n))
+        for name in ("v0_std",) + (("d0_std",) if self.disturbance else ()):
+            object.__setattr__(self, name, positive_std(getattr(self, name), name, n))
+        # fail early, naming the model, if it has no derivatives
+        z = np.zeros(n)
+        self.model.fdyn_damped_derivatives(z, z, z, z)
+
+    @property
+    def state_size(self) -> int:
+        """Size m of the state: 2n, or 3n with the disturbance."""
+        return (3 if self.disturbance else 2) * self.n_dof
+
+    def init(self, q0, v0=None) -> EkfState:
+        """Mean (q0, v0[, 0]) and covariance diag(sigma_q², v0_std²[, d0_std²])."""
+        q0 = np.array(q0, dtype=float)
+        parts, stds = [q0, initial_velocity(q0, v0)], [self.sigma_q, self.v0_std]
+        if self.disturbance:
+            parts.append(np.zeros_like(q0))
+            stds.append(self.d0_std)
+        var = np.concatenate(np.broadcast_arrays(*stds), axis=-1) ** 2
+        var = np.broadcast_to(var, q0.shape[:-1] + var.shape[-1:])
+        return EkfState(np.concatenate(parts, axis=-1), var[..., :, None] * np.eye(self.state_size))
+
+    def _estimate(self, x, P):
+        n = self.n_dof
+        v_var = np.diagonal(P, axis1=-2, axis2=-1)[..., n:2 * n]
+        if self.disturbance:
+            return EkfDisturbanceEstimate(x[..., n:2 * n], v_var, x[..., 2 * n:])
+        return EkfEstimate(x[..., n:2 * n], v_var)
+
+    def initial_estimate(self, state: EkfState, v0):
+        est = self._estimate(*state)
+        return est._replace(v_hat=np.asarray(v0, dtype=float))
+
+    def step(self, state: EkfState, q, tau_prev, dt: float, f_ext=None):
+        """Predict over ``dt`` with ``tau_prev`` held, then update with the measured ``q``; returns ``(state, estimate)``."""
+        model, n = self.model, self.n_dof
+        x, P = state
+        q_hat, v_hat = x[..., :n], x[..., n:2 * n]
+        tau = tau_prev + x[..., 2 * n:] if self.disturbance else tau_prev + np.zeros_like(q_hat)
+        e = dt * model.friction_slope(v_hat)
+        a = model.fdyn_damped(q_hat, v_hat, tau, e)
+        Phi, Gamma = transition(*model.fdyn_damped_derivatives(q_hat, v_hat, tau, e), dt, self.disturbance)
+        x_pred = predicted_mean(x, a, dt, n)
+        P_pred = Phi @ P @ np.swapaxes(Phi, -1, -2) + (Gamma * self.sigma_tau[..., None, :] ** 2) @ np.swapaxes(Gamma, -1, -2)
+        if self.disturbance:  # the random walk of d
+            walk = np.zeros(P_pred.shape[:-1])
+            walk[..., 2 * n:] = self.sigma_d**2 * dt
+            P_pred = P_pred + walk[..., None] * np.eye(self.state_size)
+        x, P = measurement_update(x_pred, P_pred, np.asarray(q, dtype=float), self.sigma_q**2)
+        return EkfState(x, P), self._estimate(x, P)
+
+
+@dataclass(frozen=True)
+class ExtendedKalmanDisturbance(ExtendedKalman):
+    """The extended Kalman filter with a random-walk torque disturbance state (module docstring).
+
+    Parameters
+    ----------
+    model, sigma_tau, sigma_q, v0_std
+        As :class:`ExtendedKalman`.
+    sigma_d : array_like, shape (n,) or (..., n)
+        Random-walk intensity of the disturbance (N·m/√s), > 0.
+    d0_std : float or array_like
+        Std of the initial disturbance (N·m).
+    """
+
+    disturbance: ClassVar[bool] = True
+    parameters = (SIGMA_TAU, SIGMA_Q, SIGMA_D)
+
+    sigma_d: np.ndarray = SIGMA_D.default
+    d0_std: float = 10.0
+
+
+class ExtendedKalmanFilter(StreamingEstimator):
+    """Streaming extended Kalman filter on preallocated arrays (one sample per ``update``).
+
+    >>> import rovo
+    >>> model = rovo.models.load("puma560-2dof")
+    >>> ekf = rovo.observers.ExtendedKalmanFilter(model, dt=0.004, sigma_tau=1.0)
+    >>> ekf.reset([0.1, 0.2])
+    array([0., 0.])
+    >>> v_hat = ekf.update([0.1, 0.2], [30.0, 8.0])
+
+    Parameters
+    ----------
+    model : ArmModel
+        The arm's model (with ``fdyn_damped_derivatives_point``).
+    dt : float
+        Nominal sampling period (s); ``update(..., dt=...)`` overrides it.
+    sigma_tau, sigma_q, v0_std
+        As :class:`ExtendedKalman`.
+
+    Notes
+    -----
+    One update is one ``fdyn_damped_derivatives_point`` of the model and a
+    fixed sequence of small matrix products into preallocated arrays: the
+    torque noise enters as :math:`n` extra columns of :math:`\\Phi` against
+    a fixed block :math:`\\mathrm{diag}(\\sigma_\\tau^2)` of an augmented
+    covariance, so :math:`P^-` is two products, and :math:`K^T` one
+    Cholesky solve (LAPACK ``dposv``). It agrees with :class:`ExtendedKalman`
+    to rounding.
+    """
+
+    functional: ClassVar[type] = ExtendedKalman
+
+    def __init__(self, model, dt: float, **params):
+        estimator = self.functional(model, **params)
+        super().__init__(estimator, dt)
+        n, m = self.n_dof, estimator.state_size
+        self._m, w = m, m + n
+        self._Paug = np.zeros((w, w))  # [[P, 0], [0, diag(sigma_tau^2)]]
+        self._Paug[m:, m:] = np.diag(estimator.sigma_tau**2)
+        self._P = self._Paug[:m, :m]
+        self._Phi = np.zeros((m, w))  # [Phi | Gamma]
+        if estimator.disturbance:
+            self._Phi[2 * n:, 2 * n:3 * n] = np.eye(n)
+        self._T, self._Pp, self._C = np.empty((m, w)), np.empty((m, m)), np.empty((m, m))
+        self._R, self._S = np.diag(estimator.sigma_q**2), np.empty((n, n))
+        self._x, self._xp = np.zeros(m), np.zeros(m)
+        self._dt = None
+        self._vv = np.arange(n) * (w + 1) + n  # flat indices of the diagonal of the vv block in Phi's velocity rows
+        self._e = None
+
+    def _constants(self, dt: float):
+        """The period-dependent constants, recomputed when the period changes."""
+        if dt != self._dt:
+            n, m = self.n_dof, self._m
+            base = np.zeros((n, m + n))
+            base[:, :n] = np.eye(n)
+            base[:, n:2 * n] = 0.5 * dt * np.eye(n)
+            self._base = base
+            X = np.eye(m)  # x @ X = (q + dt v, v, d)
+            X[n:2 * n, :n] = dt * np.eye(n)
+            self._X, self._dt2 = X, 0.5 * dt * dt
+            if self.estimator.disturbance:
+                self._dd = np.arange(2 * n, 3 * n) * (m + 1)
+                self._dd_var = self.estimator.sigma_d**2 * dt
+            model = self.estimator.model
+            self._e = (dt * model.friction_slope(np.zeros(n))).tolist() if model.friction_is_linear else None
+            self._dt = dt
+
+    @property
+    def state(self) -> EkfState | None:
+        return EkfState(self._x.copy(), self._P.copy()) if self._ready else None
+
+    @property
+    def estimate(self):
+        return self.estimator._estimate(self._x.copy(), self._P.copy()) if self._ready else None
+
+    def reset(self, q0, v0=None) -> np.ndarray:
+        v_hat = super().reset(q0, v0)
+        self._x = self._state.x.copy()
+        self._P[:] = self._state.P
+        return v_hat
+
+    def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
+        q, tau_prev, dt = self._check_update(q, tau_prev, dt, f_ext)
+        self._constants(dt)
+        est, n, m = self.estimator, self.n_dof, self._m
+        x, xp, Phi, Pp = self._x, self._xp, self._Phi, self._Pp
+        q_hat, v_hat = x[:n], x[n:2 * n]
+        tau = np.add(tau_prev, x[2 * n:]) if est.disturbance else tau_prev
+        e = self._e if self._e is not None else dt * est.model.friction_slope(v_hat)
+        with np.errstate(all="ignore"):
+            a, Jq, Jv, B = est.model.fdyn_damped_derivatives_point(q_hat, v_hat, tau, e)
+            # velocity rows V = [dt Jq, I + dt Jv, (dt B,) dt B]; position rows dt/2 V + [I, dt/2 I, 0]
+            V = Phi[n:2 * n]
+            np.concatenate((Jq, Jv, B, B) if est.disturbance else (Jq, Jv, B), axis=1, out=V)
+            V *= dt
+            V.flat[self._vv] += 1.0
+            np.multiply(V, 0.5 * dt, out=Phi[:n])
+            Phi[:n] += self._base
+            # s^-: v^- = v + dt a, q^- = q + dt/2 (v + v^-), d^- = d
+            np.matmul(x, self._X, out=xp)  # (q + dt v, v, d)
+            xp[:n] += self._dt2 * a
+            xp[n:2 * n] += dt * a
+            # P^- = [Phi | Gamma] [[P, 0], [0, diag(sigma_tau^2)]] [Phi | Gamma]^T (+ sigma_d^2 dt on the d block)
+            np.matmul(Phi, self._Paug, out=self._T)
+            np.matmul(self._T, Phi.T, out=Pp)
+            if est.disturbance:
+                Pp.flat[self._dd] += self._dd_var
+            # K^T = S^{-1} P^-_{q.} by Cholesky, s = s^- + K (y - q^-), P = P^- - K P^-_{q.} (symmetrised)
+            np.add(Pp[:n, :n], self._R, out=self._S)
+            _, gain_t, info = lapack.dposv(self._S, Pp[:n])
+            if info != 0:
+                raise FloatingPointError(f"the filter's innovation covariance is not positive definite at update {self._count}; "
+                                         "its last good state is kept")
+            x_new = xp + np.subtract(q, xp[:n]) @ gain_t
+            check_finite_estimate(x_new[n:2 * n].tolist(), self._count)
+            C = self._C
+            np.matmul(Pp[:, :n], gain_t, out=C)
+            np.subtract(Pp, C, out=C)
+            np.add(C, C.T, out=self._P)
+            self._P *= 0.5
+        self._x = x_new
+        return x_new[n:2 * n].copy()
+
+
+class ExtendedKalmanDisturbanceFilter(ExtendedKalmanFilter):
+    """Streaming :class:`ExtendedKalmanDisturbance` (parameters as it, plus ``dt``)."""
+
+    functional: ClassVar[type] = ExtendedKalmanDisturbance
+
+
+__all__ = [
+    "SIGMA_D",
+    "SIGMA_Q",
+    "SIGMA_TAU",
+    "THESIS_SIGMA_Q",
+    "EkfDisturbanceEstimate",
+    "EkfEstimate",
+    "EkfState",
+    "ExtendedKalman",
+    "ExtendedKalmanDisturbance",
+    "ExtendedKalmanDisturbanceFilter",
+    "ExtendedKalmanFilter",
+    "measurement_update",
+    "positive_std",
+    "predicted_mean",
+    "transition",
+]
