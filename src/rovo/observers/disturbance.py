@@ -299,7 +299,7 @@ class DisturbanceObserver(ReducedOrderObserver):
         if tau_prev is not None:
             tau_prev = point(tau_prev, "tau_prev", self.n_dof)
             held = d if self._torque_form else model.inertia_product_point(q_prev, d)
-            tau_prev = [t + h for t, h in zip(tau_prev, held)]
+            tau_prev = np.array([t + h for t, h in zip(tau_prev, held)])  # an array: checked again on the fast path
         v_hat = super().update(q, tau_prev, f_ext, dt=dt)  # checks q, dt; updates self._x, self._q
         dt = self.dt if dt is None else float(dt)
         inv_dt = 1.0 / dt

@@ -313,7 +313,9 @@ class ExtendedKalmanFilter(StreamingEstimator):
         self._R, self._S = np.diag(estimator.sigma_q**2), np.empty((n, n))
         self._x, self._xp = np.zeros(m), np.zeros(m)
         self._dt = None
-        self._vv = np.arange(n) * (w + 1) + n  # flat indices of the diagonal of the vv block in Phi's velocity rows
+        self._eye_v = np.zeros((n, w))  # the I of the vv block in Phi's velocity rows
+        self._eye_v[:, n:2 * n] = np.eye(n)
+        self._xa = np.zeros(m + n)  # (x, a)
         self._e = None
 
     def _constants(self, dt: float):
@@ -324,9 +326,11 @@ class ExtendedKalmanFilter(StreamingEstimator):
             base[:, :n] = np.eye(n)
             base[:, n:2 * n] = 0.5 * dt * np.eye(n)
             self._base = base
-            X = np.eye(m)  # x @ X = (q + dt v, v, d)
+            X = np.eye(m + n, m)  # (x, a) @ X = (q + dt v + dt^2/2 a, v + dt a, d)
             X[n:2 * n, :n] = dt * np.eye(n)
-            self._X, self._dt2 = X, 0.5 * dt * dt
+            X[m:, :n] = 0.5 * dt * dt * np.eye(n)
+            X[m:, n:2 * n] = dt * np.eye(n)
+            self._X = X
             if self.estimator.disturbance:
                 self._dd = np.arange(2 * n, 3 * n) * (m + 1)
                 self._dd_var = self.estimator.sigma_d**2 * dt
@@ -362,13 +366,14 @@ class ExtendedKalmanFilter(StreamingEstimator):
             V = Phi[n:2 * n]
             np.concatenate((Jq, Jv, B, B) if est.disturbance else (Jq, Jv, B), axis=1, out=V)
             V *= dt
-            V.flat[self._vv] += 1.0
+            V += self._eye_v
             np.multiply(V, 0.5 * dt, out=Phi[:n])
             Phi[:n] += self._base
             # s^-: v^- = v + dt a, q^- = q + dt/2 (v + v^-), d^- = d
-            np.matmul(x, self._X, out=xp)  # (q + dt v, v, d)
-            xp[:n] += self._dt2 * a
-            xp[n:2 * n] += dt * a
+            xa = self._xa
+            xa[:m] = x
+            xa[m:] = a
+            np.matmul(xa, self._X, out=xp)
             # P^- = [Phi | Gamma] [[P, 0], [0, diag(sigma_tau^2)]] [Phi | Gamma]^T (+ sigma_d^2 dt on the d block)
             np.matmul(Phi, self._Paug, out=self._T)
             np.matmul(self._T, Phi.T, out=Pp)
@@ -385,8 +390,8 @@ class ExtendedKalmanFilter(StreamingEstimator):
             C = self._C
             np.matmul(Pp[:, :n], gain_t, out=C)
             np.subtract(Pp, C, out=C)
+            C *= 0.5
             np.add(C, C.T, out=self._P)
-            self._P *= 0.5
         self._x = x_new
         return x_new[n:2 * n].copy()
 
