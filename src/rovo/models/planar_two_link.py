@@ -101,6 +101,46 @@ class PlanarPointForm:
         return h11 > 0.0 and h11 * epsilon - h12 * h12 > 0.0
 
 
+def _inertia_product_components(c, q2, a1, a2, cos):
+    """:math:`H(q)a` component by component; works on floats or arrays."""
+    alpha, beta, delta, epsilon = c[:4]
+    c2 = cos(q2)
+    h12 = delta + beta * c2
+    return (alpha + 2.0 * beta * c2) * a1 + h12 * a2, h12 * a1 + epsilon * a2
+
+
+def _damped_derivative_components(c, q1, q2, v1, v2, t1, t2, e1, e2, cos, sin):
+    r"""The damped acceleration and its Jacobians (:meth:`PlanarTwoLink.fdyn_derivatives`), entry by entry.
+
+    Returns ``(a1, a2)``, then the row-major entries of ``dq``, ``dv`` and
+    ``dtau`` (4 each); works on floats or arrays.
+    """
+    alpha, beta, delta, epsilon, f1, f2, gamma1, gamma2 = c
+    c2, s2 = cos(q2), sin(q2)
+    gc12, gs12 = gamma2 * cos(q1 + q2), gamma2 * sin(q1 + q2)
+    h11 = alpha + 2.0 * beta * c2 + e1
+    h12 = delta + beta * c2
+    h22 = epsilon + e2
+    det = h11 * h22 - h12 * h12
+    i11, i12, i22 = h22 / det, -h12 / det, h11 / det  # (H + E)^{-1}
+    bs2, bc2 = beta * s2, beta * c2
+    cv1, cv2 = -(2.0 * v1 * v2 + v2 * v2), v1 * v1  # C(q, v)v / (beta s2)
+    r1 = t1 - bs2 * cv1 - f1 * v1 - gamma1 * cos(q1) - gc12
+    r2 = t2 - bs2 * cv2 - f2 * v2 - gc12
+    a1, a2 = i11 * r1 + i12 * r2, i12 * r1 + i22 * r2
+    # d(bias)/dq + (dH/dq) a: column q1 (gravity only) and column q2
+    b11, b21 = -gamma1 * sin(q1) - gs12, -gs12
+    b12 = bc2 * cv1 - gs12 - bs2 * (2.0 * a1 + a2)
+    b22 = bc2 * cv2 - gs12 - bs2 * a1
+    # 2C(q, v) + F
+    w11, w12 = f1 - 2.0 * bs2 * v2, -2.0 * bs2 * (v1 + v2)
+    w21, w22 = 2.0 * bs2 * v1, f2
+    return (a1, a2,
+            -(i11 * b11 + i12 * b21), -(i11 * b12 + i12 * b22), -(i12 * b11 + i22 * b21), -(i12 * b12 + i22 * b22),
+            -(i11 * w11 + i12 * w21), -(i11 * w12 + i12 * w22), -(i12 * w11 + i22 * w21), -(i12 * w12 + i22 * w22),
+            i11, i12, i12, i22)
+
+
 class PlanarTwoLink(Parameterised, ArmModel):
     """A planar two-joint arm given by a linear parameterisation of its coefficients.
 
@@ -198,6 +238,55 @@ class PlanarTwoLink(Parameterised, ArmModel):
         if self.theta.ndim != 1 or not self.unknown:
             return None
         return PlanarPointForm(self)
+
+    def inertia_product(self, q, a):
+        q, a = np.asarray(q, dtype=float), np.asarray(a, dtype=float)
+        return np.stack(_inertia_product_components(self._c, q[..., 1], a[..., 0], a[..., 1], np.cos), -1)
+
+    def inertia_product_point(self, q, a):
+        if self._c_point is None:
+            return super().inertia_product_point(q, a)
+        return list(_inertia_product_components(self._c_point, q[1], a[0], a[1], math.cos))
+
+    # -- derivatives (the extended Kalman filter) -----------------------------------
+    def fdyn_derivatives(self, q, v, tau):
+        r"""Jacobians of the forward dynamics in closed form, ``(dq, dv, dtau)`` each ``(..., 2, 2)``.
+
+        With :math:`a = H^{-1}(\tau - b)`, :math:`b = C(q, v)v + Fv + g(q)`:
+
+        .. math::
+
+            \frac{\partial a}{\partial v} = -H^{-1}(2C(q, v) + F), \qquad
+            \frac{\partial a}{\partial\tau} = H^{-1}, \qquad
+            \frac{\partial a}{\partial q_j} = -H^{-1}\Big[\frac{\partial(Cv)}{\partial q_j}
+                + \frac{\partial g}{\partial q_j} + \frac{\partial H}{\partial q_j}a\Big],
+
+        where :math:`\partial(C(q,v)v)/\partial v = 2C(q, v)` by Property 3
+        (:math:`C(q,x)\xi = C(q,\xi)x`), only :math:`q_2` enters :math:`H` and
+        :math:`Cv`: :math:`\partial H/\partial q_2 = -\beta s_2\begin{bmatrix}2 & 1\\ 1 & 0\end{bmatrix}`,
+        :math:`\partial(Cv)/\partial q_2 = \beta c_2[-(2v_1v_2 + v_2^2),\ v_1^2]^T`, and
+        :math:`\partial g/\partial q = -\begin{bmatrix}\gamma_1s_1 + \gamma_2s_{12} & \gamma_2s_{12}\\
+        \gamma_2s_{12} & \gamma_2s_{12}\end{bmatrix}`.
+        """
+        return self.fdyn_damped_derivatives(q, v, tau, np.zeros(2))
+
+    def fdyn_damped_derivatives(self, q, v, tau, e):
+        r"""Jacobians of :meth:`fdyn_damped`: those of :meth:`fdyn_derivatives` with :math:`H + \mathrm{diag}(e)` for :math:`H` (``e`` held)."""
+        q, v, tau, e = (np.asarray(x, dtype=float) for x in (q, v, tau, e))
+        shape = np.broadcast_shapes(q.shape, v.shape, tau.shape, e.shape, np.shape(self._c[0]) + (2,))[:-1]
+        parts = _damped_derivative_components(
+            self._c, q[..., 0], q[..., 1], v[..., 0], v[..., 1], tau[..., 0], tau[..., 1], e[..., 0], e[..., 1], np.cos, np.sin
+        )
+        parts = [np.broadcast_to(x, shape) for x in parts[2:]]
+        return tuple(np.stack((np.stack(parts[k:k + 2], -1), np.stack(parts[k + 2:k + 4], -1)), -2) for k in (0, 4, 8))
+
+    def fdyn_damped_derivatives_point(self, q, v, tau, e):
+        """One sample in closed form on floats: ``(a, dq, dv, dtau)`` as arrays."""
+        if self._c_point is None:
+            return super().fdyn_damped_derivatives_point(q, v, tau, e)
+        p = _damped_derivative_components(self._c_point, float(q[0]), float(q[1]), float(v[0]), float(v[1]), float(tau[0]),
+                                          float(tau[1]), float(e[0]), float(e[1]), math.cos, math.sin)
+        return (np.array(p[:2]),) + tuple(np.array(((p[k], p[k + 1]), (p[k + 2], p[k + 3]))) for k in (2, 6, 10))
 
     # -- regressor (Property 5) -----------------------------------------------------
     def coefficient_regressor(self, q, x, a, xi=None):

@@ -7,6 +7,15 @@ torques; one line per estimator below registers it.
 from .adaptive import AdaptiveEstimate, AdaptiveObserver, AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
 from .backward_difference import BackwardDifference, BackwardDifferenceEstimator
 from .base import EXPLICIT_LIMIT, Estimate, Estimator, ModelBasedEstimator, Option, Parameter
+from .disturbance import DisturbanceEstimate, DisturbanceObserver, DisturbanceReducedOrder
+from .ekf import (
+    EkfDisturbanceEstimate,
+    EkfEstimate,
+    ExtendedKalman,
+    ExtendedKalmanDisturbance,
+    ExtendedKalmanDisturbanceFilter,
+    ExtendedKalmanFilter,
+)
 from .filtered_difference import FilteredDifference, FilteredDifferenceEstimator
 from .high_gain import HighGain
 from .kalman_kinematic import KalmanCA, KalmanCV
@@ -39,6 +48,13 @@ register("levant", Levant, "Levant's arbitrary-order robust exact differentiator
 register("savitzky-golay", SavitzkyGolay, "causal Savitzky-Golay: slope of a least-squares polynomial on the last samples, model-free")
 register("high-gain", HighGain, "linear high-gain observer, binomial poles at -1/eps, exactly sampled, model-free")
 
+register("observer-dob", DisturbanceReducedOrder, "reduced-order observer with a disturbance state: integral action against model error",
+         streaming=DisturbanceObserver)
+register("ekf", ExtendedKalman, "extended Kalman filter of position and velocity on the model (torque process noise)",
+         streaming=ExtendedKalmanFilter)
+register("ekf-disturbance", ExtendedKalmanDisturbance, "extended Kalman filter with a random-walk torque disturbance state",
+         streaming=ExtendedKalmanDisturbanceFilter)
+
 __all__ = [
     "EXPLICIT_LIMIT",
     "REGISTRY",
@@ -47,9 +63,18 @@ __all__ = [
     "AdaptiveReducedOrder",
     "BackwardDifference",
     "BackwardDifferenceEstimator",
+    "DisturbanceEstimate",
+    "DisturbanceObserver",
+    "DisturbanceReducedOrder",
+    "EkfDisturbanceEstimate",
+    "EkfEstimate",
     "Estimate",
     "Estimator",
     "EstimatorSpec",
+    "ExtendedKalman",
+    "ExtendedKalmanDisturbance",
+    "ExtendedKalmanDisturbanceFilter",
+    "ExtendedKalmanFilter",
     "FilteredDifference",
     "FilteredDifferenceEstimator",
     "LinearFullOrder",
