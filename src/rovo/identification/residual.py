@@ -1,0 +1,75 @@
+r"""How well a model explains a log's torque: measured against inverse-dynamics torque, zero-phase filtered alike.
+
+The velocity and acceleration of a log are not measured; they come from the
+identification's non-causal smoothing derivative (:func:`~rovo.identification.filtering.smooth`:
+a zero-phase Butterworth low-pass run forwards and backwards, then
+Savitzky–Golay derivatives), and the model's torque
+
+.. math::
+
+    \tau_{model} = L\big[\mathrm{ID}(\bar q, \dot{\bar q}, \ddot{\bar q})\big]
+
+is filtered by the same :math:`L` as the measured (zero-order-hold centred)
+torque :math:`L\tau`, so that both describe the same band: the residual
+:math:`L\tau - \tau_{model}` is the torque the model misses in the band of the
+motion, not the noise above it. It is what identification minimises
+(:mod:`rovo.identification.batch`), so a nominal and an identified model
+compare on the same footing.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+from scipy import signal
+
+from ..logs import Log
+from .filtering import FilterSettings, choose_cutoff, smooth
+from .results import Fit
+
+__all__ = ["TorqueResidual", "torque_residual"]
+
+
+class TorqueResidual(NamedTuple):
+    """Measured and model torque of a log (``fit``) and the filter that made them comparable (``settings``)."""
+
+    fit: Fit
+    settings: FilterSettings
+
+
+def torque_residual(model, log: Log, *, cutoff: float | None = None, name: str = "log") -> TorqueResidual:
+    """Measured (filtered) torque against the model's inverse dynamics on the smoothed motion (module docstring).
+
+    Parameters
+    ----------
+    model : ArmModel
+        Any model with ``inverse_dynamics``; its ``n_dof`` must match the log.
+    log : Log
+        The run.
+    cutoff : float, optional
+        Low-pass cut-off (Hz); default chosen from the positions' spectrum
+        (:func:`~rovo.identification.filtering.choose_cutoff`).
+    name : str
+        The log's name in messages.
+
+    Returns
+    -------
+    TorqueResidual
+        ``fit.rms_error`` is the residual RMS per joint (N·m).
+
+    Raises
+    ------
+    IdentificationError
+        If the log is too short for the filter, or ``cutoff`` is not in (0, fs/2).
+    ValueError
+        If the model and the log have different numbers of joints.
+    """
+    if log.n_dof != model.n_dof:
+        raise ValueError(f"{name}: has {log.n_dof} joints but the model has {model.n_dof}")
+    if cutoff is None:
+        cutoff, reason, _ = choose_cutoff([log], [name])
+    else:
+        reason = "given"
+    sm = smooth(log, float(cutoff), name=name, reason=reason)
+    predicted = signal.sosfiltfilt(sm.sos, model.inverse_dynamics(*sm.full), axis=0)[sm.keep]
+    return TorqueResidual(Fit(name, sm.t, sm.tau, predicted), sm.settings)
