@@ -124,6 +124,28 @@ def load_arm(model: str | None, urdf: Path | None, damping: str | None, armature
         fail(str(exc))
 
 
+def read_input(path: Path, arm, topic: str | None, joints: str | None):
+    """A log of any kind (CSV, ROS bag) for ``arm``; ``--joints`` names the joints of a bag in the model's order."""
+    from .readers import read_any
+
+    target = arm
+    if joints is not None:
+        target = [j.strip() for j in joints.split(",")]
+        if len(target) != arm.n_dof:
+            fail(f"--joints must name {arm.n_dof} joints (the model's), got {len(target)}: {joints!r}")
+    return read_any(path, target, topic=topic)
+
+
+def report_repair(data):
+    """``--repair``: the repaired log, with one line per change printed."""
+    from .repair import repair_log
+
+    result = repair_log(data)
+    for line in result.changes():
+        console.print(f"repair: {line}", highlight=False)
+    return result.log
+
+
 def estimator_keywords(method: str, params: list[str], aliases: dict[tuple[str, str], str | None]) -> dict:
     """The keywords of ``--param NAME=VALUE`` items and of the alias options for ``method``.
 
@@ -160,7 +182,7 @@ def print_methods() -> None:
 
 @app.command()
 def estimate(
-    log: Path = typer.Argument(None, help="CSV log with header t,q1..qn,tau1..taun (s, rad, N m)."),
+    log: Path = typer.Argument(None, help="CSV log t,q1..qn,tau1..taun (s, rad, N m), or a ROS bag of JointState (.bag, .db3, .mcap or a ROS 2 bag folder)."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
     urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo\\[urdf])."),
     damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
@@ -172,9 +194,12 @@ def estimate(
     discretisation: str = typer.Option(None, help="Alias of --param discretisation=...: auto | zoh | semi-implicit | euler."),
     output: Path = typer.Option(None, "-o", "--output", help="Output CSV t,v1..vn (rad/s)."),
     list_methods: bool = typer.Option(False, "--list-methods", help="List the registered estimators and their parameters, and exit."),
+    topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
+    joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read, in the model's order (default the URDF's joint names)."),
+    repair: bool = typer.Option(False, "--repair", help="Drop repeated samples and snap the timestamps to the tick grid where the jitter is the logger's; the changes are reported."),
 ) -> None:
     """Estimate joint velocities from a logged run and write them as CSV."""
-    from .logs import LogError, read_log, write_velocities
+    from .logs import LogError, write_velocities
     from .offline import estimate_velocities
 
     if list_methods:
@@ -189,12 +214,93 @@ def estimate(
         fail(str(exc))
     arm = load_arm(model, urdf, damping, armature)
     try:
-        data = read_log(log, arm.n_dof)
+        data = read_input(log, arm, topic, joints)
+        if repair:
+            data = report_repair(data)
         v = estimate_velocities(arm, data, method, **keywords)
         write_velocities(output, data.t, v)
     except (LogError, ValueError, FloatingPointError) as exc:
         fail(str(exc))
     console.print(f"wrote {len(data.t)} estimates to {output}", highlight=False)
+
+
+@app.command("inspect")
+def inspect_command(
+    log: Path = typer.Argument(..., help="CSV log or ROS bag (.bag, .db3, .mcap or a ROS 2 bag folder)."),
+    model: str = typer.Option(None, "--model", help="Model name, for the torque residual (optional)."),
+    urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm, for the torque residual (optional)."),
+    damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad)."),
+    armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2)."),
+    topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
+    joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read (default the model's, else every joint of the first message)."),
+    repair: bool = typer.Option(False, "--repair", help="Also repair the log (repeated samples dropped, timestamps snapped to the tick grid) and report every change."),
+    output: Path = typer.Option(None, "-o", "--output", help="--repair: write the repaired log here (CSV t,q1..qn,tau1..taun)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the findings as one JSON object only."),
+) -> None:
+    """Report a log's rate, jitter, repeated and dropped samples, encoder step, noise, torque range and (given a model) torque residual."""
+    from .inspection import inspect_log
+    from .logs import LogError, write_log
+    from .readers import log_joint_names, read_any
+    from .repair import repair_log
+
+    if output is not None and not repair:
+        fail("-o writes the repaired log: give --repair with it")
+    given = model is not None or urdf is not None
+    arm = load_arm(model, urdf, damping, armature) if given else None
+    try:
+        names = None if joints is None else [j.strip() for j in joints.split(",")]
+        if arm is not None:
+            data = read_input(log, arm, topic, joints)
+        else:
+            names = names or log_joint_names(log, topic=topic)
+            data = read_any(log, names, topic=topic)
+        with errors.status("inspecting", spinner="dots") if not as_json else _nullcontext():
+            found = inspect_log(data, arm, name=str(log), joint_names=names)
+        fixed = repair_log(data) if repair else None
+        if output is not None:
+            write_log(output, fixed.log)
+    except (LogError, ValueError) as exc:
+        fail(str(exc))
+    payload = found.to_json()
+    if fixed is not None:
+        payload["repair"] = {**fixed.to_json(), "output": None if output is None else str(output)}
+    if as_json:
+        sys.stdout.write(json.dumps(payload) + "\n")
+        return
+    _print_inspection(payload, found)
+    if fixed is not None:
+        for line in fixed.changes():
+            console.print(f"  • repair: {line}", highlight=False)
+        if output is not None:
+            console.print(f"wrote the repaired log ({len(fixed.log)} rows) to {output}", highlight=False)
+
+
+def _print_inspection(payload: dict, found) -> None:
+    g = found.grid
+    table = Table(title=f"{payload['log']}: {payload['rows']} rows, {payload['duration_s']:.4g} s at {g.rate:.6g} Hz",
+                  title_justify="left", box=box.SIMPLE_HEAD)
+    heads = ["joint", "encoder step (rad)", "noise σ (rad)", "torque min (N m)", "torque max (N m)"]
+    has_residual = found.residual_rms is not None
+    if has_residual:
+        heads += ["torque residual RMS (N m)", "residual / RMS torque"]
+    for h in heads:
+        table.add_column(h, justify="left" if h == "joint" else "right")
+    for entry in payload["joints"]:
+        step = "not quantised" if entry["encoder_step_rad"] is None else f"{entry['encoder_step_rad']:.4g}"
+        sigma = f"{entry['sigma_rad']:.3g}" + ("" if entry["sigma_resolved"] else " (below step/2)")
+        row = [entry["name"], step, sigma, f"{entry['torque_min_nm']:.4g}", f"{entry['torque_max_nm']:.4g}"]
+        if has_residual:
+            row += [f"{entry['torque_residual_rms_nm']:.3g}", f"{100 * entry['torque_residual_relative']:.2g} %"]
+        table.add_row(*row)
+    console.print(table)
+    rep, drop = payload["repeated_samples"], payload["dropped_samples"]
+    console.print(f"  • period {1e3 * g.period:.6g} ms; jitter {1e6 * g.jitter_rms:.3g} µs RMS, {1e6 * g.jitter_max:.3g} µs max "
+                  f"({100 * g.jitter_max / g.period:.2g} % of the period; {'regular' if g.regular else 'NOT a regular'} tick grid)",
+                  highlight=False)
+    console.print(f"  • repeated samples: {rep['count']} ({100 * rep['count'] / payload['rows']:.2g} %); dropped samples: "
+                  f"{drop['missing_ticks']} ticks in {drop['gaps']} gaps", highlight=False)
+    if payload["torque_residual_note"]:
+        console.print(f"  • no torque residual: {payload['torque_residual_note']}", highlight=False)
 
 
 @app.command()
