@@ -6,6 +6,12 @@ from .errors import IdentificationError
 
 
 def _param_groups(model) -> dict[str, list[str]]:
+    if hasattr(model, "offset_names"):  # Coulomb friction and offsets added (rovo.models.friction_offset)
+        groups = _param_groups(model.nominal)
+        added = list(model.coulomb_names) + list(model.offset_names)
+        groups.update(all=list(model.param_names), base=groups["base"] + [n for n in added if n not in groups["base"]],
+                      coulomb=list(model.coulomb_names), offset=list(model.offset_names))
+        return groups
     names = list(model.param_names)
     groups = {"all": names}
     if any(n.startswith("payload.") for n in names):  # a URDF model
@@ -22,7 +28,9 @@ def resolve_params(model, params) -> tuple[str, ...]:
 
     Keywords: ``all`` (every parameter), ``base`` (for a URDF model the ten
     inertial parameters of every link plus viscous friction, otherwise every
-    parameter), ``payload`` (a URDF model's payload parameters).
+    parameter; with Coulomb friction and offsets added,
+    :mod:`rovo.models.friction_offset`, those too), ``payload`` (a URDF
+    model's payload parameters), ``coulomb`` and ``offset`` (the added ones).
 
     Raises
     ------

@@ -14,6 +14,7 @@ from collections.abc import Callable
 from os import PathLike
 
 from .base import ArmModel
+from .friction_offset import FrictionOffset, with_friction_offset
 from .parameterisation import LinearParameterisation
 from .planar_two_link import PlanarTwoLink
 from .puma560_2dof import Puma560TwoDofParams, puma560_2dof
@@ -60,6 +61,7 @@ def from_urdf(path, **options) -> ArmModel:
 
 __all__ = [
     "ArmModel",
+    "FrictionOffset",
     "LinearParameterisation",
     "LinearServo",
     "PlanarTwoLink",
@@ -74,5 +76,6 @@ __all__ = [
     "puma560_2dof",
     "puma560_payload",
     "two_link_point_mass",
+    "with_friction_offset",
     "REGISTRY",
 ]
