@@ -360,7 +360,8 @@ def identify(
         model=model.name, params=params, names=labels_b, estimate=estimate, std_error=std_error,
         model_value=model_value, excited=excited, scale=scale, condition_number=cond, base=base, warnings=notes,
         settings=settings, method=method, forgetting=float(forgetting), fits=fits, joint_sigma=sigma, rows=N,
-        notes=info, history=history, history_t=history_t, held=tuple(names_all[k] for k in held), _model=model,
+        notes=info, history=history, history_t=history_t, held=tuple(names_all[k] for k in held),
+        covariance=cov / np.outer(c, c), _model=model,
     )
     if warn:
         for note in notes:

@@ -80,6 +80,9 @@ class IdentificationResult:
         combinations, parameters without effect, resampling.
     history : ndarray, shape (rows, r), optional
         The recursive estimate after each sample.
+    covariance : ndarray, shape (r, r), optional
+        Covariance of ``estimate`` (the sandwich estimate whose diagonal
+        ``std_error`` is the root of).
     """
 
     model: str
@@ -103,6 +106,7 @@ class IdentificationResult:
     history: np.ndarray | None = None
     history_t: np.ndarray | None = None
     held: tuple[str, ...] = ()
+    covariance: np.ndarray | None = None
     _model: object = field(default=None, repr=False, compare=False)
 
     def to_json(self) -> dict:
