@@ -146,6 +146,20 @@ def report_repair(data):
     return result.log
 
 
+def load_model_file(path: Path, model: str | None, urdf: Path | None, damping: str | None, armature: str | None):
+    """The identified arm of ``--model-file`` (alone), else the arm of ``--model``/``--urdf``."""
+    if path is None:
+        return load_arm(model, urdf, damping, armature)
+    if model is not None or urdf is not None or damping is not None or armature is not None:
+        fail("--model-file gives the whole arm; give no --model, --urdf, --damping or --armature with it")
+    from .models import load_identified
+
+    try:
+        return load_identified(path)
+    except (ValueError, ImportError) as exc:
+        fail(str(exc))
+
+
 def estimator_keywords(method: str, params: list[str], aliases: dict[tuple[str, str], str | None]) -> dict:
     """The keywords of ``--param NAME=VALUE`` items and of the alias options for ``method``.
 
@@ -184,6 +198,7 @@ def print_methods() -> None:
 def estimate(
     log: Path = typer.Argument(None, help="CSV log t,q1..qn,tau1..taun (s, rad, N m), or a ROS bag of JointState (.bag, .db3, .mcap or a ROS 2 bag folder)."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
+    model_file: Path = typer.Option(None, "--model-file", help="An identified model: the model.json of rovo identify --out (instead of --model/--urdf)."),
     urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo\\[urdf])."),
     damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
     armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
@@ -212,7 +227,7 @@ def estimate(
                                                       ("discretisation", "--discretisation"): discretisation})
     except ValueError as exc:
         fail(str(exc))
-    arm = load_arm(model, urdf, damping, armature)
+    arm = load_model_file(model_file, model, urdf, damping, armature)
     try:
         data = read_input(log, arm, topic, joints)
         if repair:
@@ -229,6 +244,7 @@ def inspect_command(
     log: Path = typer.Argument(..., help="CSV log or ROS bag (.bag, .db3, .mcap or a ROS 2 bag folder)."),
     model: str = typer.Option(None, "--model", help="Model name, for the torque residual (optional)."),
     urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm, for the torque residual (optional)."),
+    model_file: Path = typer.Option(None, "--model-file", help="An identified model (model.json), for the torque residual."),
     damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad)."),
     armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2)."),
     topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
@@ -245,8 +261,8 @@ def inspect_command(
 
     if output is not None and not repair:
         fail("-o writes the repaired log: give --repair with it")
-    given = model is not None or urdf is not None
-    arm = load_arm(model, urdf, damping, armature) if given else None
+    given = model is not None or urdf is not None or model_file is not None
+    arm = load_model_file(model_file, model, urdf, damping, armature) if given else None
     try:
         names = None if joints is None else [j.strip() for j in joints.split(",")]
         if arm is not None:
@@ -598,7 +614,7 @@ def _parse_settings(text: str | None, arm) -> dict[str, float]:
 
 @app.command("identify")
 def identify_command(
-    logs: list[Path] = typer.Argument(None, help="Logs with header t,q1..qn,tau1..taun (s, rad, N m)."),
+    logs: list[Path] = typer.Argument(None, help="Logs: CSV t,q1..qn,tau1..taun (s, rad, N m) or ROS bags of JointState."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load)."),
     urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (needs Pinocchio, the urdf extra)."),
     params: str = typer.Option(None, "--params", help="Parameters to estimate: model names, comma-separated, or base / payload / all."),
@@ -609,7 +625,7 @@ def identify_command(
     armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
     holdout: list[Path] = typer.Option(None, "--holdout", help="Further logs to predict with the estimates (not used to estimate)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object only (files only with --out)."),
-    out: Path = typer.Option(None, "--out", help="Folder for identification.json and the figures (default runs/identify-...); with --synthesize: for the logs."),
+    out: Path = typer.Option(None, "--out", help="Folder for model.json, identification.json and the figures (default runs/identify-...); with --synthesize: for the logs."),
     synthesize: bool = typer.Option(False, "--synthesize", help="Write simulated excitation logs (sum of sines, chapter-3 noise) to --out instead."),
     n_logs: int = typer.Option(None, "--logs", help="--synthesize: number of logs (default 2)."),
     duration: float = typer.Option(None, "--duration", help="--synthesize: length of each log (s) (default 30)."),
@@ -617,14 +633,17 @@ def identify_command(
     sigma_deg: float = typer.Option(None, "--sigma-deg", help="--synthesize: position-noise sigma (deg) (default 0.0818)."),
     seed: int = typer.Option(None, "--seed", help="--synthesize: seed of the phases and noise (default 0)."),
     set_: str = typer.Option(None, "--set", help="--synthesize: true parameter values NAME=VALUE,... (default the model's)."),
+    topic: str = typer.Option(None, "--topic", help="Bags: the JointState topic (default the only one)."),
+    joints: str = typer.Option(None, "--joints", help="Bags: the joint names to read, in the model's order (default the URDF's)."),
 ) -> None:
     """Identify a model's parameters from logs of positions and torques (or synthesize logs to try it on)."""
     import numpy as np
 
     from .identification import IdentificationError, identify, predict
     from .logs import LogError
+    from .models import with_friction_offset
 
-    arm = load_arm(model, urdf, damping, armature)
+    arm = with_friction_offset(load_arm(model, urdf, damping, armature))  # Coulomb friction and offsets can be estimated
     logs = logs or []
     synth_options = {"--logs": n_logs, "--duration": duration, "--rate": rate, "--sigma-deg": sigma_deg, "--seed": seed, "--set": set_}
     if synthesize:
@@ -663,9 +682,11 @@ def identify_command(
         fail(f"{out}: --out is not a directory")
     try:
         with errors.status("identifying", spinner="dots") if not as_json else _nullcontext():
-            result = identify(arm, logs, params, method=method, cutoff=cutoff,
-                              forgetting=1.0 if forgetting is None else forgetting, warn=False)
-            held_fits = predict(result, holdout) if holdout else []
+            data = [read_input(p, arm, topic, joints) for p in logs]
+            result = identify(arm, data, params, method=method, cutoff=cutoff,
+                              forgetting=1.0 if forgetting is None else forgetting, warn=False, log_names=[str(p) for p in logs])
+            held = [read_input(p, arm, topic, joints) for p in holdout or []]
+            held_fits = predict(result, held, log_names=[str(p) for p in holdout]) if held else []
     except (IdentificationError, LogError, ValueError) as exc:
         fail(str(exc))
     payload = result.to_json()
@@ -675,13 +696,15 @@ def identify_command(
         folder = Path("runs") / f"identify-{arm.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     if folder is not None:
         from .identification.figures import write_figures
+        from .identification.model_file import write_model_file
 
         try:
             figures = write_figures(result, folder, extra_fits=held_fits)
             payload["figures"] = [str(p) for p in figures]
+            payload["model_file"] = str(write_model_file(result, folder))
             (folder / "identification.json").write_text(json.dumps(payload, indent=1) + "\n")
-        except OSError as exc:
-            fail(f"{folder}: cannot write the results ({exc.strerror or exc})")
+        except (OSError, LogError) as exc:
+            fail(f"{folder}: cannot write the results ({getattr(exc, 'strerror', None) or exc})")
     if as_json:
         sys.stdout.write(json.dumps(payload) + "\n")
         return
@@ -703,4 +726,4 @@ def identify_command(
         console.print(f"  note: {note}", highlight=False)
     for note in result.warnings:
         console.print(f"  [yellow]warning:[/yellow] {note}", highlight=False)
-    console.print(f"results: {folder}", highlight=False)
+    console.print(f"results: {folder} (the identified model: {payload['model_file']}, for --model-file)", highlight=False)

@@ -5,7 +5,9 @@
 ``"puma560-3dof-planar"`` (5.4.1, with kinematics),
 ``"two-link-point-mass"`` (2.2), ``"servo"`` (1.1).
 Any other arm: ``from_urdf(path)`` (or ``load("arm.urdf")``), a Pinocchio model
-of a URDF file (:mod:`rovo.models.urdf`, the ``urdf`` extra).
+of a URDF file (:mod:`rovo.models.urdf`, the ``urdf`` extra). An identified
+model (``rovo identify --out DIR``): ``load_identified("DIR/model.json")``
+(:mod:`rovo.models.identified`).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from os import PathLike
 
 from .base import ArmModel
 from .friction_offset import FrictionOffset, with_friction_offset
+from .identified import load_identified
 from .parameterisation import LinearParameterisation
 from .planar_two_link import PlanarTwoLink
 from .puma560_2dof import Puma560TwoDofParams, puma560_2dof
@@ -73,6 +76,7 @@ __all__ = [
     "TwoLinkPointMassParams",
     "from_urdf",
     "load",
+    "load_identified",
     "puma560_2dof",
     "puma560_payload",
     "two_link_point_mass",

@@ -174,6 +174,11 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
 
     # -- descriptions ---------------------------------------------------------------
     @property
+    def source(self) -> str:
+        """The path of the URDF file the model was read from."""
+        return self._desc.source
+
+    @property
     def urdf_xml(self) -> str:
         """URDF text given to Pinocchio (continuous joints written as unbounded revolute ones)."""
         return self._desc.pinocchio_xml

@@ -1,0 +1,71 @@
+"""Writing an identification as ``model.json``, the file :func:`rovo.models.load_identified` reads.
+
+The format is described in :mod:`rovo.models.identified`. The residual
+covariance is that of the in-band torque residual of every log, measured
+minus predicted (the fits of the identification, filtered at its cut-off),
+taken about zero (a mean left in the residual is model error too),
+:math:`\\hat\\Sigma = \\frac1N\\sum_i e_i e_i^T`.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..logs import write_atomic
+from ..models.friction_offset import FrictionOffset
+from ..models.identified import FORMAT, nominal_source
+from .full_parameters import full_parameters
+from .results import IdentificationResult
+
+__all__ = ["model_document", "residual_covariance", "write_model_file"]
+
+
+def residual_covariance(result: IdentificationResult) -> np.ndarray:
+    """The ``(n, n)`` covariance (N·m)² of measured − predicted torque over every log's fit (module docstring)."""
+    e = np.concatenate([f.measured - f.predicted for f in result.fits])
+    return e.T @ e / e.shape[0]
+
+
+def model_document(result: IdentificationResult) -> dict:
+    """The content of ``model.json`` for ``result`` (:mod:`rovo.models.identified`).
+
+    Raises
+    ------
+    ValueError
+        If the identified model is not a :class:`~rovo.models.friction_offset.FrictionOffset`
+        of a built-in or URDF model.
+    """
+    model = result._model
+    if not isinstance(model, FrictionOffset):
+        raise ValueError("model.json holds models with Coulomb friction and offsets: identify "
+                         "rovo.models.friction_offset.with_friction_offset(model)")
+    full = full_parameters(result)
+    cov = result.covariance
+    return {
+        "format": FORMAT,
+        "nominal": nominal_source(model),
+        "coulomb_velocity": model.coulomb_velocity,
+        "method": result.method,
+        "params": list(result.params),
+        "estimates": [{"name": n, "estimate": float(e), "std_error": float(s), "excited": bool(x)}
+                      for n, e, s, x in zip(result.names, result.estimate, result.std_error, result.excited)],
+        "covariance": None if cov is None else np.asarray(cov).tolist(),
+        "base_parameters": None if result.base.full_rank else result.base.combinations(),
+        "theta": dict(zip(model.param_names, full.theta.tolist())),
+        "full_parameters": {"projected": full.projected, "physically_consistent": full.consistent,
+                            "violations": list(full.violations), "torque_weighted_change_nm": full.change_norm},
+        "residual_covariance": residual_covariance(result).tolist(),
+        "residual": {"cutoff_hz": result.settings.cutoff, "rows": result.rows,
+                     "meaning": "in-band torque residual per sample, measured - predicted, over every log (N m)^2"},
+        "logs": [f.name for f in result.fits],
+    }
+
+
+def write_model_file(result: IdentificationResult, folder) -> Path:
+    """Write ``FOLDER/model.json`` for ``result``, atomically; returns its path."""
+    path = Path(folder) / "model.json"
+    write_atomic(path, json.dumps(model_document(result), indent=1) + "\n")
+    return path
