@@ -76,6 +76,10 @@ class Parameter:
         Search the range log-uniformly.
     integer : bool
         An integer parameter (a window length, an order).
+    tuned : bool
+        Searched by the tuner. ``False`` for a property of the sensor (a
+        noise level, an encoder step) that is set from the log or a data
+        sheet, not fitted: the tuner holds it at the given or typical value.
     """
 
     name: str
@@ -87,6 +91,7 @@ class Parameter:
     per_joint: bool = True
     log_scale: bool = True
     integer: bool = False
+    tuned: bool = True
 
     @property
     def required(self) -> bool:

@@ -94,7 +94,8 @@ THESIS_SIGMA_Q = float(np.deg2rad(0.0818))
 
 SIGMA_TAU = Parameter("sigma_tau", "N·m", "std of the torque error held over each sample (process noise)",
                       default=1.0, low=1e-3, high=1e3)
-SIGMA_Q = Parameter("sigma_q", "rad", "std of the position measurement noise", default=THESIS_SIGMA_Q, low=1e-5, high=1e-1)
+SIGMA_Q = Parameter("sigma_q", "rad", "std of the position measurement noise (the sensor's; not tuned)",
+                    default=THESIS_SIGMA_Q, low=1e-5, high=1e-1, tuned=False)
 SIGMA_D = Parameter("sigma_d", "N·m/√s", "random-walk intensity of the torque disturbance",
                     default=1.0, low=1e-3, high=1e3)
 

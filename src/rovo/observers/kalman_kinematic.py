@@ -136,11 +136,11 @@ def _sensor_parameters(unit: str, q_default: float, q_low: float, q_high: float,
     return (
         Parameter("q_c", unit, f"process-noise spectral density of the white {what}",
                   default=q_default, low=q_low, high=q_high),
-        Parameter("sigma", "rad", "position-noise standard deviation (hold at the sensor's when tuning q_c); "
+        Parameter("sigma", "rad", "position-noise standard deviation (the sensor's; not tuned); "
                   "R = sigma^2 + quantum^2/12",
-                  default=DEFAULT_SIGMA, low=1e-6, high=1e-1),
+                  default=DEFAULT_SIGMA, low=1e-6, high=1e-1, tuned=False),
         Parameter("quantum", "rad", "quantisation step of the position reading (0: none); R = sigma^2 + quantum^2/12",
-                  default=0.0, low=0.0, high=1e-2, log_scale=False),
+                  default=0.0, low=0.0, high=1e-2, log_scale=False, tuned=False),
     )
 
 

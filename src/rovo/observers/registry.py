@@ -110,7 +110,8 @@ class EstimatorSpec:
         for p in self.parameters:
             default = "required" if p.required else f"default {p.default:g}"
             scope = "per joint" if p.per_joint else "scalar or vector"
-            lines.append(f"{p.name} [{p.unit or '-'}], {scope}, {default}, tuned in [{p.low:g}, {p.high:g}]: {p.doc}")
+            search = f"tuned in [{p.low:g}, {p.high:g}]" if p.tuned else "set from the sensor, not tuned"
+            lines.append(f"{p.name} [{p.unit or '-'}], {scope}, {default}, {search}: {p.doc}")
         for o in self.options:
             lines.append(f"{o.name} = {' | '.join(o.choices)} (default {o.default}): {o.doc}")
         return lines

@@ -15,6 +15,10 @@ cut to :math:`0.95\,\ell/\Delta_{min}` below the stability limit
 :math:`\ell` (:data:`~rovo.observers.base.EXPLICIT_LIMIT`), with
 :math:`\Delta_{min}` the shortest interval of the tuning logs.
 
+Parameters declared ``tuned=False`` (a sensor's noise level or encoder
+step) are not searched: give them in ``fixed`` (from the log's inspection or
+a data sheet), else they keep their typical value.
+
 **Score.** The default is :func:`median_joint_rms`: per joint the RMS error
 after a warm-up (1 s), then the median over joints (rad/s). A trial whose
 estimator is refused or diverges scores :data:`FAILED_SCORE`.
@@ -75,7 +79,7 @@ def search_space(method: str, model, n_dof: int, dt_min: float, *, per_joint: bo
     explicit = probe.explicit_gains()
     dims = []
     for p in spec.parameters:
-        if p.name in fixed:
+        if p.name in fixed or not p.tuned:
             continue
         high = min(p.high, 0.95 * EXPLICIT_LIMIT / dt_min) if p.name in explicit else p.high
         joints = range(n_dof) if (per_joint and p.per_joint) else [None]
