@@ -180,7 +180,6 @@ class ExtendedKalman(ModelBasedEstimator):
         Std of the initial velocity guess (rad/s).
     """
 
-    needs_torque = True
     disturbance: ClassVar[bool] = False
     parameters = (SIGMA_TAU, SIGMA_Q)
 
@@ -293,7 +292,11 @@ class ExtendedKalmanFilter(StreamingEstimator):
     a fixed block :math:`\\mathrm{diag}(\\sigma_\\tau^2)` of an augmented
     covariance, so :math:`P^-` is two products, and :math:`K^T` one
     Cholesky solve (LAPACK ``dposv``). It agrees with :class:`ExtendedKalman`
-    to rounding.
+    to rounding, and is about 5 times faster than running it through the
+    generic :class:`~rovo.observers.streaming.StreamingEstimator` on the Panda
+    (``benchmarks/bench_estimators.py``). About 20 small array operations
+    remain besides the model's derivatives; at about 1 µs each they, not the
+    dynamics, set the cost of an update.
     """
 
     functional: ClassVar[type] = ExtendedKalman
