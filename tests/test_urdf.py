@@ -385,3 +385,12 @@ def test_invalid_files_and_unknown_frames(tmp_path):
         MODELS["puma-urdf"].jacobian([0.0, 0.0], "nope")
     with pytest.raises(ValueError, match="model must be one of"):
         rovo.models.load("no-such-model")
+
+
+@pytest.mark.parametrize("key", KEYS)
+def test_with_theta_keeps_the_limits_and_the_reference(key):
+    model = MODELS[key]
+    other = model.with_theta(model.theta)
+    for name in ("q_min", "q_max", "q_reference", "tau_max"):
+        np.testing.assert_array_equal(getattr(other, name), getattr(model, name), err_msg=name)
+    assert other.has_regressor and other.damping_rate == model.damping_rate

@@ -148,7 +148,8 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
             raise ValueError(f"theta must have {self.theta.shape[-1]} entries on its last axis, got shape {theta.shape}")
         new = object.__new__(UrdfModel)
         new.__dict__.update({k: v for k, v in self.__dict__.items() if not k.startswith("_") or k in (
-            "_pin", "_desc", "_base", "_tau_max", "_payload_joint", "_payload_placement")})
+            "_pin", "_desc", "_base", "_q_min", "_q_max", "_q_reference", "_tau_max", "_payload_joint",
+            "_payload_placement")})
         new.theta = theta
         new._setup_models()
         return new
