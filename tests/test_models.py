@@ -380,3 +380,31 @@ def test_load_returns_named_model(name):
     model = rovo.models.load(name)
     assert model.name == name
     assert model.n_dof == (1 if name == "servo" else 2)
+
+
+# ----------------------------------------------------------------------------- declared capabilities
+
+
+def test_capabilities_are_declared_not_sniffed():
+    from rovo.models.parameterisation import Parameterised
+
+    for name in rovo.models.REGISTRY:
+        model = rovo.models.load(name)
+        assert model.has_regressor == isinstance(model, Parameterised)
+        assert model.has_kinematics == (name == "puma560-3dof-planar")
+    three = rovo.models.load("puma560-3dof-planar")
+    assert not three.has_regressor
+    with pytest.raises(ValueError, match="no kinematics"):
+        rovo.models.load("puma560-2dof").jacobian_dot(np.zeros(2), np.zeros(2))
+
+
+def test_servo_is_parameterised():
+    servo = rovo.models.load("servo")
+    assert servo.param_names == ("m", "b") and servo.unknown == ()
+    assert servo.parameter_groups == {"all": ("m", "b"), "base": ("m", "b")}
+    heavier = servo.with_theta([2.0, 1.0])
+    assert (heavier.params.m, heavier.params.b) == (2.0, 1.0) and heavier.tau_max == servo.tau_max
+    np.testing.assert_allclose(heavier.regressor([0.0], [3.0], [5.0]) @ heavier.theta, [2.0 * 5.0 + 1.0 * 3.0])
+    with pytest.raises(ValueError, match="theta"):
+        servo.with_theta([1.0, 2.0, 3.0])
+

@@ -280,7 +280,7 @@ class _Setup:
 
 def _setup(model, theorem, K, Kp, Kd, vmax, q_center, direction, omega) -> _Setup:
     n = model.n_dof
-    if theorem in ADAPTIVE_THEOREMS and not getattr(getattr(model, "parameterisation", None), "unknown", ()):
+    if theorem in ADAPTIVE_THEOREMS and not (model.has_regressor and model.unknown):
         raise ValueError(f"theorem {theorem} adapts unknown parameters, and model {model.name!r} has none "
                          "(use e.g. puma560-2dof-payload)")
     if q_center is None or direction is None:

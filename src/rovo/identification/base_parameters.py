@@ -150,7 +150,7 @@ def base_parameters(model, names, *, samples: int | None = None, seed: int = 0, 
     Parameters
     ----------
     model : ArmModel
-        A model with ``regressor`` and ``param_names``.
+        A parameterised model (``has_regressor``).
     names : sequence of str
         The parameters to analyse (a subset of ``model.param_names``).
     samples : int, optional

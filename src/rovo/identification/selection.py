@@ -5,42 +5,31 @@ from __future__ import annotations
 from .errors import IdentificationError
 
 
-def _param_groups(model) -> dict[str, list[str]]:
-    names = list(model.param_names)
-    groups = {"all": names}
-    if any(n.startswith("payload.") for n in names):  # a URDF model
-        dyn = [n for n in names if not n.startswith("payload.") and not n.endswith((".coulomb", ".armature"))]
-        groups["base"] = dyn
-        groups["payload"] = [n for n in names if n.startswith("payload.")]
-    else:
-        groups["base"] = names
-    return groups
-
-
 def resolve_params(model, params) -> tuple[str, ...]:
     """Names of the parameters to estimate from ``params`` (names, comma-separated text or group keywords).
 
-    Keywords: ``all`` (every parameter), ``base`` (for a URDF model the ten
-    inertial parameters of every link plus viscous friction, otherwise every
-    parameter), ``payload`` (a URDF model's payload parameters).
+    Keywords are the model's ``parameter_groups``: ``all`` (every
+    parameter), ``base`` (for a URDF model the ten inertial parameters of
+    every link plus viscous friction, otherwise every parameter), ``payload``
+    (a URDF model's payload parameters).
 
     Raises
     ------
     IdentificationError
         For an unknown or repeated name; the message lists the model's parameters.
     """
-    if not hasattr(model, "regressor") or not hasattr(model, "param_names"):
-        raise IdentificationError(f"model {getattr(model, 'name', model)!r} has no regressor (Property 5) to identify with")
+    if not model.has_regressor:
+        raise IdentificationError(f"model {model.name!r} has no regressor (Property 5) to identify with")
     if isinstance(params, str):
         params = [p.strip() for p in params.split(",") if p.strip()]
     params = list(params or [])
     if not params:
         raise IdentificationError(f"params: give at least one parameter of {model.name!r}: {', '.join(model.param_names)}")
-    groups = _param_groups(model)
+    groups = model.parameter_groups
     out: list[str] = []
     names = tuple(model.param_names)
     for p in params:
-        chosen = groups.get(p, [p])
+        chosen = groups.get(p, (p,))
         for c in chosen:
             if c not in names:
                 keys = ", ".join(sorted(groups))

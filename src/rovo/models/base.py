@@ -28,8 +28,11 @@ overrides where it knows better: the friction's slope and whether it is
 linear (the stiff observer update), the damped forward dynamics
 :math:`(H + \mathrm{diag}\,e)^{-1}[\tau - \text{bias}]`, the fastest friction
 rate, a reference configuration and position limits, one-sample (``*_point``)
-forms for a streaming loop, and kinematics (:meth:`ArmModel.jacobian`, which
-raises for a model without them; :attr:`ArmModel.has_kinematics`).
+forms for a streaming loop, kinematics (:meth:`ArmModel.jacobian` and
+:meth:`ArmModel.jacobian_dot`, which raise for a model without them;
+:attr:`ArmModel.has_kinematics`), and whether the model is linear in named
+parameters (:attr:`ArmModel.has_regressor`: the regressor of Property 5, from
+:class:`~rovo.models.parameterisation.Parameterised`).
 """
 
 from __future__ import annotations
@@ -167,6 +170,20 @@ class ArmModel(ABC):
     def jacobian(self, q) -> np.ndarray:
         """Task-space Jacobian :math:`J(q)`; a model without kinematics raises ``ValueError``."""
         raise ValueError(f"model {self.name!r} has no kinematics (no jacobian): contact forces cannot be mapped to its joints")
+
+    def jacobian_dot(self, q, v) -> np.ndarray:
+        r""":math:`\dot J(q, \dot q)`; a model without kinematics raises ``ValueError``."""
+        raise ValueError(f"model {self.name!r} has no kinematics (no jacobian_dot)")
+
+    @property
+    def has_regressor(self) -> bool:
+        """True if the model is linear in named parameters (Property 5, (2.14)).
+
+        Such a model derives from :class:`~rovo.models.parameterisation.Parameterised`
+        and has ``param_names``, ``theta``, ``unknown``, ``regressor``,
+        ``split_regressor`` and ``with_theta``.
+        """
+        return False
 
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """Torque :math:`H(q)a + C(q, v)v + Fv + g(q)` that produces acceleration ``a``."""

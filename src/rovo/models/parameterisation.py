@@ -11,6 +11,7 @@ known/unknown split of 2.2 is a column selection of :math:`Y_\theta`.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,8 +75,25 @@ class LinearParameterisation:
         return full
 
 
-class Parameterised:
-    """Mixin for models that carry a :class:`LinearParameterisation` as ``self.parameterisation``."""
+class Parameterised(ABC):
+    r"""Mixin of the models linear in named parameters (Property 5), through ``self.parameterisation``.
+
+    A parameterised model has a :class:`LinearParameterisation` as
+    ``parameterisation`` and its current values as ``theta``, and supplies two
+    things of its own: the regressor in its lumped coefficients
+    (:meth:`coefficient_regressor`) and a copy of itself with other parameters
+    (:meth:`with_theta`). The regressor (2.14) in :math:`\theta`,
+    :math:`Y_\theta = Y_c M`, and its known/unknown split (2.2) follow here,
+    the same for every model.
+    """
+
+    parameterisation: LinearParameterisation
+    theta: np.ndarray
+
+    @property
+    def has_regressor(self) -> bool:
+        """A parameterised model has the regressor of Property 5."""
+        return True
 
     @property
     def param_names(self) -> tuple[str, ...]:
@@ -86,3 +104,32 @@ class Parameterised:
     def unknown(self) -> tuple[str, ...]:
         """Names of the parameters an adaptive law estimates (the known/unknown split of 2.2)."""
         return self.parameterisation.unknown
+
+    @property
+    def parameter_groups(self) -> dict[str, tuple[str, ...]]:
+        """Named sets of parameters, for selecting what to identify: ``all`` and ``base`` (both every parameter here)."""
+        return {"all": self.param_names, "base": self.param_names}
+
+    @abstractmethod
+    def coefficient_regressor(self, q, x, a, xi=None) -> np.ndarray:
+        r"""Regressor in the model's lumped coefficients :math:`c`: :math:`Y_c c = Ha + C(q, x)\xi + F\xi + g`.
+
+        Shape ``(..., n, n_coef)``; ``xi`` defaults to ``x`` (form 2.14a).
+        """
+
+    @abstractmethod
+    def with_theta(self, theta):
+        """The same model with parameters ``theta``."""
+
+    def regressor(self, q, x, a, xi=None) -> np.ndarray:
+        r"""Regressor (2.14) in :attr:`theta`: :math:`Y\theta = Ha + C(q, x)\xi + F\xi + g(q)`.
+
+        Shape ``(..., n, p)``; ``xi`` defaults to ``x`` (form 2.14a, else 2.14b).
+        """
+        return self.coefficient_regressor(q, x, a, xi) @ self.parameterisation.matrix
+
+    def split_regressor(self, q, x, a, xi=None) -> tuple[np.ndarray, np.ndarray]:
+        """The regressor split into its known and unknown columns, ``(Y_k, Y_u)`` (2.2)."""
+        Y = self.regressor(q, x, a, xi)
+        p = self.parameterisation
+        return Y[..., p.known_index], Y[..., p.unknown_index]

@@ -139,7 +139,7 @@ class PlanarTwoLink(Parameterised, ArmModel):
             return super().fdyn_point(q, v, tau)
         return list(_fdyn_components(self._c_point, q[0], q[1], v[0], v[1], tau[0], tau[1], math.cos, math.sin))
 
-    # -- regressor (Property 5) -----------------------------------------------------
+    # -- regressor (Property 5; regressor and split_regressor from Parameterised) ---
     def coefficient_regressor(self, q, x, a, xi=None):
         r"""Regressor in the eight coefficients: :math:`Y_c c = H a + C(q,x)\xi + F\xi + g`.
 
@@ -164,16 +164,3 @@ class PlanarTwoLink(Parameterised, ArmModel):
         )
         row2 = (zero, c2 * a1 + s2 * x1 * xi1, a1 + zero, a2 + zero, zero, xi2 + zero, zero, c12 + zero)
         return np.stack((np.stack(row1, -1), np.stack(row2, -1)), -2)
-
-    def regressor(self, q, x, a, xi=None):
-        r"""Regressor (2.14) in the model's parameters: :math:`Y\theta = Ha + C(q,x)\xi + F\xi + g`.
-
-        Shape ``(..., 2, p)``; ``xi`` defaults to ``x`` (form 2.14a).
-        """
-        return self.coefficient_regressor(q, x, a, xi) @ self.parameterisation.matrix
-
-    def split_regressor(self, q, x, a, xi=None):
-        """The regressor split into known and unknown columns, ``(Y_k, Y_u)`` (2.2)."""
-        Y = self.regressor(q, x, a, xi)
-        p = self.parameterisation
-        return Y[..., p.known_index], Y[..., p.unknown_index]

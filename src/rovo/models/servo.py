@@ -20,7 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import finite_array
 from .base import ArmModel
+from .parameterisation import LinearParameterisation, Parameterised
 
 
 @dataclass(frozen=True)
@@ -32,19 +34,23 @@ class ServoParams:
     tau_max: float = np.inf  # N m
 
 
-class LinearServo(ArmModel):
-    """One-joint linear servo; ``theta = (m, b)`` with regressor ``[a, xi]``."""
+class LinearServo(Parameterised, ArmModel):
+    """One-joint linear servo; ``theta = (m, b)``, its own coefficients, with regressor ``[a, xi]`` (none unknown)."""
 
     name = "servo"
     n_dof = 1
-    param_names = ("m", "b")
-    unknown = ()
 
     def __init__(self, params: ServoParams = ServoParams()):
         if not (params.m > 0 and params.b >= 0):
             raise ValueError(f"servo needs m > 0 and b >= 0, got m={params.m}, b={params.b}")
         self.params = params
         self.theta = np.array([params.m, params.b])
+        self.parameterisation = LinearParameterisation(("m", "b"), self.theta, np.eye(2))
+
+    def with_theta(self, theta) -> "LinearServo":
+        """The same servo with ``theta = (m, b)`` (one parameter set, shape ``(2,)``)."""
+        m, b = finite_array(theta, "theta", shape=(2,))
+        return LinearServo(ServoParams(float(m), float(b), self.params.tau_max))
 
     @property
     def A(self) -> np.ndarray:
@@ -82,7 +88,7 @@ class LinearServo(ArmModel):
     def fdyn_point(self, q, v, tau):
         return [(tau[0] - self.params.b * v[0]) / self.params.m]
 
-    def regressor(self, q, x, a, xi=None):
+    def coefficient_regressor(self, q, x, a, xi=None):
         """Regressor: ``[a, xi] @ (m, b) = m a + b xi``; shape ``(..., 1, 2)``."""
         a = np.asarray(a, dtype=float)
         xi = np.asarray(x if xi is None else xi, dtype=float)

@@ -173,6 +173,14 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
             reference=self.q_reference, _payload=(self.payload_link, float(mass), tuple(com), inertia),
         )
 
+    @property
+    def parameter_groups(self) -> dict[str, tuple[str, ...]]:
+        """``all``; ``base``: the ten inertial parameters of every link and the viscous friction; ``payload``."""
+        names = self.param_names
+        payload = tuple(n for n in names if n.startswith("payload."))
+        base = tuple(n for n in names if n not in payload and not n.endswith((".coulomb", ".armature")))
+        return {"all": names, "base": base, "payload": payload}
+
     # -- descriptions ---------------------------------------------------------------
     @property
     def urdf_xml(self) -> str:

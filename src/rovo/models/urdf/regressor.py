@@ -6,7 +6,11 @@ import numpy as np
 
 
 class RegressorMixin:
-    """Regressor methods of :class:`~rovo.models.urdf.model.UrdfModel` (uses its ``_pin``, ``_loop``, ``_check``)."""
+    """The coefficient regressor of :class:`~rovo.models.urdf.model.UrdfModel` (uses its ``_pin``, ``_loop``, ``_check``).
+
+    ``regressor`` and ``split_regressor`` in :attr:`theta` come from
+    :class:`~rovo.models.parameterisation.Parameterised`; :math:`p = 13n + 10`.
+    """
 
     def coefficient_regressor(self, q, x, a, xi=None):
         r"""Regressor in the coefficients :math:`c = [\pi_1..\pi_n, f, f_c, I_m]`, shape ``(..., n, 13n)``.
@@ -34,16 +38,3 @@ class RegressorMixin:
         return np.concatenate(
             [Y_pi, diag(xi), diag(np.tanh(xi / self.coulomb_velocity)), diag(a)], axis=-1
         )
-
-    def regressor(self, q, x, a, xi=None):
-        r"""Regressor (2.14) in :attr:`theta`: :math:`Y\theta = Ha + C(q,x)\xi + F\xi + \tau_c(\xi) + g`.
-
-        Shape ``(..., n, p)`` with ``p = 13 n + 10``; ``xi`` defaults to ``x``.
-        """
-        return self.coefficient_regressor(q, x, a, xi) @ self.parameterisation.matrix
-
-    def split_regressor(self, q, x, a, xi=None):
-        """The regressor split into known and unknown (payload) columns, ``(Y_k, Y_u)``."""
-        Y = self.regressor(q, x, a, xi)
-        p = self.parameterisation
-        return Y[..., p.known_index], Y[..., p.unknown_index]
