@@ -408,3 +408,18 @@ def test_servo_is_parameterised():
     with pytest.raises(ValueError, match="theta"):
         servo.with_theta([1.0, 2.0, 3.0])
 
+
+def test_puma_two_dof_models_are_referenced_at_the_middle_of_the_test_motion():
+    from rovo.observers.reduced_order import STIFF_THRESHOLD, resolve_discretisation
+
+    for name in ("puma560-2dof", "puma560-2dof-payload"):
+        model = rovo.models.load(name)
+        np.testing.assert_array_equal(model.q_reference, np.deg2rad([45.0, 60.0]))
+        np.testing.assert_array_equal(model.with_theta(model.theta).q_reference, model.q_reference)
+        # the rate at the new reference is within 5 % of that at q = 0, far below the stiff rule at the thesis's periods
+        rate_zero = np.max(np.abs(np.linalg.eigvals(np.linalg.solve(model.H(np.zeros(2)), model.F))))
+        assert model.damping_rate == pytest.approx(rate_zero, rel=0.05)
+        for dt in (0.0025, 0.004, 0.01):
+            assert model.damping_rate * dt < STIFF_THRESHOLD
+            assert resolve_discretisation("auto", model.damping_rate, dt) == "zoh"
+    assert np.all(rovo.models.load("two-link-point-mass").q_reference == 0)

@@ -54,8 +54,8 @@ def random_states(model, samples: int, seed: int = 0):
     r"""Random ``(q, v, a)``, each ``(samples, n)``: q within the limits and :math:`[-\pi, \pi]`, v in ±1, a in ±5."""
     n = model.n_dof
     rng = np.random.default_rng(seed)
-    lo = np.maximum(np.asarray(getattr(model, "q_min", np.full(n, -np.pi)), dtype=float), -np.pi)
-    hi = np.minimum(np.asarray(getattr(model, "q_max", np.full(n, np.pi)), dtype=float), np.pi)
+    lo = np.maximum(model.q_min, -np.pi)
+    hi = np.minimum(model.q_max, np.pi)
     q = rng.uniform(lo, hi, size=(samples, n))
     v = rng.uniform(-1.0, 1.0, size=(samples, n))
     a = rng.uniform(-5.0, 5.0, size=(samples, n))

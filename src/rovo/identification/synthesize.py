@@ -175,21 +175,13 @@ class SyntheticLog:
     saturated: float
 
 
-def _default_center(model) -> np.ndarray:
-    if getattr(model, "name", "").startswith("puma560-2dof"):
-        return np.deg2rad([45.0, 60.0])  # middle of the thesis's test motion (3.10)
-    ref = getattr(model, "q_reference", None)
-    return np.zeros(model.n_dof) if ref is None else np.asarray(ref, dtype=float)
-
-
 def _default_amplitude(model, center) -> np.ndarray:
+    """0.8 rad (up to 3 joints) or 0.6 rad, but 10 % inside the model's position limits around ``center``."""
     amp = np.full(model.n_dof, 0.8 if model.n_dof <= 3 else 0.6)
-    lo, hi = getattr(model, "q_min", None), getattr(model, "q_max", None)
-    if lo is not None and hi is not None:  # stay 10 % inside the position limits
-        room = 0.9 * np.minimum(center - np.asarray(lo), np.asarray(hi) - center)
-        amp = np.minimum(amp, np.where(np.isfinite(room), room, np.inf))
-        if np.any(amp <= 0):
-            raise ValueError(f"center {center.tolist()} leaves no room inside the position limits")
+    room = 0.9 * np.minimum(center - model.q_min, model.q_max - center)
+    amp = np.minimum(amp, np.where(np.isfinite(room), room, np.inf))
+    if np.any(amp <= 0):
+        raise ValueError(f"center {center.tolist()} leaves no room inside the position limits")
     return amp
 
 
@@ -217,8 +209,8 @@ def synthesize_logs(
     Parameters
     ----------
     model : ArmModel
-        An arm with ``theta`` and ``with_theta`` (the analytic PUMA models, a
-        URDF model); it is both the plant and the controller's model.
+        A parameterised arm (``has_regressor``: the analytic models, a URDF
+        model); it is both the plant and the controller's model.
     n_logs : int
         Number of logs; log ``k`` uses seed ``seed + k`` for its phases and
         its noise.
@@ -231,10 +223,10 @@ def synthesize_logs(
     theta : array_like, optional
         True parameters (default the model's own).
     center, amplitude : array_like, optional
-        Mean and largest excursion of each joint (rad); defaults: the middle
-        of the thesis's test motion for the PUMA, the reference
-        configuration for a URDF arm; 0.8 rad (2-3 joints) or 0.6 rad,
-        kept inside the position limits.
+        Mean and largest excursion of each joint (rad); defaults: the model's
+        ``q_reference`` (for the PUMA the middle of the thesis's test motion,
+        for a URDF arm its reference configuration); 0.8 rad (2-3 joints) or
+        0.6 rad, kept inside the position limits.
     base_frequency, n_sines : float, int
         The sum of sines (:func:`excitation_trajectory`).
     K_p, K_d, K_f : float or array_like
@@ -255,10 +247,10 @@ def synthesize_logs(
     rate = positive_scalar(rate, "rate")
     if not (np.isfinite(sigma) and sigma >= 0):
         raise ValueError(f"sigma must be finite and >= 0 (rad), got {sigma!r}")
-    if not hasattr(model, "with_theta"):
-        raise ValueError(f"model {getattr(model, 'name', model)!r} has no parameter vector (theta) to synthesize from")
+    if not model.has_regressor:
+        raise ValueError(f"model {model.name!r} has no parameter vector (theta) to synthesize from")
     truth = model if theta is None else model.with_theta(np.asarray(theta, dtype=float))
-    center = _default_center(truth) if center is None else np.asarray(center, dtype=float)
+    center = truth.q_reference if center is None else np.asarray(center, dtype=float)
     amplitude = _default_amplitude(truth, center) if amplitude is None else amplitude
     dt = 1.0 / rate
     controller = ComputedTorque(truth, K_p, K_d)
@@ -296,7 +288,7 @@ def write_synthetic_logs(out_dir, model, *, prefix: str = "excitation", **kwargs
         write_log(path, rec.log)
         paths.append(path)
     truth = {
-        "model": getattr(model, "name", None),
+        "model": model.name,
         "param_names": list(model.param_names),
         "theta": records[0].theta.tolist(),
         "logs": [{"file": p.name, "seed": r.seed, "saturated_fraction": r.saturated, "trajectory": r.trajectory.to_json()}

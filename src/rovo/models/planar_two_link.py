@@ -28,6 +28,7 @@ import math
 
 import numpy as np
 
+from .._checks import finite_array
 from .base import ArmModel
 from .parameterisation import LinearParameterisation, Parameterised
 
@@ -63,11 +64,14 @@ class PlanarTwoLink(Parameterised, ArmModel):
     theta : array_like, optional
         Parameter values to use instead of the nominal ones (e.g. an adaptive
         estimate); may be batched, ``(..., p)``.
+    q_reference : array_like, shape (2,), optional
+        The arm's representative configuration (rad), default 0
+        (:attr:`~rovo.models.base.ArmModel.q_reference`).
     """
 
     n_dof = 2
 
-    def __init__(self, name: str, parameterisation: LinearParameterisation, tau_max, theta=None):
+    def __init__(self, name: str, parameterisation: LinearParameterisation, tau_max, theta=None, q_reference=None):
         if parameterisation.matrix.shape[0] != len(COEFFICIENTS):
             raise ValueError(f"parameterisation must map to {len(COEFFICIENTS)} coefficients {COEFFICIENTS}")
         self.name = name
@@ -76,11 +80,17 @@ class PlanarTwoLink(Parameterised, ArmModel):
         self._c = tuple(np.moveaxis(parameterisation.coefficients(self.theta), -1, 0))
         self._c_point = tuple(float(x) for x in self._c) if self.theta.ndim == 1 else None
         self._tau_max = np.asarray(tau_max, dtype=float)
+        self._q_reference = np.zeros(2) if q_reference is None else finite_array(q_reference, "q_reference", shape=(2,))
 
     # -- parameters -----------------------------------------------------------------
     def with_theta(self, theta) -> "PlanarTwoLink":
         """The same arm with parameters ``theta`` (shape ``(p,)`` or batched ``(..., p)``)."""
-        return PlanarTwoLink(self.name, self.parameterisation, self._tau_max, theta)
+        return PlanarTwoLink(self.name, self.parameterisation, self._tau_max, theta, self._q_reference)
+
+    @property
+    def q_reference(self) -> np.ndarray:
+        """The configuration given at construction (rad), default 0."""
+        return self._q_reference
 
     @property
     def coefficients(self) -> dict[str, np.ndarray]:

@@ -21,6 +21,11 @@ from .parameterisation import LinearParameterisation
 from .planar_two_link import PlanarTwoLink
 
 
+#: Middle of the thesis's PUMA test motion (3.10), deg: joint 1 moves between 90° and 0°, joint 2 between 0°
+#: and 120°. The PUMA 2-DOF models take it as their ``q_reference``.
+TEST_MOTION_MIDDLE_DEG = (45.0, 60.0)
+
+
 @dataclass(frozen=True)
 class Puma560TwoDofParams:
     """Parameters of 3.5.1 (units in the comments)."""
@@ -35,6 +40,7 @@ class Puma560TwoDofParams:
     f1: float = 27.6  # N m s/rad, viscous friction (identified, 3.5.1)
     f2: float = 4.54  # N m s/rad
     tau_max: tuple[float, float] = (156.0, 63.3)  # N m, 3.6.1
+    q_reference_deg: tuple[float, float] = TEST_MOTION_MIDDLE_DEG  # deg, the model's q_reference
 
 
 # Identifiable parameters: h0 and i_m1 enter only as a sum, and so do h2 and i_m2 in H22.
@@ -53,4 +59,4 @@ def puma560_2dof(params: Puma560TwoDofParams = Puma560TwoDofParams()) -> PlanarT
     p = params
     theta = np.array([p.h0 + p.i_m1, p.h1, p.h2, p.h2 + p.i_m2, p.f1, p.f2, p.g1, p.g2])
     param = LinearParameterisation(PARAM_NAMES, theta, np.eye(8), unknown=("f1", "f2"))
-    return PlanarTwoLink("puma560-2dof", param, p.tau_max)
+    return PlanarTwoLink("puma560-2dof", param, p.tau_max, q_reference=np.deg2rad(p.q_reference_deg))

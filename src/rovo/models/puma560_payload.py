@@ -30,6 +30,7 @@ import numpy as np
 
 from .parameterisation import LinearParameterisation
 from .planar_two_link import PlanarTwoLink
+from .puma560_2dof import TEST_MOTION_MIDDLE_DEG
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,7 @@ class Puma560PayloadParams:
     p4: float = 4.23  # m/s^2
     p5: float = 4.15  # m/s^2
     tau_max: tuple[float, float] = (156.0, 63.3)  # N m, 3.6.1
+    q_reference_deg: tuple[float, float] = TEST_MOTION_MIDDLE_DEG  # deg, the model's q_reference
 
 
 def puma560_payload(params: Puma560PayloadParams = Puma560PayloadParams()) -> PlanarTwoLink:
@@ -63,4 +65,5 @@ def puma560_payload(params: Puma560PayloadParams = Puma560PayloadParams()) -> Pl
     for row, (col, payload) in enumerate([(0, p.p1), (1, p.p2), (2, p.p3), (6, p.p3), (3, 0.0), (7, 0.0), (4, p.p4), (5, p.p5)]):
         matrix[row, col] = 1.0
         matrix[row, 8] = payload
-    return PlanarTwoLink("puma560-2dof-payload", LinearParameterisation(names, theta, matrix, unknown=("a9",)), p.tau_max)
+    param = LinearParameterisation(names, theta, matrix, unknown=("a9",))
+    return PlanarTwoLink("puma560-2dof-payload", param, p.tau_max, q_reference=np.deg2rad(p.q_reference_deg))
