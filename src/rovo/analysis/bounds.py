@@ -234,8 +234,8 @@ def nonsingular_samples(model, q: np.ndarray | None = None, *, min_det_ratio: fl
     in gives much smaller bounds (25 per joint, 15° steps, keeps 30° and gives
     :math:`m_u` = 207 instead of 554 kg), so check the grid against the margin.
     """
-    if not hasattr(model, "jacobian") or not hasattr(model, "jacobian_dot"):
-        raise ValueError(f"model {getattr(model, 'name', model)!r} has no jacobian/jacobian_dot (kinematics)")
+    if not model.has_kinematics:
+        raise ValueError(f"model {model.name!r} has no jacobian/jacobian_dot (kinematics)")
     if not (0.0 < float(min_det_ratio) < 1.0):
         raise ValueError(f"min_det_ratio must be in (0, 1), got {min_det_ratio!r}")
     n = model.n_dof

@@ -581,7 +581,7 @@ def analyse(
     arm = load(model) if isinstance(model, str) else model
     if theorem not in THEOREMS:
         raise ValueError(f"theorem must be one of {THEOREMS}, got {theorem!r}")
-    if theorem == 6 and not (hasattr(arm, "jacobian") and hasattr(arm, "jacobian_dot")):
+    if theorem == 6 and not arm.has_kinematics:
         raise ValueError(
             f"theorem 6 needs Cartesian bounds, and model {arm.name!r} has no kinematics (jacobian, jacobian_dot); "
             "use e.g. puma560-3dof-planar, or call rovo.analysis.stability.theorem6() with the bounds"

@@ -35,6 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._checks import finite_array, positive_scalar
+from ..models.urdf.model import UrdfModel
 
 __all__ = ["MujocoPlant"]
 
@@ -72,7 +73,7 @@ class MujocoPlant:
 
     def __init__(self, model, *, substeps: int = 4, integrator: str = "implicitfast", joint_limits: bool = True):
         mujoco = _import_mujoco()
-        if not hasattr(model, "mujoco_xml"):
+        if not isinstance(model, UrdfModel):
             raise ValueError(f"model must be a URDF model (rovo.models.from_urdf), got {model!r}")
         if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps!r}")
