@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .description import _describe
-from .model import UrdfModel, _import_pinocchio
+from .model import UrdfModel, _import_pinocchio, pinocchio_model
 
 
 def _per_joint(value, name: str, n: int, default: np.ndarray, *, allow_negative=False) -> np.ndarray:
@@ -38,7 +38,6 @@ def from_urdf(
     locked_joints=None,
     name: str | None = None,
     reference=None,
-    _payload=None,
 ) -> UrdfModel:
     r"""Load a serial arm from its URDF file (module docstring for the model).
 
@@ -83,16 +82,9 @@ def from_urdf(
     ImportError
         If Pinocchio is not installed (``pip install 'rovo[urdf]'``).
     """
-    pin = _import_pinocchio()
-    desc = _describe(path, locked_joints, _payload)
-    if not desc.joints:
-        raise ValueError(f"path: {path} has no moving (revolute, continuous or prismatic) joint")
-    try:
-        model = pin.buildModelFromXML(desc.pinocchio_xml)
-    except (RuntimeError, ValueError) as exc:
-        raise ValueError(f"path: Pinocchio cannot build a model from {path}: {exc}") from exc
-    if model.nq != model.nv:
-        raise ValueError(f"path: {path} has joints with more than one configuration variable")
+    _import_pinocchio()  # before reading the file: a missing extra is the first thing to report
+    desc = _describe(path, locked_joints)
+    model = pinocchio_model(desc, path)
     n = model.nv
     by_name = {j.name: j for j in desc.joints}
     joints = [by_name[j] for j in model.names[1:]]

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..base import ArmModel
 from ..parameterisation import LinearParameterisation, Parameterised
-from .description import _Description
+from .description import _Description, _describe
 from .inertia import INERTIAL_NAMES, _inertia, _transform_params
 from .kinematics import KinematicsMixin
 from .regressor import RegressorMixin
@@ -22,6 +22,20 @@ def _import_pinocchio():
             "URDF models need Pinocchio: pip install 'rovo[urdf]' (the PyPI package is 'pin')"
         ) from exc
     return pinocchio
+
+
+def pinocchio_model(desc: _Description, path):
+    """Pinocchio's model of the URDF text of ``desc``; ``ValueError`` naming ``path`` for an arm rovo cannot model."""
+    pin = _import_pinocchio()
+    if not desc.joints:
+        raise ValueError(f"path: {path} has no moving (revolute, continuous or prismatic) joint")
+    try:
+        model = pin.buildModelFromXML(desc.pinocchio_xml)
+    except (RuntimeError, ValueError) as exc:
+        raise ValueError(f"path: Pinocchio cannot build a model from {path}: {exc}") from exc
+    if model.nq != model.nv:
+        raise ValueError(f"path: {path} has joints with more than one configuration variable")
+    return model
 
 
 # ----------------------------------------------------------------------------- the model
@@ -163,15 +177,14 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         ``mass`` in kg, ``com`` (m) in the link's frame, ``inertia`` (kg·m²)
         about the centre of mass.
         """
-        from .loading import from_urdf
-
+        if self._batch:
+            raise ValueError("with_payload needs a model with one parameter set (its theta is batched)")
         inertia = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, dtype=float)
-        return from_urdf(
-            self._desc.source, damping=self._damping, armature=self._armature, payload_link=self.payload_link,
-            frame=self.frame, coulomb=self._coulomb if self._has_coulomb else False,
-            coulomb_velocity=self.coulomb_velocity, locked_joints=list(self._desc.locked), name=self.name,
-            reference=self.q_reference, _payload=(self.payload_link, float(mass), tuple(com), inertia),
-        )
+        source = self._desc.source
+        desc = _describe(source, list(self._desc.locked), (self.payload_link, float(mass), tuple(com), inertia))
+        return UrdfModel(desc, pinocchio_model(desc, source), damping=self._damping, coulomb=self._coulomb,
+                         armature=self._armature, coulomb_velocity=self.coulomb_velocity,
+                         payload_link=self.payload_link, frame=self.frame, name=self.name, reference=self.q_reference)
 
     @property
     def parameter_groups(self) -> dict[str, tuple[str, ...]]:
