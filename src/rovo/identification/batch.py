@@ -129,6 +129,7 @@ from .diagnostics import COND_WARN, DEAD_COLUMN, EXCITATION_RATIO, NOISE_SHARE, 
 from .errors import IdentificationError, IdentificationWarning
 from .filtering import ORDER, FilterSettings, Smoothed, choose_cutoff, smooth
 from .least_squares import RANK_TOL, _hac, _rows
+from .recursive import RecursiveLeastSquares
 from .results import Fit, IdentificationResult
 from .selection import resolve_params
 
@@ -306,8 +307,6 @@ def identify(
     if method == "batch":
         beta = np.linalg.lstsq(Zf, yw.reshape(-1), rcond=None)[0]
     else:
-        from .recursive import RecursiveLeastSquares
-
         weights = forgetting ** np.arange(N - 1, -1, -1, dtype=float)
         rls = RecursiveLeastSquares(r, forgetting=forgetting, P0=1e6 / N)
         history = np.empty((N, r))

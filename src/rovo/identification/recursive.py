@@ -43,7 +43,7 @@ from scipy import signal
 
 from .._checks import positive_scalar
 from .base_parameters import base_parameters, random_states
-from .batch import resolve_params
+from .selection import resolve_params
 
 __all__ = ["OnlineIdentifier", "RecursiveLeastSquares"]
 
