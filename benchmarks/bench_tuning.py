@@ -10,7 +10,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from rovo.tuning import evaluate, get_problem, tune
+from rovo.experiments.tunable import get_problem
+from rovo.tuning import evaluate, tune
 
 
 def main() -> None:

@@ -13,7 +13,8 @@ from typer.testing import CliRunner
 optuna = pytest.importorskip("optuna")
 
 from rovo.cli import app  # noqa: E402
-from rovo.tuning import all_problems, evaluate, get_problem, tune  # noqa: E402
+from rovo.experiments.tunable import all_problems, get_problem  # noqa: E402
+from rovo.tuning import evaluate, tune  # noqa: E402
 from rovo.tuning.problems import BOUND_FACTOR  # noqa: E402
 
 runner = CliRunner()
@@ -31,6 +32,9 @@ def test_problems_cover_the_four_experiments_and_their_bounds():
     assert gains["K_p"] == pytest.approx((1000.0, 300.0))  # geometric centre = thesis value
     with pytest.raises(ValueError, match="method must be one of"):
         get_problem("tracking", "magic")
+    # the chatter limits come from the experiments' arms
+    np.testing.assert_allclose(get_problem("force", "hogan").chatter_limit, 0.04 * np.array([156.0, 63.3, 15.0]))
+    assert get_problem("adaptive", "observer").tau_max == (156.0, 63.3)
 
 
 def test_best_gains_keep_the_chatter_limit_on_every_seed():

@@ -440,7 +440,7 @@ def tune(
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
 ) -> None:
     """Tune a method's gains under the torque-chatter limit (Optuna, one batched run of all seeds per trial)."""
-    from .tuning import get_problem
+    from .experiments.tunable import get_problem
     from .tuning import tune as run_study
     from .tuning.report import write_tuning
 

@@ -39,6 +39,7 @@ from .chapter3 import DT, deg, noisy_sensor
 from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
 NAME = "adaptive"
+MODEL = "puma560-2dof-payload"  # 4.4.1, the payload mass unknown
 TITLE = "Adaptive observer-controller vs. Slotine-Li with an unknown payload (4.4)"
 DURATION_S = 6.0
 SET_POINT_PERIOD_S = 0.012
@@ -98,7 +99,7 @@ GAINS = {
 
 def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
     """One method of the study with the given gains (keys as in ``GAINS``), over ``seeds`` as one batch."""
-    model, trajectory = load("puma560-2dof-payload"), quintic_test_trajectory()
+    model, trajectory = load(MODEL), quintic_test_trajectory()
     held = HeldSetPoints(trajectory, SET_POINT_PERIOD_S)
     law = AdaptiveTracking(model, gains["K_p"], gains["K_d"])
     if method.startswith("observer"):
@@ -115,7 +116,7 @@ def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
 
 def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
     """Table 4.1's metrics of one method's batch."""
-    return adaptive_metrics(trace, load("puma560-2dof-payload"))
+    return adaptive_metrics(trace, load(MODEL))
 
 
 def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:

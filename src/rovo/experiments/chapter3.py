@@ -11,6 +11,7 @@ from ..models import load
 from ..noise import PositionSensor
 from ..sim import Trace, simulate
 
+MODEL = "puma560-2dof"  # the arm of 3.5.1
 DT = 0.004  # s, 250 Hz (3.6)
 NOISE_STD_DEG = 0.0818  # deg, Appendix A
 STEP_START_DEG = (90.0, 0.0)  # 3.6.2
@@ -21,7 +22,7 @@ deg = np.deg2rad
 
 def puma():
     """The PUMA-560 2-DOF model of 3.5.1."""
-    return load("puma560-2dof")
+    return load(MODEL)
 
 
 def noisy_sensor(std_deg: float = NOISE_STD_DEG) -> PositionSensor:

@@ -19,8 +19,9 @@ from collections.abc import Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..tuning import evaluate, get_problem, tune
+from ..tuning import evaluate, tune
 from .result import ExperimentResult, FigureSpec
+from .tunable import get_problem
 
 NAME = "fair-comparison"
 TITLE = "Fair comparison: the thesis's gains and tuned gains for every method under one chatter limit"

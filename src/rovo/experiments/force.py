@@ -43,6 +43,7 @@ from .figures import panel_figure
 from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
 NAME = "force"
+MODEL = "puma560-3dof-planar"  # 5.4.1
 TITLE = "Contact force control: force-compensated observer vs. Hogan's impedance control (5.4)"
 DT = 1.0 / 400.0
 DURATION_S = 10.0
@@ -81,7 +82,7 @@ def build(model, method: str, gains: dict):
 
 def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
     """One method of the study with the given gains, over ``seeds`` as one batch."""
-    model = load("puma560-3dof-planar")
+    model = load(MODEL)
     controller, estimator = build(model, method, gains)
     q0 = model.inverse_kinematics([*START, np.deg2rad(ORIENTATION_ERROR_DEG)], elbow="up")
     return simulate(model, controller, estimator, TruncatedEllipse(), dt=DT, duration=DURATION_S, q0=q0,
@@ -91,7 +92,7 @@ def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
 
 def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
     """Table 5.1's metrics of one method's batch."""
-    return force_metrics(trace, load("puma560-3dof-planar"), TruncatedEllipse())
+    return force_metrics(trace, load(MODEL), TruncatedEllipse())
 
 
 def settle_time(t, force, window, desired=DESIRED_FORCE_N, band=SETTLE_BAND) -> np.ndarray:
@@ -141,7 +142,7 @@ def force_metrics(trace: Trace, model, trajectory: TruncatedEllipse) -> dict[str
 
 def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
     """Run both methods over ``seeds``."""
-    model, trajectory, wall = load("puma560-3dof-planar"), TruncatedEllipse(), Wall()
+    model, trajectory, wall = load(MODEL), TruncatedEllipse(), Wall()
     traces = {method: simulate_method(method, gains, seeds) for method, gains in GAINS.items()}
     result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS)
     med = result.finite_median

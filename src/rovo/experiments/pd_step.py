@@ -17,11 +17,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..control import PDGravity
+from ..models import load
 from ..observers import FilteredDifference, ReducedOrder
 from ..trajectories import Step
 from . import figures
 from ..sim import Trace, simulate
-from .chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, step_study_metrics
+from .chapter3 import DT, MODEL, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, step_study_metrics
 from .result import ExperimentResult, nan_where_diverged
 
 NAME = "pd-step"
@@ -38,7 +39,7 @@ GAINS = {
 
 def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
     """One loop of the study with the given gains (keys as in ``GAINS``), over ``seeds`` as one batch."""
-    model = puma()
+    model = load(MODEL)
     law = PDGravity(model, gains["K_p"], gains["K_d"])
     if method == "filtered-pd":
         estimator, v_hat0 = FilteredDifference(model.n_dof, gains["K_f"]), None

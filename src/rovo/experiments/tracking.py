@@ -18,11 +18,12 @@ import numpy as np
 
 from .. import metrics
 from ..control import ComputedTorque, ModelBasedTracking
+from ..models import load
 from ..observers import FilteredDifference, ReducedOrder
 from ..trajectories import quintic_test_trajectory
 from . import figures
 from ..sim import Trace, simulate
-from .chapter3 import DT, deg, noisy_sensor, puma
+from .chapter3 import DT, MODEL, deg, noisy_sensor
 from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
 NAME = "tracking"
@@ -53,7 +54,7 @@ def build(model, method: str, gains: dict):
 
 def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
     """One method of the study with the given gains, over ``seeds`` as one batch."""
-    model, trajectory = puma(), quintic_test_trajectory()
+    model, trajectory = load(MODEL), quintic_test_trajectory()
     controller, estimator = build(model, method, gains)
     q0 = trajectory(0.0).q + deg(np.array(INITIAL_ERROR_DEG))
     return simulate(model, controller, estimator, trajectory, dt=DT, duration=DURATION_S, q0=q0,

@@ -1,6 +1,6 @@
 """Chatter-constrained gain tuning with Optuna (beyond the thesis's hand tuning of 3.6.1)."""
 
-from .problems import TuningProblem, all_problems, get_problem
+from .problems import TuningProblem
 from .study import TuneResult, evaluate, tune
 
-__all__ = ["TuneResult", "TuningProblem", "all_problems", "evaluate", "get_problem", "tune"]
+__all__ = ["TuneResult", "TuningProblem", "evaluate", "tune"]

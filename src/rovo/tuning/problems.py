@@ -1,16 +1,11 @@
-r"""What can be tuned: for each experiment and method, its gains, their bounds and the objective.
+r"""What is tuned: a method's gains, their bounds, the objective and the chatter limit.
 
 The thesis tuned every gain by hand, raising them until the torque chatter
 (3.6.1) reached 2 % of each joint's torque range :math:`\pm\tau_{max}`, i.e.
 :math:`0.04\,\tau_{max}` (6.24, 2.53 N m on the PUMA 2-DOF; the thesis rounds
-to 6.2, 2.5). A tuning problem states the same limit as a constraint and an
-objective per experiment:
-
-* ``tracking``, ``adaptive`` — the mean position error (deg), averaged over
-  joints and seeds;
-* ``pd-step`` — the 2 % settling time (s), averaged over joints and seeds (a
-  run that never settles counts as the run's length);
-* ``force`` — the mean contact-force error in the wall window (N).
+to 6.2, 2.5). A tuning problem states the same limit as a constraint and
+minimises one metric of the method's simulation; the problems of the
+thesis's experiments are :mod:`rovo.experiments.tunable`.
 
 Each gain entry is searched log-uniformly within a factor of 4 either side
 of the thesis's value; a gain of an explicit (Euler) update — the observer's
@@ -22,7 +17,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cache
 
 import numpy as np
 
@@ -87,35 +81,3 @@ class TuningProblem:
             gain: tuple(float(params.get(f"{gain}_{j}", v)) for j, v in enumerate(values, start=1))
             for gain, values in self.thesis_gains.items()
         }
-
-
-@cache
-def all_problems() -> dict[tuple[str, str], TuningProblem]:
-    """Every tunable ``(experiment, method)`` (built on first use: the experiments import this package)."""
-    from ..experiments import adaptive, force, pd_step, tracking
-
-    specs = [
-        (tracking, "pos_err_mean_deg", np.inf, (156.0, 63.3), tracking.DT),
-        (pd_step, "settling_time_s", pd_step.DURATION_S, (156.0, 63.3), pd_step.DT),
-        (adaptive, "pos_err_mean_deg", np.inf, (156.0, 63.3), adaptive.DT),
-        (force, "force_err_mean_n", np.inf, (156.0, 63.3, 15.0), force.DT),
-    ]
-    out = {}
-    for module, metric, penalty, tau_max, dt in specs:
-        for method, gains in module.GAINS.items():
-            out[(module.NAME, method)] = TuningProblem(
-                module.NAME, method, gains, module.simulate_method, module.method_metrics, metric, penalty, tau_max, dt
-            )
-    return out
-
-
-def get_problem(experiment: str, method: str) -> TuningProblem:
-    """The problem of ``method`` in ``experiment``; ``ValueError`` listing the choices otherwise."""
-    problems = all_problems()
-    if (experiment, method) not in problems:
-        experiments = sorted({e for e, _ in problems})
-        if experiment not in experiments:
-            raise ValueError(f"experiment must be one of {experiments} for tuning, got {experiment!r}")
-        methods = [m for e, m in problems if e == experiment]
-        raise ValueError(f"method must be one of {methods} for {experiment!r}, got {method!r}")
-    return problems[(experiment, method)]
