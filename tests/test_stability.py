@@ -18,6 +18,7 @@ import rovo
 from rovo.analysis import stability as st
 from rovo.analysis.bounds import model_bounds, sigma_bound, workspace_samples
 from rovo.analysis.region import empirical_region
+from rovo.analysis.stability_study import analyse, check_inputs
 from rovo.cli import app
 
 runner = CliRunner()
@@ -102,11 +103,11 @@ def test_theorem5_constants_derived_and_printed():
 
 
 def test_servo_constants_and_global_region():
-    res = st.analyse("servo", 1, 7.0, vmax=1.0)
+    res = analyse("servo", 1, 7.0, vmax=1.0)
     assert (res.bounds.m_l, res.bounds.m_u, res.bounds.m_c, res.bounds.m_f) == pytest.approx((1.166, 1.166, 0.0, 4.54))
     assert res.sigma == pytest.approx(7 * 1.166)
     assert res.condition_holds and res.radius == math.inf
-    res2 = st.analyse("servo", 2, 7.0, 10.0, 3.0)
+    res2 = analyse("servo", 2, 7.0, 10.0, 3.0)
     assert (res2.result.p_l, res2.result.p_u) == pytest.approx((1.166, 10.0))
     assert res2.to_json()["radius"] is None and res2.to_json()["global_region"] is True
 
@@ -134,7 +135,7 @@ def test_sigma_diagonal_K_closed_form():
 def test_condition_flips_as_K_grows():
     holds, radii = [], []
     for k in (1.0, 2.0, 5.0, 10.0, 20.0, 50.0):
-        r = st.analyse("puma560-2dof", 2, k, 500.0, 75.0, q=COARSE)
+        r = analyse("puma560-2dof", 2, k, 500.0, 75.0, q=COARSE)
         holds.append(r.condition_holds)
         radii.append(r.radius)
     assert holds[0] is False and holds[-1] is True
@@ -145,14 +146,18 @@ def test_condition_flips_as_K_grows():
 
 def test_analyse_policies_and_errors():
     with pytest.raises(ValueError, match="k_d I"):
-        st.analyse("puma560-2dof", 2, 20.0, 500.0, [75.0, 35.0], unequal_kd="error", q=COARSE)
-    r = st.analyse("puma560-2dof", 2, 20.0, 500.0, [75.0, 35.0], q=COARSE)
+        analyse("puma560-2dof", 2, 20.0, 500.0, [75.0, 35.0], unequal_kd="error", q=COARSE)
+    r = analyse("puma560-2dof", 2, 20.0, 500.0, [75.0, 35.0], q=COARSE)
     assert r.kd_scalar is False and any("not k_d*I" in n for n in r.result.notes)
     with pytest.raises(ValueError, match="theorem 6 needs Cartesian bounds.*no kinematics"):
-        st.analyse("puma560-2dof", 6, 20.0, 500.0, 50.0, vmax=0.3)
+        analyse("puma560-2dof", 6, 20.0, 500.0, 50.0, vmax=0.3)
     with pytest.raises(ValueError, match="vmax"):
-        st.analyse("puma560-2dof", 3, 20.0, 500.0, 75.0)
-    tracking = st.analyse("puma560-2dof", 5, [2.0, 1.5], [1000.0, 300.0], [120.0, 120.0], vmax=2.0, q=COARSE)
+        analyse("puma560-2dof", 3, 20.0, 500.0, 75.0)
+    with pytest.raises(ValueError, match="theorem 6 needs --Kp and --Kd and --vmax"):  # named as the caller names them
+        check_inputs(rovo.models.load("puma560-3dof-planar"), 6, 1.0, labels={"Kp": "--Kp", "Kd": "--Kd", "vmax": "--vmax"})
+    with pytest.raises(ValueError, match="Kp must be positive"):  # checked even where the theorem does not use it
+        analyse("servo", 1, 7.0, -1.0, vmax=1.0)
+    tracking = analyse("puma560-2dof", 5, [2.0, 1.5], [1000.0, 300.0], [120.0, 120.0], vmax=2.0, q=COARSE)
     assert tracking.condition_holds and tracking.radius == 0.0  # (4.14a) holds, the ball is empty
     json.dumps(tracking.to_json(), allow_nan=False)
 
@@ -220,7 +225,7 @@ def test_analyse_theorem6_uses_cartesian_bounds():
     from rovo.analysis.bounds import cartesian_bounds
 
     K, G, B, m_d = [2.0, 2.0, 2.0], [500.0, 500.0, 100.0], [50.0, 50.0, 20.0], 0.314
-    r = st.analyse(ARM3, 6, K, G, B, vmax=m_d, q=Q3)
+    r = analyse(ARM3, 6, K, G, B, vmax=m_d, q=Q3)
     cb = cartesian_bounds(ARM3, K, Q3)
     assert r.cartesian == cb and r.sigma == cb.sigma and r.bounds.m_u == cb.m_u
     p_l, p_u = min(cb.m_l, 100.0), max(cb.m_u, 500.0)
@@ -229,7 +234,7 @@ def test_analyse_theorem6_uses_cartesian_bounds():
     assert r.result.p_l == p_l and r.result.p_u == p_u
     assert not r.condition_holds and r.radius == 0.0  # the chapter-5 gains: sigma = 2 m_l is far too small
     # a fast observer with light damping and a set point (m_d = 0, so m_x = 0): the ball is not empty
-    ok = st.analyse(ARM3, 6, 200.0, 50.0, 1.0, vmax=0.0, q=Q3)
+    ok = analyse(ARM3, 6, 200.0, 50.0, 1.0, vmax=0.0, q=Q3)
     cb = ok.cartesian
     bracket = cb.sigma + cb.m_f - 1.0 / (4 * (1.0 + cb.m_f))
     assert ok.condition_holds and ok.radius == pytest.approx(
@@ -259,7 +264,7 @@ FAST = dict(directions=4, dt=2e-3, r_max=200.0, rounds=1, points=4)
 
 
 def test_empirical_radius_exceeds_analytic_theorem1():
-    res = st.analyse("puma560-2dof", 1, [20.0, 20.0], vmax=2.0, q=COARSE, empirical=True,
+    res = analyse("puma560-2dof", 1, [20.0, 20.0], vmax=2.0, q=COARSE, empirical=True,
                      empirical_options=dict(FAST, horizon=1.0))
     assert res.condition_holds and 0 < res.radius < res.empirical_radius
     assert res.empirical.max_speed == pytest.approx(2.0, rel=1e-2)  # the trajectory respects m_v
@@ -268,7 +273,7 @@ def test_empirical_radius_exceeds_analytic_theorem1():
 
 def test_empirical_radius_exceeds_analytic_theorem3():
     kd = 2 * math.sqrt(500)
-    res = st.analyse("puma560-2dof", 3, 100.0, 500.0, kd, vmax=2.0, q=COARSE, empirical=True,
+    res = analyse("puma560-2dof", 3, 100.0, 500.0, kd, vmax=2.0, q=COARSE, empirical=True,
                      empirical_options=dict(FAST, horizon=2.0))
     assert res.condition_holds and 0 < res.radius < res.empirical_radius
 
@@ -296,7 +301,7 @@ def test_adaptive_initial_errors_map_to_the_state():
 
 
 def test_empirical_radius_exceeds_analytic_theorem4():
-    res = st.analyse(PAYLOAD, 4, [20.0, 20.0], vmax=2.0, q=COARSE, empirical=True,
+    res = analyse(PAYLOAD, 4, [20.0, 20.0], vmax=2.0, q=COARSE, empirical=True,
                      empirical_options=dict(FAST, horizon=2.0))
     assert res.condition_holds and 0 < res.radius < res.empirical_radius
     assert res.empirical.max_speed == pytest.approx(2.0, rel=1e-2)
@@ -305,7 +310,7 @@ def test_empirical_radius_exceeds_analytic_theorem4():
 def test_empirical_radius_exceeds_analytic_theorem5_with_projection():
     # Remark 2's box on a9 (that of 4.4) keeps H^ positive definite; without it one of these directions
     # diverges below the analytic radius (rovo.analysis.region docstring)
-    res = st.analyse(PAYLOAD, 5, 200.0, 100.0, 20.0, vmax=0.5, q=COARSE, empirical=True,
+    res = analyse(PAYLOAD, 5, 200.0, 100.0, 20.0, vmax=0.5, q=COARSE, empirical=True,
                      empirical_options=dict(FAST, horizon=8.0, projection=(0.0, 5.0)))
     assert res.condition_holds and 0 < res.radius < res.empirical_radius
 

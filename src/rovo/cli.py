@@ -305,53 +305,21 @@ def stability(
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
 ) -> None:
     """Gain condition and region of attraction of Theorems 1-6, optionally against simulation (1-5)."""
-    import dataclasses
-
     from . import models
-    from .analysis import stability as st
+    from .analysis.stability_study import check_inputs, evaluate, with_empirical
 
+    labels = {"theorem": "--theorem", "K": "--K", "Kp": "--Kp", "Kd": "--Kd", "vmax": "--vmax", "gamma": "--gamma",
+              "beta": "--beta", "empirical": "--empirical"}  # the study's messages name these options
+    gains = {option: parse_floats(text, option) for option, text in (("--K", K), ("--Kp", K_p), ("--Kd", K_d), ("--gamma", gamma))}
     try:
         arm = models.load(model)
-    except ValueError as exc:
-        fail(str(exc))
-    if theorem not in st.THEOREMS:
-        fail(f"--theorem must be one of {', '.join(map(str, st.THEOREMS))}, got {theorem}")
-    n = arm.n_dof
-    gains = {}
-    for option, text in (("--K", K), ("--Kp", K_p), ("--Kd", K_d), ("--gamma", gamma)):
-        values = parse_floats(text, option)
-        if values is None:
-            continue
-        if option != "--gamma" and len(values) not in (1, n):
-            fail(f"{option} must have {'1 value' if n == 1 else f'1 or {n} values'} (one per joint of {model}), got {len(values)}")
-        if not all(v > 0 and v < float("inf") for v in values):
-            fail(f"{option} must be positive and finite, got {text}")
-        gains[option] = values
-    names = {"Kp": "--Kp", "Kd": "--Kd", "vmax": "--vmax"}
-    missing = [names[k] for k in st.NEEDS.get(theorem, ()) if {"Kp": K_p, "Kd": K_d, "vmax": vmax}[k] is None]
-    if missing:
-        fail(f"theorem {theorem} needs {' and '.join(missing)}")
-    if empirical and theorem not in (1, 2, 3, 4, 5):
-        fail("--empirical is implemented for theorems 1-5 only (rovo.analysis.region does not simulate the force loop of theorem 6)")
-    if vmax is not None and not (0 <= vmax < float("inf")):
-        fail(f"--vmax must be finite and >= 0, got {vmax}")
-    if beta is not None and not (0 < beta < float("inf")):
-        fail(f"--beta must be finite and > 0, got {beta}")
-    try:
-        result = st.analyse(
-            arm, theorem, gains["--K"], gains.get("--Kp"), gains.get("--Kd"), vmax=vmax, gamma=gains.get("--gamma"),
-            beta=beta, unequal_kd="error" if strict_kd else "diagonal",
-            constants="printed" if printed_constants else "derived", empirical=False,
-        )
+        inputs = check_inputs(arm, theorem, gains["--K"], gains["--Kp"], gains["--Kd"], vmax=vmax, gamma=gains["--gamma"],
+                              beta=beta, unequal_kd="error" if strict_kd else "diagonal", empirical=empirical,
+                              labels=labels)
+        result = evaluate(arm, inputs, constants="printed" if printed_constants else "derived")
         if empirical:
-            from .analysis.region import empirical_region
-
             with errors.status("simulating the region of attraction", spinner="dots") if not as_json else _nullcontext():
-                region = empirical_region(
-                    arm, theorem, result.K, result.Kp, result.Kd, vmax=vmax, directions=directions, seed=seed,
-                    dt=dt, horizon=horizon, r_max=r_max, **({"gamma": result.gamma} if theorem in (4, 5) else {}),
-                )
-            result = dataclasses.replace(result, empirical=region)
+                result = with_empirical(result, arm, directions=directions, seed=seed, dt=dt, horizon=horizon, r_max=r_max)
     except (ValueError, FloatingPointError) as exc:
         fail(str(exc))
     if as_json:

@@ -7,7 +7,8 @@
   figures (Fig. 3.2 (d), (e)).
 * :mod:`~rovo.analysis.stability` — Theorems 1–6: gain conditions and
   regions of attraction from the workspace bounds of
-  :mod:`~rovo.analysis.bounds`, compared with the simulated region of
+  :mod:`~rovo.analysis.bounds`; :mod:`~rovo.analysis.stability_study` evaluates
+  them for a model and compares them with the simulated region of
   :mod:`~rovo.analysis.region`.
 """
 

@@ -7,10 +7,11 @@ workspace constants of the model (:mod:`rovo.analysis.bounds`):
 :math:`m_l, m_u` (eigenvalue bounds of :math:`H`), :math:`m_c` (2.13),
 :math:`m_f = \lambda_{\min}(F)`, :math:`\underline\sigma = \min_q
 \lambda_{\min}(KH + HK)/2`, and :math:`p_l, p_u`, the eigenvalue bounds of the
-theorem's Lyapunov weight :math:`P` over the workspace. :func:`analyse`
-computes the constants for a model, evaluates a theorem, and optionally
-measures the true region by simulation (:mod:`rovo.analysis.region`), so the
-two radii can be compared.
+theorem's Lyapunov weight :math:`P` over the workspace. This module holds the
+theorems as functions of those constants;
+:func:`rovo.analysis.stability_study.analyse` computes the constants for a
+model, evaluates a theorem, and optionally measures the true region by
+simulation (:mod:`rovo.analysis.region`), so the two radii can be compared.
 
 The theorems, as printed (:math:`\beta > 0` is the thesis's "fixed arbitrary
 constant", the decay margin of :math:`\dot v`; it is the option ``beta``,
@@ -45,8 +46,8 @@ default ``DEFAULT_BETA`` = 1e-6, small so that it barely moves the result):
   HK)J^{-1})/2`, :math:`m_f = \lambda_{\min}(F_x)`, :math:`m_c` of Property 7,
   :math:`m_d \ge \|\dot x_v\|`, :math:`m_x \ge \|H_x\|\|J^{-1}\|\|\dot x_v\|` (times the
   bound of :math:`\dot J` per unit joint velocity, which the proof uses and the
-  statement leaves out). :func:`analyse` computes them for any model with
-  ``jacobian`` and ``jacobian_dot`` (:func:`~rovo.analysis.bounds.cartesian_bounds`)
+  statement leaves out). :func:`~rovo.analysis.stability_study.analyse` computes them for any
+  model with kinematics (:func:`~rovo.analysis.bounds.cartesian_bounds`)
   over the default grid (41 per joint) with the near-singular samples removed
   (:math:`|\det J| \ge 0.3\max|\det J|`, i.e. :math:`|\sin q_2| \ge 0.3` for the
   planar 3-DOF PUMA; the chapter-5 ellipse has :math:`|\sin q_2| \ge 0.34`):
@@ -169,13 +170,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-
-from .._checks import finite_array, positive_gain, positive_scalar
-from ..models import load
-from ..models.base import ArmModel
-from .bounds import (DEFAULT_MIN_DET_RATIO, CartesianBounds, ModelBounds, cartesian_bounds, model_bounds, sigma_bound,
-                     workspace_samples)
-from .region import EMPIRICAL_THEOREMS, EmpiricalRegion, empirical_region
 
 THEOREMS = (1, 2, 3, 4, 5, 6)
 DEFAULT_BETA = 1e-6
@@ -416,274 +410,14 @@ def theorem6(*, sigma, m_f, m_c, p_l, p_u, kb, m_x, m_d) -> TheoremBound:
                    {"coupling": coupling, "m_x": float(m_x), "m_d": float(m_d), "bracket": float(bracket)})
 
 
-# -- the analysis of a model -------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class StabilityResult:
-    """A theorem evaluated for a model and gains, with the empirical region if it was measured.
-
-    ``to_json()`` gives the fields the CLI prints: ``m_l``, ``m_u``, ``m_c``,
-    ``m_f``, ``sigma``, ``p_l``, ``p_u``, ``condition_holds``, ``radius``,
-    ``margin``, ``empirical_radius``, ``conservatism`` and the inputs.
-    """
-
-    model: str
-    theorem: int
-    K: tuple[float, ...]
-    Kp: tuple[float, ...] | None
-    Kd: tuple[float, ...] | None
-    gamma: tuple[float, ...] | None
-    vmax: float | None
-    beta: float
-    bounds: ModelBounds
-    sigma: float
-    result: TheoremBound
-    empirical: EmpiricalRegion | None = None
-    cartesian: CartesianBounds | None = None
-    """Theorem 6's Cartesian bounds (then ``bounds`` holds their H_x, Property-7, F_x values)."""
-
-    @property
-    def condition_holds(self) -> bool:
-        return self.result.condition_holds
-
-    @property
-    def radius(self) -> float:
-        return self.result.radius
-
-    @property
-    def empirical_radius(self) -> float | None:
-        return None if self.empirical is None else self.empirical.radius
-
-    @property
-    def kd_scalar(self) -> bool | None:
-        return None if self.Kd is None else len(set(self.Kd)) == 1
-
-    @property
-    def conservatism(self) -> float | None:
-        """``empirical_radius / radius`` (how many times the true region exceeds the guaranteed one)."""
-        if self.empirical is None or not (0 < self.radius < math.inf):
-            return None
-        return self.empirical.radius / self.radius
-
-    def to_json(self) -> dict:
-        b = self.bounds
-        out = {
-            "model": self.model,
-            "theorem": self.theorem,
-            "K": list(self.K),
-            "Kp": None if self.Kp is None else list(self.Kp),
-            "Kd": None if self.Kd is None else list(self.Kd),
-            "kd_scalar": self.kd_scalar,
-            "gamma": None if self.gamma is None else list(self.gamma),
-            "vmax": self.vmax,
-            "beta": self.beta,
-            "m_l": b.m_l,
-            "m_u": b.m_u,
-            "m_c": b.m_c,
-            "m_f": b.m_f,
-            "sigma": self.sigma,
-            "p_l": self.result.p_l,
-            "p_u": self.result.p_u,
-            "n_samples": b.n_samples,
-            "condition_holds": self.result.condition_holds,
-            "sigma_required": self.result.sigma_required,
-            "margin": self.result.margin,
-            "radius": self.result.radius,
-            "global_region": self.result.radius == math.inf,
-            "constants": self.result.constants,
-            "notes": list(self.result.notes),
-        }
-        if self.cartesian is not None:
-            out["cartesian"] = dict(self.cartesian.__dict__)
-        if self.empirical is not None:
-            out["empirical_radius"] = self.empirical.radius
-            out["conservatism"] = self.conservatism
-            out["empirical"] = self.empirical.to_json()
-        return _json_safe(out)
-
-
-def _json_safe(x):
-    """Non-finite floats to ``None`` (JSON has no inf/NaN), recursively."""
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    if isinstance(x, (float, np.floating)):
-        return float(x) if math.isfinite(x) else None
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
-
-
-def _gain(value, name: str, n: int) -> np.ndarray:
-    g = finite_array(value, name)
-    if g.size == 1:  # one value for every joint
-        g = g.reshape(())
-    g = positive_gain(g, name, n)
-    if g.ndim != 1:
-        raise ValueError(f"{name} must be a scalar or {n} values (one per joint), got shape {g.shape}")
-    return g
-
-
-def analyse(
-    model: ArmModel | str,
-    theorem: int,
-    K,
-    Kp=None,
-    Kd=None,
-    *,
-    vmax: float | None = None,
-    gamma=None,
-    beta: float = DEFAULT_BETA,
-    q=None,
-    unequal_kd: str = "diagonal",
-    constants: str = "derived",
-    empirical: bool = False,
-    empirical_options: dict | None = None,
-    min_det_ratio: float = DEFAULT_MIN_DET_RATIO,
-) -> StabilityResult:
-    """Evaluate Theorem ``theorem`` for ``model`` and gains; optionally measure the region by simulation.
-
-    Parameters
-    ----------
-    model : ArmModel or str
-        The arm, or its registry name.
-    theorem : {1, 2, 3, 4, 5, 6}
-        Theorem 6 needs a model with ``jacobian`` and ``jacobian_dot``; its bounds are Cartesian
-        (:func:`~rovo.analysis.bounds.cartesian_bounds`), ``Kp``, ``Kd`` are :math:`G`, :math:`B` of (5.6)
-        and ``vmax`` is :math:`m_d \\ge \\|\\dot x_v\\|`; it has no β.
-    K : array_like
-        Observer gain, diagonal (scalar or ``n`` values, 1/s).
-    Kp, Kd : array_like, optional
-        Controller gains (diagonal; N·m/rad, N·m·s/rad) for Theorems 2, 3, 5; for Theorem 6 the
-        Cartesian :math:`G` and :math:`B` of (5.6).
-    vmax : float, optional
-        Velocity bound (rad/s): :math:`m_v \\ge \\|\\dot q\\|` for Theorems 1, 4,
-        :math:`m_d \\ge \\|\\dot q_d\\|` for Theorems 3, 5; for Theorem 6 the Cartesian
-        :math:`m_d \\ge \\|\\dot x_v\\|` (m/s and rad/s).
-    gamma : array_like, optional
-        Adaptation gain Γ (diagonal) for Theorems 4, 5; default ``DEFAULT_GAMMA``.
-    beta : float
-        The theorems' β > 0 (``DEFAULT_BETA``).
-    q : array_like, shape (M, n), optional
-        Workspace samples (default :func:`~rovo.analysis.bounds.workspace_samples`).
-    unequal_kd : {"diagonal", "error"}
-        How to treat a ``Kd`` that is not :math:`k_dI` (module docstring).
-    constants : {"derived", "printed"}
-        Theorem 5's a, b, c.
-    min_det_ratio : float
-        Theorem 6's singularity margin (:func:`~rovo.analysis.bounds.nonsingular_samples`).
-    empirical : bool
-        Also measure the region by simulation (Theorems 1–5,
-        :func:`~rovo.analysis.region.empirical_region`, with ``empirical_options``).
-    """
-    arm = load(model) if isinstance(model, str) else model
-    if theorem not in THEOREMS:
-        raise ValueError(f"theorem must be one of {THEOREMS}, got {theorem!r}")
-    if theorem == 6 and not arm.has_kinematics:
-        raise ValueError(
-            f"theorem 6 needs Cartesian bounds, and model {arm.name!r} has no kinematics (jacobian, jacobian_dot); "
-            "use e.g. puma560-3dof-planar, or call rovo.analysis.stability.theorem6() with the bounds"
-        )
-    if unequal_kd not in ("diagonal", "error"):
-        raise ValueError(f"unequal_kd must be 'diagonal' or 'error', got {unequal_kd!r}")
-    if empirical and theorem not in EMPIRICAL_THEOREMS:
-        raise ValueError(
-            f"the empirical region is implemented for theorems {EMPIRICAL_THEOREMS} only "
-            "(Theorem 6's force loop is not simulated by rovo.analysis.region)"
-        )
-    n = arm.n_dof
-    given = {"Kp": Kp, "Kd": Kd, "vmax": vmax}
-    missing = [name for name in NEEDS[theorem] if given[name] is None]
-    if missing:
-        what = {"Kp": "Kp", "Kd": "Kd", "vmax": "vmax (m_v, the bound on |qdot|)" if theorem in (1, 4)
-                else "vmax (m_d, the bound on |qdot_d|)"}
-        raise ValueError(f"theorem {theorem} needs " + " and ".join(what[m] for m in missing))
-    K = _gain(K, "K", n)
-    Kp = None if theorem in (1, 4) or Kp is None else _gain(Kp, "Kp", n)
-    Kd = None if theorem in (1, 4) or Kd is None else _gain(Kd, "Kd", n)
-    beta = positive_scalar(beta, "beta")
-    if vmax is not None:
-        vmax = float(finite_array(vmax, "vmax", shape=()))
-        if vmax < 0:
-            raise ValueError(f"vmax must be >= 0, got {vmax}")
-    if theorem in (4, 5):
-        gamma = np.atleast_1d(finite_array(DEFAULT_GAMMA if gamma is None else gamma, "gamma"))
-        if gamma.ndim != 1 or np.any(gamma <= 0):
-            raise ValueError(f"gamma must be positive (a scalar or the diagonal of Gamma), got {gamma.tolist()}")
-    else:
-        gamma = None
-    if Kd is not None and unequal_kd == "error" and not np.all(Kd == Kd[0]):
-        raise ValueError(f"the theorems need Kd = k_d I (equal entries), got {Kd.tolist()}")
-
-    cart = None
-    if theorem == 6:
-        cart = cartesian_bounds(arm, K, q, min_det_ratio=min_det_ratio)
-        bounds, sigma = cart.model_bounds(), cart.sigma
-    else:
-        qs = workspace_samples(n) if q is None else finite_array(q, "q", last_dim=n).reshape(-1, n)
-        bounds = model_bounds(arm, qs)
-        sigma = sigma_bound(arm, K, qs)
-    common = dict(sigma=sigma, m_f=bounds.m_f, m_c=bounds.m_c)
-    p_l, p_u = bounds.m_l, bounds.m_u
-    if Kp is not None:
-        p_l, p_u = min(p_l, float(Kp.min())), max(p_u, float(Kp.max()))
-    if gamma is not None:
-        p_l, p_u = min(p_l, 1.0 / float(gamma.max())), max(p_u, 1.0 / float(gamma.min()))
-    if theorem == 1:
-        res = theorem1(**common, m_l=bounds.m_l, m_u=bounds.m_u, m_v=vmax, beta=beta)
-    elif theorem == 2:
-        res = theorem2(**common, p_l=p_l, p_u=p_u, kd=Kd, beta=beta)
-    elif theorem == 3:
-        res = theorem3(**common, p_l=p_l, p_u=p_u, kd=Kd, m_d=vmax, beta=beta)
-    elif theorem == 4:
-        res = theorem4(**common, p_l=p_l, p_u=p_u, m_v=vmax, beta=beta)
-    elif theorem == 5:
-        res = theorem5(**common, m_u=bounds.m_u, p_l=p_l, p_u=p_u, kd=Kd, m_d=vmax, beta=beta, constants=constants)
-    else:
-        res = theorem6(**common, p_l=p_l, p_u=p_u, kb=Kd, m_x=cart.m_xd * vmax, m_d=vmax)
-
-    notes = list(res.notes)
-    if Kd is not None and not np.all(Kd == Kd[0]):
-        notes.append(
-            f"{'B (Kd)' if theorem == 6 else 'Kd'} = {Kd.tolist()} is not k_d*I as Theorem {theorem} assumes; the condition and radius use its "
-            "generalisation to a diagonal Kd (rovo.analysis.stability docstring), which reduces to the printed "
-            "formula for equal gains"
-        )
-    if cart is not None:
-        notes.append(
-            f"Theorem 6 bounds are Cartesian (m_l, m_u of H_x, m_c of Property 7, m_f of F_x) over {cart.n_samples} "
-            f"samples with |det J| >= {cart.min_det_ratio:g} max|det J| (away from singularities); Kp = G, Kd = B "
-            f"of (5.6), vmax = m_d >= |xdot_v|, m_x = {res.constants['m_x']:.4g}; Theorem 6 has no beta"
-        )
-    if bounds.m_c == 0 and res.condition_holds:
-        notes.append("m_c = 0 (no Coriolis terms): the region of attraction is the whole space")
-    if not res.condition_holds:
-        notes.append(
-            f"the gain condition of Theorem {theorem} fails (sigma = {sigma:.4g} must exceed {res.sigma_required:.4g}): "
-            "the theorem guarantees nothing for these gains"
-        )
-    res = TheoremBound(res.theorem, res.condition_holds, res.sigma_required, res.margin, res.radius,
-                       res.p_l, res.p_u, res.constants, tuple(notes))
-    region = None
-    if empirical:
-        extra = {"gamma": gamma} if theorem in (4, 5) else {}
-        region = empirical_region(arm, theorem, K, Kp, Kd, vmax=vmax, **extra, **(empirical_options or {}))
-    tup = lambda a: None if a is None else tuple(float(x) for x in a)  # noqa: E731
-    return StabilityResult(arm.name, int(theorem), tup(K), tup(Kp), tup(Kd), tup(gamma), vmax, beta, bounds,
-                           sigma, res, region, cart)
-
-
 __all__ = [
     "DEFAULT_BETA",
     "DEFAULT_GAMMA",
     "ERROR_VECTORS",
+    "NEEDS",
     "THEOREMS",
     "TITLES",
-    "StabilityResult",
     "TheoremBound",
-    "analyse",
     "damping_terms",
     "theorem1",
     "theorem2",
