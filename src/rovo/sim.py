@@ -202,9 +202,7 @@ def simulate(
     if not seeds:
         raise ValueError("seeds must hold at least one seed")
     n, B = model.n_dof, len(seeds)
-    q = np.broadcast_to(finite_array(q0, "q0", last_dim=n), (B, n)).copy()
-    v = np.zeros((B, n)) if v0 is None else np.broadcast_to(finite_array(v0, "v0", last_dim=n), (B, n)).copy()
-    v_hat = np.zeros((B, n)) if v_hat0 is None else np.broadcast_to(finite_array(v_hat0, "v_hat0", last_dim=n), (B, n)).copy()
+    q, v, v_hat = _initial_state(n, B, q0, v0, v_hat0)
     plant = RK4Plant(model, substeps, environment) if plant is None else plant
     reference = trajectory if reference is None else reference
 
@@ -213,12 +211,9 @@ def simulate(
     desired = trajectory(t)
     handed = desired if reference is trajectory else reference(t)
     noise = sensor.draw(seeds, N, n)
-    out = {k: np.empty((B, N, n)) for k in ("q", "v", "q_meas", "v_hat", "tau")}
+    records = _Records(B, N, n)
     lim = model.tau_max
-
     takes_estimate = bool(getattr(controller, "takes_estimate", False))
-    state = None
-    extras: dict[str, np.ndarray] = {}
     diverged = np.zeros(B, dtype=bool)
     tau = np.zeros((B, n))
     f_prev = None
@@ -226,30 +221,66 @@ def simulate(
     with errstate:
         for i in range(N):
             q_n = sensor.measure(q, noise[:, i])
-            force = {} if environment is None else {"f_ext": environment.force(model.forward_kinematics(q))}
-            if state is None:
+            f_ext = None if environment is None else environment.force(model.forward_kinematics(q))
+            if i == 0:
                 state = estimator.init(q_n, v_hat)
                 estimate = estimator.initial_estimate(state, v_hat)
             else:
-                state, estimate = estimator.step(state, q_n, tau, dt, **({"f_ext": f_prev} if force else {}))
+                state, estimate = estimator.step(state, q_n, tau, dt, **({} if f_ext is None else {"f_ext": f_prev}))
             ref = type(handed)(*(x[i] for x in handed))
+            force = {} if f_ext is None else {"f_ext": f_ext}
             tau = controller(q_n, estimate if takes_estimate else estimate.v_hat, ref, **force)
             if saturate:
                 tau = np.clip(tau, -lim, lim)
-            bad = ~np.all(np.isfinite(tau), axis=-1)
-            if bad.any():
-                if not allow_divergence:
-                    raise FloatingPointError(f"the closed loop diverged at t = {t[i]:.4g} s (non-finite torque)")
-                diverged |= bad
-            tau = np.where(diverged[:, None], 0.0, tau)
-            v_hat = estimate.v_hat
-            for k, x in estimate._asdict().items():
-                if k != "v_hat":
-                    extras.setdefault(k, np.empty((B, N) + np.shape(x)[1:]))[:, i] = x
-            for k, x in (("q", q), ("v", v), ("q_meas", q_n), ("v_hat", v_hat), ("tau", tau)):
-                out[k][:, i] = x
-            if force:
-                f_prev = force["f_ext"]
-                extras.setdefault("f_ext", np.empty((B, N) + f_prev.shape[1:]))[:, i] = f_prev
+            tau = _held_torque(tau, diverged, allow_divergence, t[i])
+            records.record(i, estimate, f_ext, q=q, v=v, q_meas=q_n, v_hat=estimate.v_hat, tau=tau)
+            f_prev = f_ext
             q, v = plant.advance(q, v, tau, dt)
-    return Trace(t, q_ref=desired.q, v_ref=desired.v, a_ref=desired.a, dt=dt, diverged=diverged, extras=extras, **out)
+    return Trace(t, q_ref=desired.q, v_ref=desired.v, a_ref=desired.a, dt=dt, diverged=diverged,
+                 extras=records.extras, **records.signals)
+
+
+def _initial_state(n: int, B: int, q0, v0, v_hat0):
+    """True position and velocity (default 0) and the estimator's velocity guess (default 0), each ``(B, n)``."""
+    def batch(x, name):
+        return np.broadcast_to(finite_array(x, name, last_dim=n), (B, n)).copy()
+
+    q = batch(q0, "q0")
+    v = np.zeros((B, n)) if v0 is None else batch(v0, "v0")
+    v_hat = np.zeros((B, n)) if v_hat0 is None else batch(v_hat0, "v_hat0")
+    return q, v, v_hat
+
+
+def _held_torque(tau, diverged, allow_divergence: bool, t: float) -> np.ndarray:
+    """The torque to hold: runs with a non-finite torque are marked in ``diverged`` (in place) and get zero from then on.
+
+    Without ``allow_divergence`` a non-finite torque raises ``FloatingPointError``.
+    """
+    bad = ~np.all(np.isfinite(tau), axis=-1)
+    if bad.any():
+        if not allow_divergence:
+            raise FloatingPointError(f"the closed loop diverged at t = {t:.4g} s (non-finite torque)")
+        diverged |= bad
+    return np.where(diverged[:, None], 0.0, tau)
+
+
+class _Records:
+    """What :func:`simulate` records per sample: the signals of a :class:`Trace` and its ``extras``."""
+
+    def __init__(self, B: int, N: int, n: int):
+        self.shape = (B, N)
+        self.signals = {k: np.empty((B, N, n)) for k in ("q", "v", "q_meas", "v_hat", "tau")}
+        self.extras: dict[str, np.ndarray] = {}
+
+    def record(self, i: int, estimate, f_ext, **signals) -> None:
+        """Sample ``i``: the signals, the estimate's fields other than ``v_hat``, and the contact force if any."""
+        for k, x in signals.items():
+            self.signals[k][:, i] = x
+        for k, x in estimate._asdict().items():
+            if k != "v_hat":
+                self._extra(k, i, x)
+        if f_ext is not None:
+            self._extra("f_ext", i, f_ext)
+
+    def _extra(self, key: str, i: int, x) -> None:
+        self.extras.setdefault(key, np.empty(self.shape + np.shape(x)[1:]))[:, i] = x
