@@ -119,12 +119,13 @@ The steps live in sibling modules: :mod:`~rovo.identification.filtering`
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..logs import Log, read_log
-from .base_parameters import base_parameters
+from .base_parameters import BaseParameters, base_parameters
 from .diagnostics import COND_WARN, DEAD_COLUMN, EXCITATION_RATIO, NOISE_SHARE, _noise_share, _reference_rms, _scales
 from .errors import IdentificationError, IdentificationWarning
 from .filtering import ORDER, FilterSettings, Smoothed, choose_cutoff, smooth
@@ -166,6 +167,173 @@ def _as_logs(model, logs, names):
         out.append(item)
         labels.append(label)
     return out, labels
+
+
+@dataclass(frozen=True)
+class _Columns:
+    """The model's regressor columns of an identification: those asked for, those estimated, those held."""
+
+    selected: list[int]
+    estimated: list[int]
+    held: list[int]
+
+
+def _columns(model, params, base) -> _Columns:
+    """Columns of ``params``, of their base parameters (``base.independent``), and of every other parameter."""
+    names_all = list(model.param_names)
+    selected = [names_all.index(p) for p in params]
+    held = [k for k in range(len(names_all)) if k not in selected]
+    return _Columns(selected, [selected[k] for k in base.independent], held)
+
+
+def _check_method(method: str, forgetting) -> None:
+    if method not in ("batch", "recursive"):
+        raise IdentificationError(f"method must be 'batch' or 'recursive', got {method!r}")
+    if not (isinstance(forgetting, (int, float)) and 0 < forgetting <= 1):
+        raise IdentificationError(f"forgetting must be in (0, 1], got {forgetting!r}")
+    if method == "batch" and forgetting != 1:
+        raise IdentificationError("forgetting applies to method='recursive' only")
+
+
+def _base_of(model, params) -> tuple[BaseParameters, list[str]]:
+    """The base parameters of ``params`` and what the user should know about them (notes)."""
+    base = base_parameters(model, params)
+    if base.rank == 0:
+        raise IdentificationError(f"params: none of {list(params)} changes the torque of {model.name!r}")
+    info = []
+    if not base.full_rank:
+        dep = [params[k] for k in base.dependent if k not in base.no_effect]
+        if dep:
+            info.append(f"{len(params)} parameters have {base.rank} identifiable combinations (base parameters): "
+                        f"{', '.join(dep)} enter only through others")
+        if base.no_effect:
+            info.append(f"{', '.join(params[k] for k in base.no_effect)} never change the torque and are not estimated")
+    return base, info
+
+
+def _smooth_logs(logs, labels, cutoff, order) -> tuple[list[Smoothed], list[str], list[str]]:
+    """Every log filtered at one cut-off (chosen from the data unless given): ``(smoothed, warnings, notes)``."""
+    notes, info = [], []
+    if cutoff is None:
+        cutoff, reason, moving = choose_cutoff(logs, labels)
+        if not moving:
+            notes.append("the positions show no motion above their noise floor (a log at rest?): "
+                         "nothing but gravity can be identified from it")
+    else:
+        reason = "given"
+        cutoff = float(cutoff)
+    smoothed = [smooth(log, cutoff, order=order, name=lab, reason=reason) for log, lab in zip(logs, labels)]
+    if any(s.resampled for s in smoothed):
+        info.append("resampled to a uniform period: " + ", ".join(s.name for s in smoothed if s.resampled))
+    rates = {round(s.settings.fs, 6) for s in smoothed}
+    if len(rates) > 1:
+        info.append(f"logs have different rates {sorted(rates)} Hz; each is filtered at its own")
+    return smoothed, notes, info
+
+
+@dataclass(frozen=True)
+class _Scaled:
+    """The stacked rows weighted per joint and scaled per column (module docstring, "Least squares")."""
+
+    Z: np.ndarray  # (N, n, r)
+    z: np.ndarray  # (N, n)
+    scale: np.ndarray  # (r,), Z = X / sigma / scale
+    sigma: np.ndarray  # (n,), residual level per joint of the first pass
+    condition_number: float
+
+
+def _scaled_rows(X, y, reference_rms, labels) -> _Scaled:
+    """Pass 1 (ordinary least squares for each joint's residual level) and pass 2's weighted, scaled rows.
+
+    Raises for a column the logs do not excite at all and for a rank-deficient stack.
+    """
+    N, n, r = X.shape
+    if N * n <= r:
+        raise IdentificationError(f"logs: {N * n} torque rows cannot determine {r} parameters")
+    colrms = np.sqrt(np.mean(X**2, axis=(0, 1)))
+    dead = [labels[k] for k in range(r) if not colrms[k] > DEAD_COLUMN * reference_rms[k]]
+    if dead:
+        raise IdentificationError(f"logs do not excite {', '.join(dead)} at all (their regressor columns are zero): "
+                                  "the joints they act on do not move")
+    beta0 = np.linalg.lstsq((X / colrms).reshape(-1, r), y.reshape(-1), rcond=None)[0]
+    e0 = y - (X / colrms) @ beta0
+    sigma = np.sqrt(np.mean(e0**2, axis=0))
+    floor = max(float(np.max(sigma)) * 1e-6, 1e-12)
+    sigma = np.maximum(sigma, floor)
+    Xw, yw = X / sigma[:, None], y / sigma
+    c = np.sqrt(np.mean(Xw**2, axis=(0, 1)))
+    Z = Xw / c
+    Zf = Z.reshape(-1, r)
+    s = np.linalg.svd(Zf, compute_uv=False)
+    cond = float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
+    if not s[-1] > RANK_TOL * s[0]:
+        _, _, Vt = np.linalg.svd(Zf, full_matrices=False)
+        v = Vt[-1]
+        involved = [labels[k] for k in np.argsort(-np.abs(v)) if abs(v[k]) > 0.1]
+        raise IdentificationError(
+            f"logs do not determine {', '.join(involved)}: the stacked regressor is rank-deficient "
+            f"(condition number {cond:.3g}); excite the joints these parameters act on")
+    return _Scaled(Z, yw, c, sigma, cond)
+
+
+def _solve(rows: _Scaled, method: str, forgetting: float, smoothed):
+    """``(beta, weights, history, history_t)``: the scaled estimate, the row weights, and the recursive history."""
+    N, _, r = rows.Z.shape
+    if method == "batch":
+        beta = np.linalg.lstsq(rows.Z.reshape(-1, r), rows.z.reshape(-1), rcond=None)[0]
+        return beta, np.ones(N), None, None
+    weights = forgetting ** np.arange(N - 1, -1, -1, dtype=float)
+    rls = RecursiveLeastSquares(r, forgetting=forgetting, P0=1e6 / N)
+    history = np.empty((N, r))
+    for i in range(N):
+        history[i] = rls.update(rows.Z[i], rows.z[i])
+    return rls.theta.copy(), weights, history / rows.scale, np.concatenate([sm.t for sm in smoothed])
+
+
+def _covariance(rows: _Scaled, beta, weights, smoothed) -> np.ndarray:
+    """Sandwich covariance of the scaled estimate, HAC within each log (module docstring, "Standard errors")."""
+    Z = rows.Z
+    N, n, r = Z.shape
+    e = rows.z - Z @ beta  # (N, n)
+    A = np.einsum("i,ijk,ijl->kl", weights, Z, Z)
+    scores = weights[:, None] * np.einsum("ijk,ij->ik", Z, e)
+    B = np.zeros((r, r))
+    start = 0
+    for sm in smoothed:
+        stop = start + len(sm.t)
+        B += _hac(scores[start:stop], sm.settings.lag)
+        start = stop
+    Ainv = np.linalg.inv(A)
+    dof = N * n / max(N * n - r, 1)
+    return Ainv @ B @ Ainv * dof
+
+
+def _excitation(model, logs, smoothed, X, rows: _Scaled, cols: _Columns, base, estimate, std_error, model_value,
+                labels):
+    """``(excited, scale, warnings)``: which estimates the logs support (module docstring, "Excitation")."""
+    zero_scale = _scales(model, cols.selected, base)
+    scale = np.maximum.reduce([np.abs(estimate), np.abs(model_value), zero_scale])
+    share = _noise_share(model, logs, smoothed, X, rows.sigma, cols.estimated)
+    precise = std_error <= EXCITATION_RATIO * scale
+    clean = share <= NOISE_SHARE
+    notes = []
+    for k in range(len(estimate)):
+        if not clean[k]:
+            notes.append(f"{labels[k]} is not excited by these logs: position noise makes up {100 * share[k]:.0f} % "
+                         f"of its regressor column, so its estimate {estimate[k]:.4g} (and its standard error) "
+                         "mostly reflect the noise and the controller's reaction to it; add motion of the joints it acts on")
+        elif not precise[k]:
+            notes.append(f"{labels[k]} is not excited by these logs: its standard error {std_error[k]:.3g} is "
+                         f"{100 * std_error[k] / scale[k]:.0f} % of its scale {scale[k]:.3g}; add motion of the joints it acts on")
+    if rows.condition_number > COND_WARN:
+        notes.append(f"condition number {rows.condition_number:.3g} > {COND_WARN:g}: the logs move some parameters' "
+                     "columns together, so their estimates are sensitive to model errors")
+    settings = smoothed[0].settings
+    windows = sum(len(sm.t) for sm in smoothed) / settings.lag
+    if windows < 10:
+        notes.append(f"the logs span only {windows:.1f} lag windows of {settings.lag} samples; "
+                     "the standard errors are rough (use longer logs)")
+    return precise & clean, scale, notes
 
 
 def identify(
@@ -223,143 +391,36 @@ def identify(
     LogError
         For a log file that cannot be read (missing, NaN, non-increasing time).
     """
-    if method not in ("batch", "recursive"):
-        raise IdentificationError(f"method must be 'batch' or 'recursive', got {method!r}")
-    if not (isinstance(forgetting, (int, float)) and 0 < forgetting <= 1):
-        raise IdentificationError(f"forgetting must be in (0, 1], got {forgetting!r}")
-    if method == "batch" and forgetting != 1:
-        raise IdentificationError("forgetting applies to method='recursive' only")
+    _check_method(method, forgetting)
     params = resolve_params(model, params)
     logs, labels = _as_logs(model, logs, log_names)
-    names_all = list(model.param_names)
     theta = np.asarray(model.theta, dtype=float)
     if theta.ndim != 1:
         raise IdentificationError("model: a batched-parameter model cannot be identified; use one parameter set")
-    base = base_parameters(model, params)
-    if base.rank == 0:
-        raise IdentificationError(f"params: none of {list(params)} changes the torque of {model.name!r}")
-    sel = [names_all.index(p) for p in params]
-    est_cols = [sel[k] for k in base.independent]
-    held = [k for k in range(len(names_all)) if k not in sel]
-    notes: list[str] = []  # warnings: the data do not support the estimate well
-    info: list[str] = []  # notes: facts about the parameterisation and the processing
-    if not base.full_rank:
-        dep = [params[k] for k in base.dependent if k not in base.no_effect]
-        if dep:
-            info.append(f"{len(params)} parameters have {base.rank} identifiable combinations (base parameters): "
-                         f"{', '.join(dep)} enter only through others")
-        if base.no_effect:
-            info.append(f"{', '.join(params[k] for k in base.no_effect)} never change the torque and are not estimated")
-    theta_sel_model = theta[sel]
-    model_value = base.values(theta_sel_model)
+    base, info = _base_of(model, params)
+    cols = _columns(model, params, base)
+    model_value = base.values(theta[cols.selected])
     labels_b = tuple(base.labels()) if not base.full_rank else tuple(params[k] for k in base.independent)
+    smoothed, notes, processing = _smooth_logs(logs, labels, cutoff, order)
+    info += processing
 
-    if cutoff is None:
-        cutoff, reason, moving = choose_cutoff(logs, labels)
-        if not moving:
-            notes.append("the positions show no motion above their noise floor (a log at rest?): "
-                         "nothing but gravity can be identified from it")
-    else:
-        reason = "given"
-        cutoff = float(cutoff)
-    smoothed = [smooth(log, cutoff, order=order, name=lab, reason=reason) for log, lab in zip(logs, labels)]
-    settings = smoothed[0].settings
-    if any(s.resampled for s in smoothed):
-        info.append("resampled to a uniform period: " + ", ".join(s.name for s in smoothed if s.resampled))
-    rates = {round(s.settings.fs, 6) for s in smoothed}
-    if len(rates) > 1:
-        info.append(f"logs have different rates {sorted(rates)} Hz; each is filtered at its own")
-
-    blocks = [_rows(model, sm, est_cols, held, theta) for sm in smoothed]
+    blocks = [_rows(model, sm, cols.estimated, cols.held, theta) for sm in smoothed]
     X = np.concatenate([b[0] for b in blocks])  # (N, n, r)
     y = np.concatenate([b[1] for b in blocks])  # (N, n)
-    N, n, r = X.shape
-    if N * n <= r:
-        raise IdentificationError(f"logs: {N * n} torque rows cannot determine {r} parameters")
-    # pass 1: ordinary least squares for the per-joint residual level
-    colrms = np.sqrt(np.mean(X**2, axis=(0, 1)))
-    ref_rms = _reference_rms(model, sel, base)
-    dead = [labels_b[k] for k in range(r) if not colrms[k] > DEAD_COLUMN * ref_rms[k]]
-    if dead:
-        raise IdentificationError(f"logs do not excite {', '.join(dead)} at all (their regressor columns are zero): "
-                                 "the joints they act on do not move")
-    beta0 = np.linalg.lstsq((X / colrms).reshape(-1, r), y.reshape(-1), rcond=None)[0]
-    e0 = y - (X / colrms) @ beta0
-    sigma = np.sqrt(np.mean(e0**2, axis=0))
-    floor = max(float(np.max(sigma)) * 1e-6, 1e-12)
-    sigma = np.maximum(sigma, floor)
-    # pass 2: weighted, column-scaled
-    Xw, yw = X / sigma[:, None], y / sigma
-    c = np.sqrt(np.mean(Xw**2, axis=(0, 1)))
-    Z = Xw / c
-    Zf = Z.reshape(-1, r)
-    s = np.linalg.svd(Zf, compute_uv=False)
-    cond = float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
-    if not s[-1] > RANK_TOL * s[0]:
-        _, _, Vt = np.linalg.svd(Zf, full_matrices=False)
-        v = Vt[-1]
-        involved = [labels_b[k] for k in np.argsort(-np.abs(v)) if abs(v[k]) > 0.1]
-        raise IdentificationError(
-            f"logs do not determine {', '.join(involved)}: the stacked regressor is rank-deficient "
-            f"(condition number {cond:.3g}); excite the joints these parameters act on")
-    weights = np.ones(N)
-    history = history_t = None
-    if method == "batch":
-        beta = np.linalg.lstsq(Zf, yw.reshape(-1), rcond=None)[0]
-    else:
-        weights = forgetting ** np.arange(N - 1, -1, -1, dtype=float)
-        rls = RecursiveLeastSquares(r, forgetting=forgetting, P0=1e6 / N)
-        history = np.empty((N, r))
-        for i in range(N):
-            history[i] = rls.update(Z[i], yw[i])
-        beta = rls.theta.copy()
-        history = history / c
-        history_t = np.concatenate([sm.t for sm in smoothed])
-    e = yw - Z @ beta  # (N, n)
-    A = np.einsum("i,ijk,ijl->kl", weights, Z, Z)
-    scores = weights[:, None] * np.einsum("ijk,ij->ik", Z, e)
-    B = np.zeros((r, r))
-    start = 0
-    for sm in smoothed:
-        stop = start + len(sm.t)
-        B += _hac(scores[start:stop], sm.settings.lag)
-        start = stop
-    Ainv = np.linalg.inv(A)
-    dof = N * n / max(N * n - r, 1)
-    cov = Ainv @ B @ Ainv * dof
-    estimate = beta / c
-    std_error = np.sqrt(np.maximum(np.diag(cov), 0.0)) / c
-
-    # diagnostics
-    zero_scale = _scales(model, sel, base)
-    scale = np.maximum.reduce([np.abs(estimate), np.abs(model_value), zero_scale])
-    share = _noise_share(model, logs, smoothed, X, sigma, est_cols)
-    precise = std_error <= EXCITATION_RATIO * scale
-    clean = share <= NOISE_SHARE
-    excited = precise & clean
-    for k in range(r):
-        if not clean[k]:
-            notes.append(f"{labels_b[k]} is not excited by these logs: position noise makes up {100 * share[k]:.0f} % "
-                         f"of its regressor column, so its estimate {estimate[k]:.4g} (and its standard error) "
-                         "mostly reflect the noise and the controller's reaction to it; add motion of the joints it acts on")
-        elif not precise[k]:
-            notes.append(f"{labels_b[k]} is not excited by these logs: its standard error {std_error[k]:.3g} is "
-                         f"{100 * std_error[k] / scale[k]:.0f} % of its scale {scale[k]:.3g}; add motion of the joints it acts on")
-    if cond > COND_WARN:
-        notes.append(f"condition number {cond:.3g} > {COND_WARN:g}: the logs move some parameters' columns together, "
-                     "so their estimates are sensitive to model errors")
-    windows = sum(len(sm.t) for sm in smoothed) / settings.lag
-    if windows < 10:
-        notes.append(f"the logs span only {windows:.1f} lag windows of {settings.lag} samples; "
-                     "the standard errors are rough (use longer logs)")
-    fits = []
-    for sm, (Xk, yk, known) in zip(smoothed, blocks):
-        fits.append(Fit(sm.name, sm.t, sm.tau, known + Xk @ estimate))
+    rows = _scaled_rows(X, y, _reference_rms(model, cols.selected, base), labels_b)
+    beta, weights, history, history_t = _solve(rows, method, forgetting, smoothed)
+    estimate = beta / rows.scale
+    std_error = np.sqrt(np.maximum(np.diag(_covariance(rows, beta, weights, smoothed)), 0.0)) / rows.scale
+    excited, scale, more = _excitation(model, logs, smoothed, X, rows, cols, base, estimate, std_error, model_value,
+                                       labels_b)
+    notes += more
+    fits = [Fit(sm.name, sm.t, sm.tau, known + Xk @ estimate) for sm, (Xk, _, known) in zip(smoothed, blocks)]
     result = IdentificationResult(
         model=model.name, params=params, names=labels_b, estimate=estimate, std_error=std_error,
-        model_value=model_value, excited=excited, scale=scale, condition_number=cond, base=base, warnings=notes,
-        settings=settings, method=method, forgetting=float(forgetting), fits=fits, joint_sigma=sigma, rows=N,
-        notes=info, history=history, history_t=history_t, held=tuple(names_all[k] for k in held), _model=model,
+        model_value=model_value, excited=excited, scale=scale, condition_number=rows.condition_number, base=base,
+        warnings=notes, settings=smoothed[0].settings, method=method, forgetting=float(forgetting), fits=fits,
+        joint_sigma=rows.sigma, rows=len(X), notes=info, history=history, history_t=history_t,
+        held=tuple(model.param_names[k] for k in cols.held), _model=model,
     )
     if warn:
         for note in notes:
@@ -376,14 +437,11 @@ def predict(result: IdentificationResult, logs, *, log_names=None) -> list[Fit]:
     """
     model = result._model
     logs, labels = _as_logs(model, logs, log_names)
-    names_all = list(model.param_names)
     theta = np.asarray(model.theta, dtype=float)
-    sel = [names_all.index(p) for p in result.params]
-    est_cols = [sel[k] for k in result.base.independent]
-    held = [k for k in range(len(names_all)) if k not in sel]
+    cols = _columns(model, result.params, result.base)
     fits = []
     for log, lab in zip(logs, labels):
         sm = smooth(log, result.settings.cutoff, order=result.settings.order, name=lab, reason=result.settings.reason)
-        Xk, _, known = _rows(model, sm, est_cols, held, theta)
+        Xk, _, known = _rows(model, sm, cols.estimated, cols.held, theta)
         fits.append(Fit(lab, sm.t, sm.tau, known + Xk @ result.estimate))
     return fits
