@@ -402,6 +402,31 @@ def empirical_region(
     projection : (lo, hi), optional
         Box for â of Theorems 4–5 (Remark 2; module docstring); default none.
     """
+    dt, horizon, r_min, r_max = _check_search(theorem, directions, rounds, points, dt, horizon, r_min, r_max, vmax)
+    setup = _setup(model, theorem, K, Kp, Kd, vmax, q_center, direction, omega)
+    make_observer = _observer_factory(model, setup, positive_gain(K, "K", model.n_dof), gamma, projection)
+    dirs = np.random.default_rng(seed).standard_normal((int(directions), setup.dim))
+    dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
+    options = dict(dt=dt, horizon=horizon, tol=tol, window=window, vmax=vmax)
+
+    def run(idx, trial):  # trial: (len(idx), P) norms along the directions idx -> (len(idx), P) converged
+        e0 = (dirs[idx, None, :] * trial[:, :, None]).reshape(-1, setup.dim)
+        ok, speed = _converges(model, setup, make_observer, e0, trial.reshape(-1), **options)
+        return ok.reshape(trial.shape), speed
+
+    grid = np.geomspace(r_min, r_max, int(np.ceil(np.log2(r_max / r_min))) + 1)
+    lo, hi, first, max_speed = _bracket(run, len(dirs), grid)
+    _narrow(run, lo, hi, (first > 0) & (first < len(grid)), int(rounds), int(points))
+    return EmpiricalRegion(
+        theorem=int(theorem), radius=float(lo.min()), per_direction=tuple(float(x) for x in lo),
+        capped=bool(first[np.argmin(lo)] == len(grid)), below_min=bool(np.any(first == 0)),
+        max_speed=max_speed, directions=int(directions), seed=int(seed), dt=dt, horizon=horizon, tol=float(tol),
+        r_min=r_min, r_max=r_max,
+    )
+
+
+def _check_search(theorem, directions, rounds, points, dt, horizon, r_min, r_max, vmax):
+    """The search's options checked: ``(dt, horizon, r_min, r_max)`` as floats."""
     if theorem not in EMPIRICAL_THEOREMS:
         raise ValueError(f"the empirical region is implemented for theorems {EMPIRICAL_THEOREMS}, got {theorem!r}")
     for name, value in (("directions", directions), ("rounds", rounds), ("points", points)):
@@ -413,53 +438,45 @@ def empirical_region(
         raise ValueError(f"r_max must exceed r_min, got {r_min} and {r_max}")
     if vmax is not None and not (np.isfinite(vmax) and vmax >= 0):
         raise ValueError(f"vmax must be finite and >= 0, got {vmax!r}")
-    setup = _setup(model, theorem, K, Kp, Kd, vmax, q_center, direction, omega)
-    K = positive_gain(K, "K", model.n_dof)
-    if theorem in ADAPTIVE_THEOREMS:
+    return dt, horizon, r_min, r_max
+
+
+def _observer_factory(model, setup: _Setup, K, gamma, projection):
+    """``make_observer(a_hat0)``: the theorem's estimator, adaptive (Theorems 4-5) from ``a_hat0`` or the fixed observer."""
+    if setup.theorem in ADAPTIVE_THEOREMS:
         adaptation = ParameterAdaptation(model, DEFAULT_GAMMA if gamma is None else gamma, projection)
-        reference = setup.trajectory if theorem == 5 else None
+        reference = setup.trajectory if setup.theorem == 5 else None
+        return lambda a0: AdaptiveReducedOrder(adaptation, K, "zoh", "euler", reference, a0)
+    fixed = ReducedOrder(model, K, "zoh")
+    return lambda a0: fixed
 
-        def make_observer(a0):
-            return AdaptiveReducedOrder(adaptation, K, "zoh", "euler", reference, a0)
-    else:
-        fixed = ReducedOrder(model, K, "zoh")
 
-        def make_observer(a0):
-            return fixed
-    dirs = np.random.default_rng(seed).standard_normal((int(directions), setup.dim))
-    dirs /= np.linalg.norm(dirs, axis=-1, keepdims=True)
-    options = dict(dt=dt, horizon=horizon, tol=tol, window=window, vmax=vmax)
+def _bracket(run, D: int, grid: np.ndarray):
+    """Every direction on the geometric ``grid``: ``(lo, hi, first, max_speed)``.
 
-    def run(idx, trial):  # trial: (len(idx), P) norms -> (len(idx), P) converged
-        e0 = (dirs[idx, None, :] * trial[:, :, None]).reshape(-1, setup.dim)
-        ok, speed = _converges(model, setup, make_observer, e0, trial.reshape(-1), **options)
-        return ok.reshape(trial.shape), speed
-
-    grid = np.geomspace(r_min, r_max, int(np.ceil(np.log2(r_max / r_min))) + 1)
-    D = len(dirs)
+    ``first`` is the index of the first failing norm per direction (``len(grid)``
+    if none fails), ``lo``/``hi`` the bracket around it (0 below the grid, inf above).
+    """
     ok, max_speed = run(np.arange(D), np.broadcast_to(grid, (D, len(grid))).copy())
     first = np.where(ok.all(axis=1), len(grid), np.argmin(ok, axis=1))
     lo = np.where(first == 0, 0.0, grid[np.maximum(first - 1, 0)])
     hi = np.where(first == len(grid), np.inf, grid[np.minimum(first, len(grid) - 1)])
-    open_ = (first > 0) & (first < len(grid))
-    for _ in range(int(rounds)):
+    return lo, hi, first, max_speed
+
+
+def _narrow(run, lo: np.ndarray, hi: np.ndarray, open_: np.ndarray, rounds: int, points: int) -> None:
+    """Narrow the brackets ``[lo, hi)`` of the ``open_`` directions in place: ``rounds`` rounds of ``points`` trials."""
+    for _ in range(rounds):
         idx = np.flatnonzero(open_)
         if idx.size == 0:
             break
-        frac = np.arange(1, int(points) + 1) / (int(points) + 1)
+        frac = np.arange(1, points + 1) / (points + 1)
         trial = lo[idx, None] + (hi[idx] - lo[idx])[:, None] * frac
         ok, _ = run(idx, trial)
         f = np.where(ok.all(axis=1), points, np.argmin(ok, axis=1))
         new_lo = np.where(f == 0, lo[idx], trial[np.arange(idx.size), np.maximum(f - 1, 0)])
         new_hi = np.where(f == points, hi[idx], trial[np.arange(idx.size), np.minimum(f, points - 1)])
         lo[idx], hi[idx] = new_lo, new_hi
-    per = tuple(float(x) for x in lo)
-    return EmpiricalRegion(
-        theorem=int(theorem), radius=float(lo.min()), per_direction=per,
-        capped=bool(first[np.argmin(lo)] == len(grid)), below_min=bool(np.any(first == 0)),
-        max_speed=max_speed, directions=int(directions), seed=int(seed), dt=dt, horizon=horizon, tol=float(tol),
-        r_min=r_min, r_max=r_max,
-    )
 
 
 __all__ = ["DEFAULT_GAMMA", "EMPIRICAL_THEOREMS", "EmpiricalRegion", "Sinusoid", "TrajectoryDriver", "empirical_region"]
