@@ -481,8 +481,6 @@ def identify_command(
     set_: str = typer.Option(None, "--set", help="--synthesize: true parameter values NAME=VALUE,... (default the model's)."),
 ) -> None:
     """Identify a model's parameters from logs of positions and torques (or synthesize logs to try it on)."""
-    import numpy as np
-
     from .identification import IdentificationError, identify, predict
     from .logs import LogError
 
@@ -490,8 +488,6 @@ def identify_command(
     logs = logs or []
     synth_options = {"--logs": n_logs, "--duration": duration, "--rate": rate, "--sigma-deg": sigma_deg, "--seed": seed, "--set": set_}
     if synthesize:
-        from .identification import write_synthetic_logs
-
         if logs or holdout:
             fail("--synthesize writes logs; give no LOG files (or --holdout) with it")
         if out is None:
@@ -499,20 +495,8 @@ def identify_command(
         for option, value in (("--params", params), ("--cutoff", cutoff), ("--forgetting", forgetting)):
             if value is not None:
                 fail(f"{option} applies to the identification, not to --synthesize")
-        truth = dict(zip(arm.param_names, np.asarray(arm.theta, dtype=float).tolist()))
-        truth.update(_parse_settings(set_, arm))
-        settings = {"n_logs": 2 if n_logs is None else n_logs, "duration": 30.0 if duration is None else duration,
-                    "rate": 250.0 if rate is None else rate, "sigma": float(np.deg2rad(0.0818 if sigma_deg is None else sigma_deg)),
-                    "seed": 0 if seed is None else seed}
-        try:
-            with errors.status("simulating excitation logs", spinner="dots") if not as_json else _nullcontext():
-                paths = write_synthetic_logs(out, arm, theta=[truth[n] for n in arm.param_names], **settings)
-        except (ValueError, FloatingPointError) as exc:
-            fail(str(exc))
-        if as_json:
-            sys.stdout.write(json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
-        else:
-            console.print(f"wrote {len(paths)} logs and truth.json to {out}", highlight=False)
+        _synthesize_excitation(arm, out, as_json, n_logs=n_logs, duration=duration, rate=rate, sigma_deg=sigma_deg,
+                               seed=seed, set_=set_)
         return
     require_logs(logs, synth_options)
     if params is None:
@@ -536,17 +520,50 @@ def identify_command(
     if folder is None and not as_json:
         folder = Path("runs") / f"identify-{arm.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     if folder is not None:
-        from .identification.figures import write_figures
-
-        try:
-            figures = write_figures(result, folder, extra_fits=held_fits)
-            payload["figures"] = [str(p) for p in figures]
-            (folder / "identification.json").write_text(json.dumps(payload, indent=1) + "\n")
-        except OSError as exc:
-            fail(f"{folder}: cannot write the results ({exc.strerror or exc})")
+        _write_identification(result, held_fits, payload, folder)
     if as_json:
         sys.stdout.write(json.dumps(payload) + "\n")
         return
+    _print_identification(arm, result, held_fits)
+    console.print(f"results: {folder}", highlight=False)
+
+
+def _synthesize_excitation(arm, out: Path, as_json: bool, *, n_logs, duration, rate, sigma_deg, seed, set_) -> None:
+    """``rovo identify --synthesize``: excitation logs and truth.json of ``arm`` in ``out``."""
+    import numpy as np
+
+    from .identification import write_synthetic_logs
+
+    truth = dict(zip(arm.param_names, np.asarray(arm.theta, dtype=float).tolist()))
+    truth.update(_parse_settings(set_, arm))
+    settings = {"n_logs": 2 if n_logs is None else n_logs, "duration": 30.0 if duration is None else duration,
+                "rate": 250.0 if rate is None else rate, "sigma": float(np.deg2rad(0.0818 if sigma_deg is None else sigma_deg)),
+                "seed": 0 if seed is None else seed}
+    try:
+        with errors.status("simulating excitation logs", spinner="dots") if not as_json else _nullcontext():
+            paths = write_synthetic_logs(out, arm, theta=[truth[n] for n in arm.param_names], **settings)
+    except (ValueError, FloatingPointError) as exc:
+        fail(str(exc))
+    if as_json:
+        sys.stdout.write(json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
+    else:
+        console.print(f"wrote {len(paths)} logs and truth.json to {out}", highlight=False)
+
+
+def _write_identification(result, held_fits, payload: dict, folder: Path) -> None:
+    """The figures and identification.json of ``rovo identify`` in ``folder`` (their paths added to ``payload``)."""
+    from .identification.figures import write_figures
+
+    try:
+        figures = write_figures(result, folder, extra_fits=held_fits)
+        payload["figures"] = [str(p) for p in figures]
+        (folder / "identification.json").write_text(json.dumps(payload, indent=1) + "\n")
+    except OSError as exc:
+        fail(f"{folder}: cannot write the results ({exc.strerror or exc})")
+
+
+def _print_identification(arm, result, held_fits) -> None:
+    """The table of estimates, the filter, the fits, notes and warnings of ``rovo identify``."""
     table = Table(title=f"{arm.name}: {result.method} least squares on {len(result.fits)} log(s), {result.rows} samples",
                   title_justify="left", box=box.SIMPLE_HEAD)
     for h in ("parameter", "estimate", "std error", "model value", "excited"):
@@ -557,12 +574,10 @@ def identify_command(
     s = result.settings
     console.print(f"  • condition number {result.condition_number:.3g}; filter: zero-phase Butterworth order {s.order} at "
                   f"{s.cutoff:.3g} Hz ({s.reason}); {s.edge} samples dropped at each end", highlight=False)
-    for fit in result.fits:
-        console.print(f"  • fit {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % of the RMS torque", highlight=False)
-    for fit in held_fits:
-        console.print(f"  • held out {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % of the RMS torque", highlight=False)
+    for label, fits in (("fit", result.fits), ("held out", held_fits)):
+        for fit in fits:
+            console.print(f"  • {label} {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % of the RMS torque", highlight=False)
     for note in result.notes:
         console.print(f"  note: {note}", highlight=False)
     for note in result.warnings:
         console.print(f"  [yellow]warning:[/yellow] {note}", highlight=False)
-    console.print(f"results: {folder}", highlight=False)
