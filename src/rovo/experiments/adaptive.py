@@ -133,13 +133,8 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
             + "."
         )
     result.notes = __doc__.split("\n\n", 1)[1]
-    result.figures = [
-        figures.joint_response_spec(f"fig4_{k}_{m}_joint{j + 1}.png", f"Fig. 4.{k}: {label}, joint {j + 1}", m, j,
-                                    f"{label}: joint {j + 1}", tracking=True)
-        for k, (m, label, j) in enumerate(
-            [("observer", "Adaptive observer-controller", 0), ("observer", "Adaptive observer-controller", 1),
-             ("slotine-li", "Slotine-Li", 0), ("slotine-li", "Slotine-Li", 1)], start=1)
-    ] + [
+    result.figures = figures.numbered_joint_responses(
+        4, 1, [("observer", "Adaptive observer-controller"), ("slotine-li", "Slotine-Li")], tracking=True) + [
         FigureSpec("fig4_5_torques.png", "Fig. 4.5: applied torques",
                    lambda r: figures.torques({k: r.traces[k] for k in ("observer", "slotine-li")}, "Applied torques")),
         FigureSpec("fig4_6_payload_estimate.png", "Fig. 4.6: payload estimate â9(t) (dashed: true 1.25 kg)",

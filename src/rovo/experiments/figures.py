@@ -72,6 +72,21 @@ def joint_response_spec(filename: str, caption: str, method: str, joint: int, ti
     return FigureSpec(filename, caption, lambda r: joint_response(r.traces[method], joint, title, tracking=tracking))
 
 
+def numbered_joint_responses(chapter: int, first: int, methods, *, tracking: bool, title_suffix: str = "",
+                             joints: int = 2) -> list[FigureSpec]:
+    """The thesis's Figs. ``chapter.first``, ``chapter.first + 1``, ...: one :func:`joint_response_spec` per method and joint.
+
+    ``methods`` are ``(method, label)`` pairs; each method's joints are numbered
+    in turn, the files named ``fig<chapter>_<number>_<method>_joint<j>.png``.
+    """
+    panels = [(method, label, j) for method, label in methods for j in range(joints)]
+    return [
+        joint_response_spec(f"fig{chapter}_{k}_{method}_joint{j + 1}.png", f"Fig. {chapter}.{k}: {label}, joint {j + 1}",
+                            method, j, f"{label}: joint {j + 1}{title_suffix}", tracking=tracking)
+        for k, (method, label, j) in enumerate(panels, start=first)
+    ]
+
+
 def estimate_error(traces: dict[str, Trace], joint_names=("joint one", "joint two"), title: str = "", seed_index: int = 0):
     """Actual minus estimated velocity per joint, one curve per trace (Figs. 3.9, 3.12)."""
     styles = ("b-", "r-", "g-", "m-")

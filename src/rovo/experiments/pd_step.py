@@ -72,12 +72,7 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
         f"{chat_f[0]:.1f}, {chat_f[1]:.1f} N m with the filtered difference (limit 6.2, 2.5 N m)."
     )
     result.notes = __doc__.split("\n\n", 1)[1]
-    result.figures = [
-        figures.joint_response_spec(f"fig3_{3 + k}_{m}_joint{j + 1}.png", f"Fig. 3.{3 + k}: {label}, joint {j + 1}", m, j,
-                                    f"{label}: joint {j + 1} step response", tracking=False)
-        for k, (m, label, j) in enumerate(
-            [("filtered-pd", "Numerical differentiation + PD", 0), ("filtered-pd", "Numerical differentiation + PD", 1),
-             ("observer-pd", "Observer + PD", 0), ("observer-pd", "Observer + PD", 1)]
-        )
-    ]
+    result.figures = figures.numbered_joint_responses(
+        3, 3, [("filtered-pd", "Numerical differentiation + PD"), ("observer-pd", "Observer + PD")], tracking=False,
+        title_suffix=" step response")
     return result
