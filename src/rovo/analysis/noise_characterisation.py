@@ -490,6 +490,32 @@ class NoiseCharacterisation:
 # --------------------------------------------------------------------------- entry points
 
 
+def _check_ensembles(records, names):
+    """``(records, names, fs)``: every record checked, with one joint count and one rate (their mean, Hz)."""
+    records = list(records)
+    if not records:
+        raise ValueError("records must hold at least one (t, q) record")
+    names = [f"record {i + 1}" for i in range(len(records))] if names is None else [str(n) for n in names]
+    if len(names) != len(records):
+        raise ValueError(f"names must have one entry per record ({len(records)}), got {len(names)}")
+    checked, rates = [], []
+    for (t, q), name in zip(records, names):
+        t, q = _check_record(t, q, name)
+        if checked and q.shape[1] != checked[0][1].shape[1]:
+            raise ValueError(
+                f"{name}: has {q.shape[1]} joint(s) but {names[0]} has {checked[0][1].shape[1]}"
+            )
+        rate = _sampling_rate(t, name)
+        if rates and abs(rate - rates[0]) > RATE_TOLERANCE * rates[0]:
+            raise ValueError(
+                f"{name}: sampling rate {rate:.6g} Hz differs from {rates[0]:.6g} Hz of {names[0]} "
+                f"by more than {RATE_TOLERANCE:.0%}"
+            )
+        checked.append((t, q))
+        rates.append(rate)
+    return checked, names, float(np.mean(rates))
+
+
 def characterise(records, band=None, *, names=None) -> NoiseCharacterisation:
     """Characterise the noise of position records, one ensemble each (method in the module docstring).
 
@@ -516,28 +542,7 @@ def characterise(records, band=None, *, names=None) -> NoiseCharacterisation:
         sampling, rates that differ, different joint counts, band edges out
         of range or not increasing, a band too narrow for the flatness check.
     """
-    records = list(records)
-    if not records:
-        raise ValueError("records must hold at least one (t, q) record")
-    names = [f"record {i + 1}" for i in range(len(records))] if names is None else [str(n) for n in names]
-    if len(names) != len(records):
-        raise ValueError(f"names must have one entry per record ({len(records)}), got {len(names)}")
-    checked, rates = [], []
-    for (t, q), name in zip(records, names):
-        t, q = _check_record(t, q, name)
-        if checked and q.shape[1] != checked[0][1].shape[1]:
-            raise ValueError(
-                f"{name}: has {q.shape[1]} joint(s) but {names[0]} has {checked[0][1].shape[1]}"
-            )
-        rate = _sampling_rate(t, name)
-        if rates and abs(rate - rates[0]) > RATE_TOLERANCE * rates[0]:
-            raise ValueError(
-                f"{name}: sampling rate {rate:.6g} Hz differs from {rates[0]:.6g} Hz of {names[0]} "
-                f"by more than {RATE_TOLERANCE:.0%}"
-            )
-        checked.append((t, q))
-        rates.append(rate)
-    fs = float(np.mean(rates))
+    checked, names, fs = _check_ensembles(records, names)
     lo, hi = _check_band(band, fs)
 
     taps = separation_filter(fs, lo)
