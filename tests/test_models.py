@@ -380,3 +380,46 @@ def test_load_returns_named_model(name):
     model = rovo.models.load(name)
     assert model.name == name
     assert model.n_dof == (1 if name == "servo" else 2)
+
+
+# ----------------------------------------------------------------------------- declared capabilities
+
+
+def test_capabilities_are_declared_not_sniffed():
+    from rovo.models.parameterisation import Parameterised
+
+    for name in rovo.models.REGISTRY:
+        model = rovo.models.load(name)
+        assert model.has_regressor == isinstance(model, Parameterised)
+        assert model.has_kinematics == (name == "puma560-3dof-planar")
+    three = rovo.models.load("puma560-3dof-planar")
+    assert not three.has_regressor
+    with pytest.raises(ValueError, match="no kinematics"):
+        rovo.models.load("puma560-2dof").jacobian_dot(np.zeros(2), np.zeros(2))
+
+
+def test_servo_is_parameterised():
+    servo = rovo.models.load("servo")
+    assert servo.param_names == ("m", "b") and servo.unknown == ()
+    assert servo.parameter_groups == {"all": ("m", "b"), "base": ("m", "b")}
+    heavier = servo.with_theta([2.0, 1.0])
+    assert (heavier.params.m, heavier.params.b) == (2.0, 1.0) and heavier.tau_max == servo.tau_max
+    np.testing.assert_allclose(heavier.regressor([0.0], [3.0], [5.0]) @ heavier.theta, [2.0 * 5.0 + 1.0 * 3.0])
+    with pytest.raises(ValueError, match="theta"):
+        servo.with_theta([1.0, 2.0, 3.0])
+
+
+def test_puma_two_dof_models_are_referenced_at_the_middle_of_the_test_motion():
+    from rovo.observers.reduced_order import STIFF_THRESHOLD, resolve_discretisation
+
+    for name in ("puma560-2dof", "puma560-2dof-payload"):
+        model = rovo.models.load(name)
+        np.testing.assert_array_equal(model.q_reference, np.deg2rad([45.0, 60.0]))
+        np.testing.assert_array_equal(model.with_theta(model.theta).q_reference, model.q_reference)
+        # the rate at the new reference is within 5 % of that at q = 0, far below the stiff rule at the thesis's periods
+        rate_zero = np.max(np.abs(np.linalg.eigvals(np.linalg.solve(model.H(np.zeros(2)), model.F))))
+        assert model.damping_rate == pytest.approx(rate_zero, rel=0.05)
+        for dt in (0.0025, 0.004, 0.01):
+            assert model.damping_rate * dt < STIFF_THRESHOLD
+            assert resolve_discretisation("auto", model.damping_rate, dt) == "zoh"
+    assert np.all(rovo.models.load("two-link-point-mass").q_reference == 0)

@@ -427,53 +427,21 @@ def stability(
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
 ) -> None:
     """Gain condition and region of attraction of Theorems 1-6, optionally against simulation (1-5)."""
-    import dataclasses
-
     from . import models
-    from .analysis import stability as st
+    from .analysis.stability_study import check_inputs, evaluate, with_empirical
 
+    labels = {"theorem": "--theorem", "K": "--K", "Kp": "--Kp", "Kd": "--Kd", "vmax": "--vmax", "gamma": "--gamma",
+              "beta": "--beta", "empirical": "--empirical"}  # the study's messages name these options
+    gains = {option: parse_floats(text, option) for option, text in (("--K", K), ("--Kp", K_p), ("--Kd", K_d), ("--gamma", gamma))}
     try:
         arm = models.load(model)
-    except ValueError as exc:
-        fail(str(exc))
-    if theorem not in st.THEOREMS:
-        fail(f"--theorem must be one of {', '.join(map(str, st.THEOREMS))}, got {theorem}")
-    n = arm.n_dof
-    gains = {}
-    for option, text in (("--K", K), ("--Kp", K_p), ("--Kd", K_d), ("--gamma", gamma)):
-        values = parse_floats(text, option)
-        if values is None:
-            continue
-        if option != "--gamma" and len(values) not in (1, n):
-            fail(f"{option} must have {'1 value' if n == 1 else f'1 or {n} values'} (one per joint of {model}), got {len(values)}")
-        if not all(v > 0 and v < float("inf") for v in values):
-            fail(f"{option} must be positive and finite, got {text}")
-        gains[option] = values
-    names = {"Kp": "--Kp", "Kd": "--Kd", "vmax": "--vmax"}
-    missing = [names[k] for k in st.NEEDS.get(theorem, ()) if {"Kp": K_p, "Kd": K_d, "vmax": vmax}[k] is None]
-    if missing:
-        fail(f"theorem {theorem} needs {' and '.join(missing)}")
-    if empirical and theorem not in (1, 2, 3, 4, 5):
-        fail("--empirical is implemented for theorems 1-5 only (rovo.analysis.region does not simulate the force loop of theorem 6)")
-    if vmax is not None and not (0 <= vmax < float("inf")):
-        fail(f"--vmax must be finite and >= 0, got {vmax}")
-    if beta is not None and not (0 < beta < float("inf")):
-        fail(f"--beta must be finite and > 0, got {beta}")
-    try:
-        result = st.analyse(
-            arm, theorem, gains["--K"], gains.get("--Kp"), gains.get("--Kd"), vmax=vmax, gamma=gains.get("--gamma"),
-            beta=beta, unequal_kd="error" if strict_kd else "diagonal",
-            constants="printed" if printed_constants else "derived", empirical=False,
-        )
+        inputs = check_inputs(arm, theorem, gains["--K"], gains["--Kp"], gains["--Kd"], vmax=vmax, gamma=gains["--gamma"],
+                              beta=beta, unequal_kd="error" if strict_kd else "diagonal", empirical=empirical,
+                              labels=labels)
+        result = evaluate(arm, inputs, constants="printed" if printed_constants else "derived")
         if empirical:
-            from .analysis.region import empirical_region
-
             with errors.status("simulating the region of attraction", spinner="dots") if not as_json else _nullcontext():
-                region = empirical_region(
-                    arm, theorem, result.K, result.Kp, result.Kd, vmax=vmax, directions=directions, seed=seed,
-                    dt=dt, horizon=horizon, r_max=r_max, **({"gamma": result.gamma} if theorem in (4, 5) else {}),
-                )
-            result = dataclasses.replace(result, empirical=region)
+                result = with_empirical(result, arm, directions=directions, seed=seed, dt=dt, horizon=horizon, r_max=r_max)
     except (ValueError, FloatingPointError) as exc:
         fail(str(exc))
     if as_json:
@@ -562,7 +530,7 @@ def tune(
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
 ) -> None:
     """Tune a method's gains under the torque-chatter limit (Optuna, one batched run of all seeds per trial)."""
-    from .tuning import get_problem
+    from .experiments.tunable import get_problem
     from .tuning import tune as run_study
     from .tuning.report import write_tuning
 
@@ -637,8 +605,6 @@ def identify_command(
     joints: str = typer.Option(None, "--joints", help="Bags: the joint names to read, in the model's order (default the URDF's)."),
 ) -> None:
     """Identify a model's parameters from logs of positions and torques (or synthesize logs to try it on)."""
-    import numpy as np
-
     from .identification import IdentificationError, identify, predict
     from .logs import LogError
     from .models import with_friction_offset
@@ -647,8 +613,6 @@ def identify_command(
     logs = logs or []
     synth_options = {"--logs": n_logs, "--duration": duration, "--rate": rate, "--sigma-deg": sigma_deg, "--seed": seed, "--set": set_}
     if synthesize:
-        from .identification import write_synthetic_logs
-
         if logs or holdout:
             fail("--synthesize writes logs; give no LOG files (or --holdout) with it")
         if out is None:
@@ -656,20 +620,8 @@ def identify_command(
         for option, value in (("--params", params), ("--cutoff", cutoff), ("--forgetting", forgetting)):
             if value is not None:
                 fail(f"{option} applies to the identification, not to --synthesize")
-        truth = dict(zip(arm.param_names, np.asarray(arm.theta, dtype=float).tolist()))
-        truth.update(_parse_settings(set_, arm))
-        settings = {"n_logs": 2 if n_logs is None else n_logs, "duration": 30.0 if duration is None else duration,
-                    "rate": 250.0 if rate is None else rate, "sigma": float(np.deg2rad(0.0818 if sigma_deg is None else sigma_deg)),
-                    "seed": 0 if seed is None else seed}
-        try:
-            with errors.status("simulating excitation logs", spinner="dots") if not as_json else _nullcontext():
-                paths = write_synthetic_logs(out, arm, theta=[truth[n] for n in arm.param_names], **settings)
-        except (ValueError, FloatingPointError) as exc:
-            fail(str(exc))
-        if as_json:
-            sys.stdout.write(json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
-        else:
-            console.print(f"wrote {len(paths)} logs and truth.json to {out}", highlight=False)
+        _synthesize_excitation(arm, out, as_json, n_logs=n_logs, duration=duration, rate=rate, sigma_deg=sigma_deg,
+                               seed=seed, set_=set_)
         return
     require_logs(logs, synth_options)
     if params is None:
@@ -695,19 +647,53 @@ def identify_command(
     if folder is None and not as_json:
         folder = Path("runs") / f"identify-{arm.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     if folder is not None:
-        from .identification.figures import write_figures
-        from .identification.model_file import write_model_file
-
-        try:
-            figures = write_figures(result, folder, extra_fits=held_fits)
-            payload["figures"] = [str(p) for p in figures]
-            payload["model_file"] = str(write_model_file(result, folder))
-            (folder / "identification.json").write_text(json.dumps(payload, indent=1) + "\n")
-        except (OSError, LogError) as exc:
-            fail(f"{folder}: cannot write the results ({getattr(exc, 'strerror', None) or exc})")
+        _write_identification(result, held_fits, payload, folder)
     if as_json:
         sys.stdout.write(json.dumps(payload) + "\n")
         return
+    _print_identification(arm, result, held_fits)
+    console.print(f"results: {folder}", highlight=False)
+
+
+def _synthesize_excitation(arm, out: Path, as_json: bool, *, n_logs, duration, rate, sigma_deg, seed, set_) -> None:
+    """``rovo identify --synthesize``: excitation logs and truth.json of ``arm`` in ``out``."""
+    import numpy as np
+
+    from .identification import write_synthetic_logs
+
+    truth = dict(zip(arm.param_names, np.asarray(arm.theta, dtype=float).tolist()))
+    truth.update(_parse_settings(set_, arm))
+    settings = {"n_logs": 2 if n_logs is None else n_logs, "duration": 30.0 if duration is None else duration,
+                "rate": 250.0 if rate is None else rate, "sigma": float(np.deg2rad(0.0818 if sigma_deg is None else sigma_deg)),
+                "seed": 0 if seed is None else seed}
+    try:
+        with errors.status("simulating excitation logs", spinner="dots") if not as_json else _nullcontext():
+            paths = write_synthetic_logs(out, arm, theta=[truth[n] for n in arm.param_names], **settings)
+    except (ValueError, FloatingPointError) as exc:
+        fail(str(exc))
+    if as_json:
+        sys.stdout.write(json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
+    else:
+        console.print(f"wrote {len(paths)} logs and truth.json to {out}", highlight=False)
+
+
+def _write_identification(result, held_fits, payload: dict, folder: Path) -> None:
+    """The figures, model.json and identification.json of ``rovo identify`` in ``folder`` (their paths added to ``payload``)."""
+    from .identification.figures import write_figures
+    from .identification.model_file import write_model_file
+    from .logs import LogError
+
+    try:
+        figures = write_figures(result, folder, extra_fits=held_fits)
+        payload["figures"] = [str(p) for p in figures]
+        payload["model_file"] = str(write_model_file(result, folder))
+        (folder / "identification.json").write_text(json.dumps(payload, indent=1) + "\n")
+    except (OSError, LogError) as exc:
+        fail(f"{folder}: cannot write the results ({getattr(exc, 'strerror', None) or exc})")
+
+
+def _print_identification(arm, result, held_fits) -> None:
+    """The table of estimates, the filter, the fits, notes and warnings of ``rovo identify``."""
     table = Table(title=f"{arm.name}: {result.method} least squares on {len(result.fits)} log(s), {result.rows} samples",
                   title_justify="left", box=box.SIMPLE_HEAD)
     for h in ("parameter", "estimate", "std error", "model value", "excited"):
@@ -718,10 +704,9 @@ def identify_command(
     s = result.settings
     console.print(f"  • condition number {result.condition_number:.3g}; filter: zero-phase Butterworth order {s.order} at "
                   f"{s.cutoff:.3g} Hz ({s.reason}); {s.edge} samples dropped at each end", highlight=False)
-    for fit in result.fits:
-        console.print(f"  • fit {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % of the RMS torque", highlight=False)
-    for fit in held_fits:
-        console.print(f"  • held out {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % of the RMS torque", highlight=False)
+    for label, fits in (("fit", result.fits), ("held out", held_fits)):
+        for fit in fits:
+            console.print(f"  • {label} {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % of the RMS torque", highlight=False)
     for note in result.notes:
         console.print(f"  note: {note}", highlight=False)
     for note in result.warnings:

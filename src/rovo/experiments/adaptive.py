@@ -39,6 +39,7 @@ from .chapter3 import DT, deg, noisy_sensor
 from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
 NAME = "adaptive"
+MODEL = "puma560-2dof-payload"  # 4.4.1, the payload mass unknown
 TITLE = "Adaptive observer-controller vs. Slotine-Li with an unknown payload (4.4)"
 DURATION_S = 6.0
 SET_POINT_PERIOD_S = 0.012
@@ -98,7 +99,7 @@ GAINS = {
 
 def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
     """One method of the study with the given gains (keys as in ``GAINS``), over ``seeds`` as one batch."""
-    model, trajectory = load("puma560-2dof-payload"), quintic_test_trajectory()
+    model, trajectory = load(MODEL), quintic_test_trajectory()
     held = HeldSetPoints(trajectory, SET_POINT_PERIOD_S)
     law = AdaptiveTracking(model, gains["K_p"], gains["K_d"])
     if method.startswith("observer"):
@@ -115,7 +116,7 @@ def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
 
 def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
     """Table 4.1's metrics of one method's batch."""
-    return adaptive_metrics(trace, load("puma560-2dof-payload"))
+    return adaptive_metrics(trace, load(MODEL))
 
 
 def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
@@ -132,13 +133,8 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
             + "."
         )
     result.notes = __doc__.split("\n\n", 1)[1]
-    result.figures = [
-        figures.joint_response_spec(f"fig4_{k}_{m}_joint{j + 1}.png", f"Fig. 4.{k}: {label}, joint {j + 1}", m, j,
-                                    f"{label}: joint {j + 1}", tracking=True)
-        for k, (m, label, j) in enumerate(
-            [("observer", "Adaptive observer-controller", 0), ("observer", "Adaptive observer-controller", 1),
-             ("slotine-li", "Slotine-Li", 0), ("slotine-li", "Slotine-Li", 1)], start=1)
-    ] + [
+    result.figures = figures.numbered_joint_responses(
+        4, 1, [("observer", "Adaptive observer-controller"), ("slotine-li", "Slotine-Li")], tracking=True) + [
         FigureSpec("fig4_5_torques.png", "Fig. 4.5: applied torques",
                    lambda r: figures.torques({k: r.traces[k] for k in ("observer", "slotine-li")}, "Applied torques")),
         FigureSpec("fig4_6_payload_estimate.png", "Fig. 4.6: payload estimate â9(t) (dashed: true 1.25 kg)",

@@ -17,11 +17,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..control import PDGravity
+from ..models import load
 from ..observers import FilteredDifference, ReducedOrder
 from ..trajectories import Step
 from . import figures
 from ..sim import Trace, simulate
-from .chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, step_study_metrics
+from .chapter3 import DT, MODEL, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, step_study_metrics
 from .result import ExperimentResult, nan_where_diverged
 
 NAME = "pd-step"
@@ -38,7 +39,7 @@ GAINS = {
 
 def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
     """One loop of the study with the given gains (keys as in ``GAINS``), over ``seeds`` as one batch."""
-    model = puma()
+    model = load(MODEL)
     law = PDGravity(model, gains["K_p"], gains["K_d"])
     if method == "filtered-pd":
         estimator, v_hat0 = FilteredDifference(model.n_dof, gains["K_f"]), None
@@ -71,12 +72,7 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
         f"{chat_f[0]:.1f}, {chat_f[1]:.1f} N m with the filtered difference (limit 6.2, 2.5 N m)."
     )
     result.notes = __doc__.split("\n\n", 1)[1]
-    result.figures = [
-        figures.joint_response_spec(f"fig3_{3 + k}_{m}_joint{j + 1}.png", f"Fig. 3.{3 + k}: {label}, joint {j + 1}", m, j,
-                                    f"{label}: joint {j + 1} step response", tracking=False)
-        for k, (m, label, j) in enumerate(
-            [("filtered-pd", "Numerical differentiation + PD", 0), ("filtered-pd", "Numerical differentiation + PD", 1),
-             ("observer-pd", "Observer + PD", 0), ("observer-pd", "Observer + PD", 1)]
-        )
-    ]
+    result.figures = figures.numbered_joint_responses(
+        3, 3, [("filtered-pd", "Numerical differentiation + PD"), ("observer-pd", "Observer + PD")], tracking=False,
+        title_suffix=" step response")
     return result

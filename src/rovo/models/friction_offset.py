@@ -116,6 +116,20 @@ class FrictionOffset(ArmModel):
 
     # -- parameters -----------------------------------------------------------------
     @property
+    def has_regressor(self) -> bool:
+        """The added columns join the nominal model's regressor, if it has one."""
+        return self.nominal.has_regressor
+
+    @property
+    def parameter_groups(self) -> dict[str, tuple[str, ...]]:
+        """The nominal model's groups, with the added parameters in ``all`` and ``base`` and as ``coulomb``, ``offset``."""
+        groups = dict(self.nominal.parameter_groups)
+        added = tuple(self.coulomb_names) + tuple(self.offset_names)
+        groups.update(all=tuple(self.param_names), base=tuple(groups["base"]) + tuple(n for n in added if n not in groups["base"]),
+                      coulomb=tuple(self.coulomb_names), offset=tuple(self.offset_names))
+        return groups
+
+    @property
     def param_names(self) -> tuple[str, ...]:
         """The nominal model's parameters, then the Coulomb levels (if added here), then the offsets."""
         extra = self.coulomb_names if self.own_coulomb else ()

@@ -28,6 +28,7 @@ import math
 
 import numpy as np
 
+from .._checks import finite_array
 from .base import ArmModel
 from .parameterisation import LinearParameterisation, Parameterised
 
@@ -156,11 +157,14 @@ class PlanarTwoLink(Parameterised, ArmModel):
     theta : array_like, optional
         Parameter values to use instead of the nominal ones (e.g. an adaptive
         estimate); may be batched, ``(..., p)``.
+    q_reference : array_like, shape (2,), optional
+        The arm's representative configuration (rad), default 0
+        (:attr:`~rovo.models.base.ArmModel.q_reference`).
     """
 
     n_dof = 2
 
-    def __init__(self, name: str, parameterisation: LinearParameterisation, tau_max, theta=None):
+    def __init__(self, name: str, parameterisation: LinearParameterisation, tau_max, theta=None, q_reference=None):
         if parameterisation.matrix.shape[0] != len(COEFFICIENTS):
             raise ValueError(f"parameterisation must map to {len(COEFFICIENTS)} coefficients {COEFFICIENTS}")
         self.name = name
@@ -169,11 +173,17 @@ class PlanarTwoLink(Parameterised, ArmModel):
         self._c = tuple(np.moveaxis(parameterisation.coefficients(self.theta), -1, 0))
         self._c_point = tuple(float(x) for x in self._c) if self.theta.ndim == 1 else None
         self._tau_max = np.asarray(tau_max, dtype=float)
+        self._q_reference = np.zeros(2) if q_reference is None else finite_array(q_reference, "q_reference", shape=(2,))
 
     # -- parameters -----------------------------------------------------------------
     def with_theta(self, theta) -> "PlanarTwoLink":
         """The same arm with parameters ``theta`` (shape ``(p,)`` or batched ``(..., p)``)."""
-        return PlanarTwoLink(self.name, self.parameterisation, self._tau_max, theta)
+        return PlanarTwoLink(self.name, self.parameterisation, self._tau_max, theta, self._q_reference)
+
+    @property
+    def q_reference(self) -> np.ndarray:
+        """The configuration given at construction (rad), default 0."""
+        return self._q_reference
 
     @property
     def coefficients(self) -> dict[str, np.ndarray]:
@@ -288,7 +298,7 @@ class PlanarTwoLink(Parameterised, ArmModel):
                                           float(tau[1]), float(e[0]), float(e[1]), math.cos, math.sin)
         return (np.array(p[:2]),) + tuple(np.array(((p[k], p[k + 1]), (p[k + 2], p[k + 3]))) for k in (2, 6, 10))
 
-    # -- regressor (Property 5) -----------------------------------------------------
+    # -- regressor (Property 5; regressor and split_regressor from Parameterised) ---
     def coefficient_regressor(self, q, x, a, xi=None):
         r"""Regressor in the eight coefficients: :math:`Y_c c = H a + C(q,x)\xi + F\xi + g`.
 
@@ -300,16 +310,3 @@ class PlanarTwoLink(Parameterised, ArmModel):
                                  xi[..., 1], np.cos, np.sin)
         shape = np.broadcast_shapes(q[..., 0].shape, a[..., 0].shape, x[..., 0].shape, xi[..., 0].shape)
         return np.stack([np.stack([np.broadcast_to(e, shape) for e in row], -1) for row in rows], -2)
-
-    def regressor(self, q, x, a, xi=None):
-        r"""Regressor (2.14) in the model's parameters: :math:`Y\theta = Ha + C(q,x)\xi + F\xi + g`.
-
-        Shape ``(..., 2, p)``; ``xi`` defaults to ``x`` (form 2.14a).
-        """
-        return self.coefficient_regressor(q, x, a, xi) @ self.parameterisation.matrix
-
-    def split_regressor(self, q, x, a, xi=None):
-        """The regressor split into known and unknown columns, ``(Y_k, Y_u)`` (2.2)."""
-        Y = self.regressor(q, x, a, xi)
-        p = self.parameterisation
-        return Y[..., p.known_index], Y[..., p.unknown_index]
