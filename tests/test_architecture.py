@@ -90,7 +90,7 @@ def test_the_parser_sees_every_kind_of_import():
     # relative, absolute, inside a function: one of each is known to be in the package
     assert "rovo.identification.selection" in GRAPH["rovo.identification.recursive"]
     assert "rovo.models.urdf.model" in GRAPH["rovo.models.urdf.loading"]
-    assert "rovo.models.urdf" in GRAPH["rovo.models"]  # the lazy import of from_urdf
+    assert "rovo.models.urdf" in GRAPH["rovo.models.catalogue"]  # the lazy import of from_urdf
     assert len(MODULES) > 80
 
 

@@ -12,10 +12,8 @@ model (``rovo identify --out DIR``): ``load_identified("DIR/model.json")``
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from os import PathLike
-
 from .base import ArmModel
+from .catalogue import REGISTRY, from_urdf, load
 from .friction_offset import FrictionOffset, with_friction_offset
 from .identified import load_identified
 from .parameterisation import LinearParameterisation
@@ -25,42 +23,6 @@ from .puma560_3dof import Puma560ThreeDof, Puma560ThreeDofParams
 from .puma560_payload import Puma560PayloadParams, puma560_payload
 from .servo import LinearServo, ServoParams
 from .two_link_point_mass import TwoLinkPointMassParams, two_link_point_mass
-
-REGISTRY: dict[str, Callable[[], ArmModel]] = {
-    "puma560-2dof": puma560_2dof,
-    "puma560-2dof-payload": puma560_payload,
-    "puma560-3dof-planar": Puma560ThreeDof,
-    "two-link-point-mass": two_link_point_mass,
-    "servo": LinearServo,
-}
-
-
-def load(name: str) -> ArmModel:
-    """Return the model registered under ``name`` with its thesis parameters.
-
-    ``name`` may also be the path of a URDF file (ending in ``.urdf``): the
-    arm is then loaded by :func:`from_urdf` with the file's own damping.
-
-    Raises
-    ------
-    ValueError
-        If ``name`` is not a registered model; the message lists the names.
-    """
-    if isinstance(name, (str, PathLike)) and str(name).lower().endswith(".urdf"):
-        from .urdf import from_urdf
-
-        return from_urdf(name)
-    if not isinstance(name, str) or name not in REGISTRY:
-        raise ValueError(f"model must be one of {sorted(REGISTRY)} or a path to a .urdf file, got {name!r}")
-    return REGISTRY[name]()
-
-
-def from_urdf(path, **options) -> ArmModel:
-    """A URDF arm through Pinocchio: :func:`rovo.models.urdf.from_urdf` (needs the ``urdf`` extra)."""
-    from .urdf import from_urdf as _from_urdf
-
-    return _from_urdf(path, **options)
-
 
 __all__ = [
     "ArmModel",

@@ -46,7 +46,7 @@ def nominal_source(model: ArmModel) -> dict:
     ValueError
         For a model that is neither a built-in one nor loaded from a URDF file.
     """
-    from . import REGISTRY
+    from .catalogue import REGISTRY
 
     model = model.nominal if isinstance(model, FrictionOffset) else model
     if hasattr(model, "source") and hasattr(model, "joint_names"):  # a URDF model
@@ -63,7 +63,7 @@ def nominal_source(model: ArmModel) -> dict:
 
 def build_nominal(source: dict, where: str = "model.json") -> ArmModel:
     """The nominal model described by :func:`nominal_source`'s ``source``."""
-    from . import from_urdf, load
+    from .catalogue import from_urdf, load
 
     if "model" in source:
         return load(source["model"])
