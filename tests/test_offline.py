@@ -244,7 +244,7 @@ def test_failed_write_leaves_no_partial_file(tmp_path, monkeypatch):
     def broken_replace(src, dst):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(rovo.logs.os, "replace", broken_replace)
+    monkeypatch.setattr(rovo.atomic.os, "replace", broken_replace)
     with pytest.raises(LogError, match="v.csv: cannot write"):
         write_velocities(path, np.arange(5.0), np.ones((5, 2)))
     assert path.read_text() == "previous\n"

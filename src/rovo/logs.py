@@ -23,21 +23,21 @@ Choices the thesis leaves open, made here:
 
 Every problem with a file raises :class:`LogError` (a ``ValueError``) with a
 one-line message that starts with the file's path. Files are written
-atomically: the text goes to a temporary file in the target's directory,
-which then replaces the target (``os.replace``), so an error never leaves a
-half-written file behind.
+atomically (:mod:`rovo.atomic`): the text goes to a temporary file in the
+target's directory, which then replaces the target (``os.replace``), so an
+error never leaves a half-written file behind.
 """
 
 from __future__ import annotations
 
 import csv
-import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from . import atomic
 
 __all__ = ["Log", "LogError", "read_log", "read_velocities", "write_log", "write_velocities"]
 
@@ -280,39 +280,13 @@ def format_rows(t: np.ndarray, columns: np.ndarray) -> str:
 
 
 def write_atomic(path, text: str) -> None:
-    path = Path(path)
-    directory = path.parent
-    if not directory.is_dir():
-        raise LogError(f"{path}: cannot write: directory {str(directory)!r} does not exist")
-    if path.is_dir():
-        raise LogError(f"{path}: cannot write: it is a directory")
+    """Write ``text`` to ``path`` atomically (:func:`rovo.atomic.atomic_file`); ``LogError`` if it cannot."""
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+        atomic.write_text(path, text)
+    except atomic.OutputError as exc:
+        raise LogError(str(exc)) from None
     except OSError as exc:
-        raise LogError(f"{path}: cannot write to {str(directory)!r} ({exc.strerror or exc})") from None
-    try:
-        with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        # mkstemp makes the file private (0600); give it the mode a plain
-        # open() would have: that of the file it replaces, else 0666 & ~umask.
-        try:
-            mode = path.stat().st_mode & 0o7777
-        except OSError:
-            umask = os.umask(0)
-            os.umask(umask)
-            mode = 0o666 & ~umask
-        os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(exc, OSError):
-            raise LogError(f"{path}: cannot write ({exc.strerror or exc})") from exc
-        raise
+        raise LogError(f"{path}: cannot write ({exc.strerror or exc})") from exc
 
 
 def prepare_directory(out_dir) -> Path:

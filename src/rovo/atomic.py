@@ -1,0 +1,400 @@
+"""Outputs that are complete or absent: atomic files and folders, and the paths rovo refuses to write.
+
+Every file and folder rovo writes is built under a hidden temporary name
+beside its target, ``.NAME.<pid>.<random>.tmp``, and renamed onto the target
+only when it is complete:
+
+* :func:`atomic_file` yields the temporary path of a file; on success it
+  replaces the target with ``os.replace`` (one rename: a reader sees the old
+  file or the new one, never part of either);
+* :func:`atomic_directory` yields the temporary path of a folder; on success
+  it writes the marker file :data:`MARKER` into it and renames it onto the
+  target. An existing target folder is moved aside, the new one renamed in
+  its place and the old one removed; SIGINT and SIGTERM are held back during
+  the two renames, so an interrupt leaves the old folder or the new one.
+  Only a folder that is empty or holds the marker (one rovo wrote this way)
+  is replaced; any other is refused.
+
+If the writer fails or is interrupted (``KeyboardInterrupt``, or SIGTERM
+turned into one by :mod:`rovo.interrupts`), the temporary is removed. After a
+SIGKILL it stays behind; the next write of the same target removes it (a
+temporary is stale once the process whose id it carries has ended), see
+:func:`remove_stale`.
+
+:func:`check_output_path` is the command line's policy, applied before a
+command starts work: an output that is one of the command's inputs (by path,
+through ``..``, a symbolic link or a hard link) or, for a folder, contains one
+is refused; so is a symbolic link given as the output and an existing
+read-only output, unless ``force`` (which then replaces the link itself,
+never its target, and the read-only file, keeping its mode).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import glob
+import os
+import re
+import shutil
+import signal
+import stat
+import tempfile
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+
+__all__ = [
+    "MARKER",
+    "OutputError",
+    "atomic_directory",
+    "atomic_file",
+    "check_not_input",
+    "check_output_path",
+    "remove_stale",
+    "save_figure",
+    "write_text",
+]
+
+#: File that marks a folder written completely by :func:`atomic_directory`.
+MARKER = ".rovo-complete"
+
+_TEMPORARY = re.compile(r"(?:(\d+)\.)?\w+\.tmp")  # what follows ".NAME." in a temporary's name
+
+
+class OutputError(ValueError):
+    """An output path that rovo refuses to write, or cannot write; the message starts with the path."""
+
+
+# ----------------------------------------------------------------------------- temporaries
+
+
+def _prefix(target: Path) -> str:
+    return f".{target.name}.{os.getpid()}."
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    except OverflowError:
+        return False
+    return True
+
+
+def _remove(path: Path) -> None:
+    """Remove a file or folder tree; nothing if it is gone. Read-only entries are made writable first."""
+
+    def writable_then_retry(function, name, _exc_info):
+        parent = os.path.dirname(name)
+        os.chmod(parent, stat.S_IMODE(os.lstat(parent).st_mode) | stat.S_IRWXU)
+        function(name)
+
+    try:
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path, onerror=writable_then_retry)
+        else:
+            path.unlink()
+    except FileNotFoundError:
+        pass
+
+
+def remove_stale(target) -> list[Path]:
+    """Remove the temporaries of ``target`` left by writers that have ended (e.g. after a SIGKILL).
+
+    Parameters
+    ----------
+    target : str or os.PathLike
+        The file or folder whose temporaries ``.NAME.<pid>.<random>.tmp``
+        beside it are looked for.
+
+    Returns
+    -------
+    list of Path
+        The temporaries removed. Those of a writer that is still running
+        (its process id is alive) are left alone.
+    """
+    target = Path(target)
+    head = f".{target.name}."
+    removed = []
+    for name in glob.glob(glob.escape(str(target.parent / head)) + "*.tmp"):
+        tmp = Path(name)
+        match = _TEMPORARY.fullmatch(tmp.name[len(head):])
+        if match is None:  # a temporary of another target whose name starts with this one's
+            continue
+        pid = match.group(1)
+        if pid is None or not _process_alive(int(pid)):
+            _remove(tmp)
+            removed.append(tmp)
+    return removed
+
+
+def _default_mode(directory: bool) -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return (0o777 if directory else 0o666) & ~umask
+
+
+def _write_error(path: Path, exc: OSError) -> OutputError:
+    return OutputError(f"{path}: cannot write ({exc.strerror or exc})")
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM back (delivered on exit) where the platform allows it."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not on POSIX
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+# ----------------------------------------------------------------------------- files
+
+
+@contextlib.contextmanager
+def atomic_file(path) -> Iterator[Path]:
+    """Write a file under a temporary name and rename it onto ``path`` when the block succeeds.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target. Its folder must exist. An existing file is replaced (the
+        new file keeps its mode); a symbolic link is replaced by the file,
+        its target is not touched.
+
+    Yields
+    ------
+    Path
+        The temporary file (created empty) to write; write it by path (a
+        writer that picks the format from the extension must be told it).
+
+    Raises
+    ------
+    OutputError
+        If ``path`` is a folder, its folder does not exist, or the temporary
+        cannot be created or renamed (nothing is left behind).
+    """
+    path = Path(path)
+    parent = path.parent
+    if path.is_dir() and not path.is_symlink():
+        raise OutputError(f"{path}: cannot write: it is a directory")
+    if not parent.is_dir():
+        raise OutputError(f"{path}: cannot write: directory {str(parent)!r} does not exist")
+    remove_stale(path)
+    try:
+        fd, name = tempfile.mkstemp(prefix=_prefix(path), suffix=".tmp", dir=parent)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write to {str(parent)!r} ({exc.strerror or exc})") from None
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        try:
+            with open(tmp, "rb+") as f:
+                os.fsync(f.fileno())
+            old = path.lstat() if os.path.lexists(path) else None
+            keep = old is not None and stat.S_ISREG(old.st_mode)
+            os.chmod(tmp, stat.S_IMODE(old.st_mode) if keep else _default_mode(directory=False))
+            os.replace(tmp, path)
+        except OSError as exc:
+            raise _write_error(path, exc) from exc
+    except BaseException:
+        _remove(tmp)
+        raise
+
+
+def write_text(path, text: str) -> None:
+    """Write ``text`` (UTF-8, newlines as given) to ``path`` atomically (:func:`atomic_file`)."""
+    with atomic_file(path) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+
+
+def save_figure(fig, path, **kwargs) -> Path:
+    """Save a Matplotlib figure to ``path`` atomically, in the format of its extension; returns ``path``."""
+    path = Path(path)
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", **kwargs)
+    return path
+
+
+# ----------------------------------------------------------------------------- folders
+
+
+def _replaceable(folder: Path) -> bool:
+    """An existing folder rovo may replace: empty, or written by :func:`atomic_directory`."""
+    entries = os.listdir(folder)
+    return not entries or MARKER in entries
+
+
+def _refuse_folder(path: Path) -> None:
+    """Raise if the existing ``path`` cannot be replaced by a folder."""
+    if path.is_symlink():
+        return  # the link itself is replaced
+    if not path.is_dir():
+        raise OutputError(f"{path}: exists and is not a directory")
+    if not _replaceable(path):
+        raise OutputError(
+            f"{path}: is a folder that rovo did not write (not empty, no {MARKER}); "
+            "refusing to replace it: choose another folder or remove this one"
+        )
+
+
+def _move_into_place(build: Path, path: Path) -> None:
+    with _signals_held():
+        if path.is_symlink():
+            path.unlink()
+        if not os.path.lexists(path):
+            os.rename(build, path)
+            return
+        _refuse_folder(path)
+        aside = Path(tempfile.mkdtemp(prefix=_prefix(path), suffix=".tmp", dir=path.parent))
+        os.rename(path, aside)
+        try:
+            os.rename(build, path)
+        except BaseException:
+            os.rename(aside, path)
+            raise
+    _remove(aside)
+
+
+@contextlib.contextmanager
+def atomic_directory(path) -> Iterator[Path]:
+    """Build a folder under a temporary name and rename it onto ``path`` when the block succeeds.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target folder; its parents are created. An existing folder is
+        replaced only if it is empty or holds :data:`MARKER`; a symbolic
+        link is replaced by the folder (its target is not touched).
+
+    Yields
+    ------
+    Path
+        The temporary folder to write into. Paths inside it name the same
+        files under ``path`` once the block has succeeded.
+
+    Raises
+    ------
+    OutputError
+        If ``path`` is a file or a folder rovo did not write, or the folder
+        cannot be created or renamed (the temporary is removed).
+    """
+    path = Path(path)
+    if os.path.lexists(path):
+        _refuse_folder(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot create its folder {str(path.parent)!r} ({exc.strerror or exc})") from None
+    remove_stale(path)
+    try:
+        build = Path(tempfile.mkdtemp(prefix=_prefix(path), suffix=".tmp", dir=path.parent))
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot write to {str(path.parent)!r} ({exc.strerror or exc})") from None
+    try:
+        os.chmod(build, _default_mode(directory=True))
+        yield build
+        try:
+            (build / MARKER).write_text("written completely by rovo\n", encoding="utf-8")
+            _move_into_place(build, path)
+        except OSError as exc:
+            raise _write_error(path, exc) from exc
+    except BaseException:
+        _remove(build)
+        raise
+
+
+# ----------------------------------------------------------------------------- the policy
+
+
+def _same_or_inside(out: Path, item: Path, directory: bool) -> bool:
+    pairs = [(Path(os.path.abspath(out)), Path(os.path.abspath(item))), (out.resolve(), item.resolve())]
+    if any(o == i or (directory and i.is_relative_to(o)) for o, i in pairs):
+        return True
+    try:
+        return os.path.samefile(out, item)  # a hard link, or a link in the path
+    except OSError:  # one of them does not exist
+        return False
+
+
+def check_not_input(out, inputs: Iterable, *, directory: bool = False) -> None:
+    """Raise :class:`OutputError` if ``out`` is one of ``inputs`` (or, for a folder, contains one).
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        The output file or folder.
+    inputs : iterable of str or os.PathLike
+        The files the command reads (``None`` entries are skipped).
+    directory : bool
+        ``out`` is a folder (which is replaced as a whole).
+    """
+    out = Path(out)
+    for item in inputs:
+        if item is None:
+            continue
+        item = Path(item)
+        if _same_or_inside(out, item, directory):
+            what = "contains" if directory and not _same_or_inside(out, item, False) else "is"
+            raise OutputError(f"{out}: {what} the input file {item}; refusing to overwrite it")
+
+
+def _read_only(path: Path) -> bool:
+    mode = path.stat().st_mode
+    return not (mode & (stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH)) or not os.access(path, os.W_OK)
+
+
+def check_output_path(out, inputs: Iterable = (), *, force: bool = False, directory: bool = False) -> Path:
+    """Check an output path before any work is done; return it as a ``Path``.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        The output file, or folder if ``directory``.
+    inputs : iterable of str or os.PathLike
+        The files the command reads; ``out`` may not be one of them (by
+        path, through ``..``, a symbolic link or a hard link) nor, for a
+        folder, contain one.
+    force : bool
+        Allow a symbolic link as ``out`` (the link is replaced, not its
+        target) and an existing read-only ``out`` (replaced, keeping its mode).
+    directory : bool
+        ``out`` is a folder written by :func:`atomic_directory`.
+
+    Raises
+    ------
+    OutputError
+        With the path and the reason: one of the inputs; a symbolic link or
+        a read-only file or folder (without ``force``); for a file, a folder
+        or a missing folder to put it in; for a folder, a file, or a folder
+        that is not empty and was not written by rovo (even with ``force``).
+    """
+    out = Path(out)
+    check_not_input(out, inputs, directory=directory)
+    if out.is_symlink():
+        if not force:
+            raise OutputError(f"{out}: is a symbolic link; refusing to write through it (--force replaces the link itself)")
+        return out
+    if directory:
+        if out.exists():
+            _refuse_folder(out)
+        else:
+            ancestor = next(p for p in out.parents if p.exists())
+            if not ancestor.is_dir():
+                raise OutputError(f"{out}: cannot create it: {ancestor} is not a directory")
+    else:
+        if out.is_dir():
+            raise OutputError(f"{out}: is a directory, not a file")
+        if not out.parent.is_dir():
+            raise OutputError(f"{out}: cannot write: directory {str(out.parent)!r} does not exist")
+    if out.exists() and _read_only(out) and not force:
+        raise OutputError(f"{out}: is read-only; refusing to replace it (--force replaces it)")
+    return out
