@@ -18,6 +18,11 @@ Choices the thesis leaves open, made here:
   they mean the log is of another arm;
 * a leading ``#`` on the header line is allowed (``np.savetxt`` writes one);
   blank lines are skipped; there are no other comment lines;
+* a value is a number in ASCII decimal or scientific notation (``-1.5``,
+  ``.5``, ``2e-3``), with ASCII spaces around it allowed: the other forms
+  Python's ``float`` reads (``1_000``, Arabic-Indic or fullwidth digits) are
+  non-numeric values, and ``nan``, ``inf`` or a number beyond the range of a
+  double (``1e999``) non-finite ones;
 * row numbers in messages count data rows from 1 and are followed by the
   line number in the file (the header is line 1).
 
@@ -31,6 +36,7 @@ error never leaves a half-written file behind.
 from __future__ import annotations
 
 import csv
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -103,6 +109,11 @@ class Log:
 
 
 _JOINT_COLUMN = re.compile(r"^([A-Za-z_]+?)(\d+)$")
+# ASCII decimal or scientific notation only: Python's float() also takes "1_0",
+# Arabic-Indic and fullwidth digits, which a CSV of numbers should not hold.
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+_ASCII_SPACE = " \t\r\n\f\v"
 
 
 def _n_dof(n_dof) -> int:
@@ -192,14 +203,12 @@ def read_table(path, prefixes: tuple[str, ...], n: int) -> tuple[np.ndarray, np.
                     raise LogError(f"{path}: {where} has {len(fields)} fields but the header has {width}")
                 values = []
                 for name, j in zip(names, cols):
-                    raw = fields[j].strip()
-                    try:
-                        x = float(raw)
-                    except ValueError:
-                        shown = "an empty value" if not raw else f"non-numeric value {raw!r}"
-                        raise LogError(f"{path}: {where}, column {name}: {shown}") from None
-                    if not np.isfinite(x):
-                        raise LogError(f"{path}: {where}, column {name}: non-finite value {raw!r}")
+                    raw = fields[j].strip(_ASCII_SPACE)
+                    x = float(raw) if _NUMBER.fullmatch(raw) else None
+                    if x is None or not math.isfinite(x):  # not a number, or one beyond the doubles (1e999)
+                        shown = ("an empty value" if not raw else f"non-finite value {raw!r}"
+                                 if x is not None or _NON_FINITE.fullmatch(raw) else f"non-numeric value {raw!r}")
+                        raise LogError(f"{path}: {where}, column {name}: {shown}")
                     values.append(x)
                 if rows and not values[0] > rows[-1][0]:
                     raise LogError(
