@@ -5,7 +5,6 @@ Bad input ends with a one-line error on stderr and exit code 2.
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
@@ -16,7 +15,7 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
-from . import experiments
+from . import experiments, strict_json
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Reduced-order velocity observers for robot arms.")
 # a fixed width when piped, so tables are not squeezed to 80 columns
@@ -92,7 +91,7 @@ def run(
             progress.advance(task)
     if as_json:
         payload = results[0].to_json() if len(results) == 1 else {"seed": seed, "experiments": [r.to_json() for r in results]}
-        sys.stdout.write(json.dumps(payload) + "\n")
+        sys.stdout.write(strict_json.dumps(payload) + "\n")
     else:
         for result in results:
             _print_result(result)
@@ -182,7 +181,7 @@ def noise(
         except ValueError as exc:
             fail(str(exc))
         if as_json:
-            sys.stdout.write(json.dumps({"written": [str(p) for p in paths], **settings}) + "\n")
+            sys.stdout.write(strict_json.dumps({"written": [str(p) for p in paths], **settings}) + "\n")
         else:
             console.print(f"wrote {len(paths)} logs to {out}", highlight=False)
         return
@@ -202,12 +201,12 @@ def noise(
 
         try:
             figures = write_figures(result, out)
-            (out / "noise.json").write_text(json.dumps(payload, indent=1) + "\n")
+            (out / "noise.json").write_text(strict_json.dumps(payload, indent=1) + "\n")
         except OSError as exc:
             fail(f"{out}: cannot write the figures ({exc.strerror or exc})")
         payload["figures"] = [str(p) for p in figures]
     if as_json:
-        sys.stdout.write(json.dumps(payload) + "\n")
+        sys.stdout.write(strict_json.dumps(payload) + "\n")
         return
     table = Table(
         title=f"Noise of {payload['files']} log(s) at {result.fs:.4g} Hz, band {result.band[0]:g}-{result.band[1]:g} Hz",
@@ -306,7 +305,7 @@ def stability(
     except (ValueError, FloatingPointError) as exc:
         fail(str(exc))
     if as_json:
-        sys.stdout.write(json.dumps(result.to_json()) + "\n")
+        sys.stdout.write(strict_json.dumps(result.to_json()) + "\n")
         return
     _print_stability(result)
 
@@ -414,7 +413,7 @@ def tune(
             fail(str(exc))
     write_tuning(result, problem, folder)
     if as_json:
-        sys.stdout.write(json.dumps(result.to_json()) + "\n")
+        sys.stdout.write(strict_json.dumps(result.to_json()) + "\n")
         return
     console.print(f"best {problem.objective_metric} = {result.best_value:.4g} (feasible: {result.feasible}) "
                   f"after {result.n_trials} trials; chatter {', '.join(f'{c:.2f}' for c in result.chatter_nm)} N m "
@@ -512,7 +511,7 @@ def identify_command(
         except (ValueError, FloatingPointError) as exc:
             fail(str(exc))
         if as_json:
-            sys.stdout.write(json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
+            sys.stdout.write(strict_json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
         else:
             console.print(f"wrote {len(paths)} logs and truth.json to {out}", highlight=False)
         return
@@ -543,11 +542,11 @@ def identify_command(
         try:
             figures = write_figures(result, folder, extra_fits=held_fits)
             payload["figures"] = [str(p) for p in figures]
-            (folder / "identification.json").write_text(json.dumps(payload, indent=1) + "\n")
+            (folder / "identification.json").write_text(strict_json.dumps(payload, indent=1) + "\n")
         except OSError as exc:
             fail(f"{folder}: cannot write the results ({exc.strerror or exc})")
     if as_json:
-        sys.stdout.write(json.dumps(payload) + "\n")
+        sys.stdout.write(strict_json.dumps(payload) + "\n")
         return
     table = Table(title=f"{arm.name}: {result.method} least squares on {len(result.fits)} log(s), {result.rows} samples",
                   title_justify="left", box=box.SIMPLE_HEAD)

@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 
+from . import strict_json
 from .experiments.result import ExperimentResult
 
 
@@ -82,7 +82,7 @@ def write_experiment(result: ExperimentResult, folder: Path) -> list[tuple[str, 
     """Write one experiment's metrics, traces and figures; returns ``(filename, caption)`` of the figures."""
     folder.mkdir(parents=True, exist_ok=True)
     payload = {"seeds": result.seeds, "per_seed": [result.to_json(i) for i in range(len(result.seeds))]}
-    (folder / "metrics.json").write_text(json.dumps(payload, indent=1))
+    (folder / "metrics.json").write_text(strict_json.dumps(payload, indent=1))
     for method, trace in result.traces.items():
         _trace_csv(folder / f"{_file_stem(method)}_trace.csv", trace)
     written = []
@@ -134,7 +134,7 @@ def write_run(results: list[ExperimentResult], out_dir: Path) -> Path:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     figures = {res.name: write_experiment(res, out_dir / res.name) for res in results}
-    (out_dir / "results.json").write_text(json.dumps([r.to_json() for r in results], indent=1))
+    (out_dir / "results.json").write_text(strict_json.dumps([r.to_json() for r in results], indent=1))
     (out_dir / "report.md").write_text(_markdown(results, figures))
     report = out_dir / "report.html"
     report.write_text(_html(results, figures, out_dir))

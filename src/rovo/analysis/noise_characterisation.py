@@ -105,6 +105,7 @@ from __future__ import annotations
 
 import csv
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -490,6 +491,17 @@ class NoiseCharacterisation:
 # --------------------------------------------------------------------------- entry points
 
 
+def _check_spectrum(p: np.ndarray, q: np.ndarray, name: str) -> None:
+    """Raise if a record's noise spectrum overflowed (positions far beyond radians, e.g. 1e300)."""
+    bad = ~np.all(np.isfinite(p), axis=0)
+    if bad.any():
+        j = int(np.argmax(bad))
+        raise ValueError(
+            f"{name}: the noise spectrum of q{j + 1} overflows (positions up to {np.abs(q[:, j]).max():.3g}): "
+            "the positions must be in rad"
+        )
+
+
 def characterise(records, band=None, *, names=None) -> NoiseCharacterisation:
     """Characterise the noise of position records, one ensemble each (method in the module docstring).
 
@@ -514,7 +526,8 @@ def characterise(records, band=None, *, names=None) -> NoiseCharacterisation:
         Naming the record or argument: no records, bad shapes, non-finite
         values, time not increasing, a record too short, non-uniform
         sampling, rates that differ, different joint counts, band edges out
-        of range or not increasing, a band too narrow for the flatness check.
+        of range or not increasing, a band too narrow for the flatness check,
+        positions so large that their spectrum overflows.
     """
     records = list(records)
     if not records:
@@ -541,8 +554,12 @@ def characterise(records, band=None, *, names=None) -> NoiseCharacterisation:
     lo, hi = _check_band(band, fs)
 
     taps = separation_filter(fs, lo)
-    noise = tuple(separate_noise(q, taps) for _, q in checked)
-    spectra = [_density(w, fs) for w in noise]
+    with warnings.catch_warnings():  # overflow of huge positions: reported by _check_spectrum
+        warnings.simplefilter("ignore", RuntimeWarning)
+        noise = tuple(separate_noise(q, taps) for _, q in checked)
+        spectra = [_density(w, fs) for w in noise]
+    for name, (_, q), (_, p) in zip(names, checked, spectra):
+        _check_spectrum(p, q, name)
     f = spectra[0][0]
     S = np.mean([p for _, p in spectra], axis=0)
 

@@ -173,6 +173,7 @@ import numpy as np
 from .._checks import finite_array, positive_gain, positive_scalar
 from ..models import load
 from ..models.base import ArmModel
+from ..strict_json import finite
 from .bounds import (DEFAULT_MIN_DET_RATIO, CartesianBounds, ModelBounds, cartesian_bounds, model_bounds, sigma_bound,
                      workspace_samples)
 from .region import EMPIRICAL_THEOREMS, EmpiricalRegion, empirical_region
@@ -500,20 +501,7 @@ class StabilityResult:
             out["empirical_radius"] = self.empirical.radius
             out["conservatism"] = self.conservatism
             out["empirical"] = self.empirical.to_json()
-        return _json_safe(out)
-
-
-def _json_safe(x):
-    """Non-finite floats to ``None`` (JSON has no inf/NaN), recursively."""
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    if isinstance(x, (float, np.floating)):
-        return float(x) if math.isfinite(x) else None
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
+        return finite(out)  # JSON has no inf/NaN
 
 
 def _gain(value, name: str, n: int) -> np.ndarray:

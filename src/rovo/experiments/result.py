@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..sim import Trace
+from ..strict_json import finite
 
 
 @dataclass(frozen=True)
@@ -78,16 +79,11 @@ class ExperimentResult:
             "experiment": self.name,
             "seed": self.seeds[seed_index],
             "methods": {
-                method: {k: [_json_number(x) for x in v[seed_index]] for k, v in metrics.items()}
+                # null where a metric is undefined (NaN, e.g. never settled)
+                method: {k: finite(np.asarray(v[seed_index], dtype=float)) for k, v in metrics.items()}
                 for method, metrics in self.metrics.items()
             },
         }
-
-
-def _json_number(x) -> float | None:
-    """A float for JSON; ``None`` (null) where a metric is undefined (NaN, e.g. never settled)."""
-    x = float(x)
-    return x if np.isfinite(x) else None
 
 
 def nan_where_diverged(compute: Callable) -> Callable:

@@ -37,12 +37,12 @@ the measured positions and the applied torque (row *i* held from
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .. import strict_json
 from .._checks import positive_scalar
 from ..control import ComputedTorque
 from ..control.reference import Reference
@@ -302,5 +302,5 @@ def write_synthetic_logs(out_dir, model, *, prefix: str = "excitation", **kwargs
         "logs": [{"file": p.name, "seed": r.seed, "saturated_fraction": r.saturated, "trajectory": r.trajectory.to_json()}
                  for p, r in zip(paths, records)],
     }
-    (out_dir / "truth.json").write_text(json.dumps(truth, indent=1) + "\n")
+    (out_dir / "truth.json").write_text(strict_json.dumps(truth, indent=1) + "\n")
     return paths

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import matplotlib
@@ -11,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .. import strict_json  # noqa: E402
 from .problems import TuningProblem  # noqa: E402
 from .study import DIVERGED_OBJECTIVE, TuneResult  # noqa: E402
 
@@ -42,7 +42,7 @@ def history_figure(result: TuneResult, problem: TuningProblem):
 def write_tuning(result: TuneResult, problem: TuningProblem, folder: Path) -> None:
     """Write ``best.json`` and ``history.png`` into ``folder``."""
     folder = Path(folder)
-    (folder / "best.json").write_text(json.dumps({**result.to_json(), "thesis_gains": problem.thesis_gains,
+    (folder / "best.json").write_text(strict_json.dumps({**result.to_json(), "thesis_gains": problem.thesis_gains,
                                                   "chatter_limit_nm": problem.chatter_limit.tolist()}, indent=1))
     fig = history_figure(result, problem)
     fig.savefig(folder / "history.png", dpi=110)
