@@ -115,6 +115,71 @@ def _read_urdf(path) -> ET.Element:
     return root
 
 
+#: Relative tolerance of the inertia checks (of the largest principal moment): URDFs print rounded values.
+INERTIA_TOLERANCE = 1e-6
+
+
+def _number(text, what: str) -> float:
+    try:
+        x = float(text)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be a number, got {text!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{what} must be finite, got {text!r}")
+    return x
+
+
+def _link_mass(link, path) -> float:
+    """The mass of a ``<link>`` after checking its ``<inertial>`` (0 without one); ``ValueError`` naming the link.
+
+    A mass of 0 with a zero inertia is a massless frame (tool and end-effector
+    frames of real URDFs); any other inertial must have a mass > 0, finite
+    numbers, an inertia matrix that is positive semi-definite (a point mass
+    has a zero one) and principal moments that satisfy the triangle
+    inequality (each at most the sum of the other two), to
+    :data:`INERTIA_TOLERANCE`.
+    """
+    where = f"path: link {link.get('name')!r} of {path}"
+    el = link.find("inertial")
+    if el is None:
+        return 0.0
+    origin = el.find("origin")
+    for key in ("xyz", "rpy"):
+        text = None if origin is None else origin.get(key)
+        if text is not None:
+            values = text.split()
+            if len(values) != 3:
+                raise ValueError(f"{where}: <inertial><origin {key}> must be 3 numbers, got {text!r}")
+            for v in values:
+                _number(v, f"{where}: <inertial><origin {key}>")
+    mass_el = el.find("mass")
+    if mass_el is None or mass_el.get("value") is None:
+        raise ValueError(f"{where}: <inertial> has no <mass value=...>")
+    mass = _number(mass_el.get("value"), f"{where}: <mass value>")
+    inertia_el = el.find("inertia")
+    if inertia_el is None:
+        raise ValueError(f"{where}: <inertial> has no <inertia>")
+    I = {}
+    for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+        if inertia_el.get(key) is None:
+            raise ValueError(f"{where}: <inertia> has no {key}")
+        I[key] = _number(inertia_el.get(key), f"{where}: <inertia {key}>")
+    matrix = np.array([[I["ixx"], I["ixy"], I["ixz"]], [I["ixy"], I["iyy"], I["iyz"]], [I["ixz"], I["iyz"], I["izz"]]])
+    if mass < 0 or (mass == 0 and np.any(matrix != 0)):
+        raise ValueError(f"{where}: mass must be > 0 kg (or 0 with a zero inertia, for a massless frame), got {mass:g}")
+    moments = np.linalg.eigvalsh(matrix)
+    tol = INERTIA_TOLERANCE * np.abs(moments).max()
+    shown = ", ".join(f"{m:.6g}" for m in moments)
+    if moments[0] < -tol:
+        raise ValueError(f"{where}: the inertia matrix is not positive semi-definite (principal moments {shown} kg m^2)")
+    if moments[0] + moments[1] < moments[2] - tol:
+        raise ValueError(
+            f"{where}: the principal moments of inertia {shown} kg m^2 break the triangle inequality "
+            "(each must be at most the sum of the other two)"
+        )
+    return mass
+
+
 @dataclass(frozen=True)
 class _Description:
     """The arm as read from its URDF: the texts handed to Pinocchio and MuJoCo, and per-joint data."""
@@ -126,6 +191,7 @@ class _Description:
     joints: tuple[_Joint, ...]  # the moving joints, by name lookup
     locked: dict
     links: tuple[str, ...]
+    massless: frozenset = frozenset()  # links without an <inertial>, or of mass 0
 
 
 def _describe(path, locked_joints, payload: tuple | None = None) -> _Description:
@@ -142,6 +208,7 @@ def _describe(path, locked_joints, payload: tuple | None = None) -> _Description
             )
         infos[info.name] = info
     links = tuple(el.get("name") for el in root.findall("link"))
+    massless = frozenset(el.get("name") for el in root.findall("link") if _link_mass(el, path) == 0)
     lock = set()
     for info in infos.values():
         if info.mimic is not None:
@@ -177,7 +244,8 @@ def _describe(path, locked_joints, payload: tuple | None = None) -> _Description
             limit.set("upper", "1e10")
     pinocchio_xml = ET.tostring(root, encoding="unicode")
     moving = tuple(i for n, i in infos.items() if i.type in _MOVING and n not in locked)
-    return _Description(str(path), root.get("name", Path(path).stem), pinocchio_xml, mujoco_xml, moving, locked, links)
+    return _Description(str(path), root.get("name", Path(path).stem), pinocchio_xml, mujoco_xml, moving, locked, links,
+                        massless)
 
 
 def _attach_payload(root, link: str, mass: float, com, inertia) -> None:

@@ -79,7 +79,12 @@ def from_urdf(
         For a missing or invalid file (names ``path``), an unknown
         ``payload_link``, ``frame`` or ``locked_joints`` entry, a ``damping``,
         ``armature`` or ``coulomb`` of the wrong length or sign, an arm
-        without moving joints or with a floating or planar joint.
+        without moving joints or with a floating or planar joint; an
+        ``<inertial>`` that is not physical (the message names the link: a
+        mass that is not a number or not > 0, a non-finite inertia, one that
+        is not positive semi-definite or breaks the triangle inequality), or
+        a moving link without an ``<inertial>`` that leaves the mass matrix
+        singular.
     ImportError
         If Pinocchio is not installed (``pip install 'rovo[urdf]'``).
     """
@@ -117,6 +122,35 @@ def from_urdf(
         raise ValueError(f"frame must be a link or joint of the URDF, got {frame!r}")
     if reference is not None:
         reference = _per_joint(reference, "reference", n, np.zeros(n), allow_negative=True)
-    return UrdfModel(desc, model, damping=damping, coulomb=coulomb, armature=armature,
-                     coulomb_velocity=float(coulomb_velocity), payload_link=payload_link, frame=frame,
-                     name=name, reference=reference)
+    arm = UrdfModel(desc, model, damping=damping, coulomb=coulomb, armature=armature,
+                    coulomb_velocity=float(coulomb_velocity), payload_link=payload_link, frame=frame,
+                    name=name, reference=reference)
+    _check_mass_matrix(arm, desc, path)
+    return arm
+
+
+#: H is taken as singular where its smallest eigenvalue is below this fraction of its largest.
+SINGULAR_RATIO = 1e-12
+
+
+def _check_mass_matrix(arm: UrdfModel, desc, path) -> None:
+    """``ValueError`` naming the link if :math:`H` is singular at the reference configuration.
+
+    A joint that moves no mass (its link has no ``<inertial>`` and carries no
+    other link) makes :math:`H` singular, and every estimator or simulation
+    on the arm would end in a singular solve.
+    """
+    eigenvalues, vectors = np.linalg.eigh(arm.H(arm.q_reference))
+    if eigenvalues[0] > SINGULAR_RATIO * max(eigenvalues[-1], 1.0):
+        return
+    j = int(np.argmax(np.abs(vectors[:, 0])))
+    joint = next(i for i in desc.joints if i.name == arm.joint_names[j])
+    if joint.child in desc.massless:
+        raise ValueError(
+            f"path: link {joint.child!r} of {path}, moved by joint {joint.name!r}, has no <inertial> (or mass 0), "
+            "so the mass matrix is singular: give the link its mass and inertia (or the joint an armature)"
+        )
+    raise ValueError(
+        f"path: the mass matrix of {path} is singular at the reference configuration: joint {joint.name!r} moves "
+        f"no inertia in some direction; check the <inertial> of link {joint.child!r} and of the links it carries"
+    )
