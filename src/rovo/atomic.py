@@ -217,10 +217,19 @@ def write_text(path, text: str) -> None:
 
 
 def save_figure(fig, path, **kwargs) -> Path:
-    """Save a Matplotlib figure to ``path`` atomically, in the format of its extension; returns ``path``."""
+    """Save a Matplotlib figure to ``path`` atomically, in the format of its extension, and close it.
+
+    ``kwargs`` go to ``fig.savefig`` (e.g. ``dpi``); the figure is closed
+    also if saving fails. Returns ``path``.
+    """
+    import matplotlib.pyplot as plt
+
     path = Path(path)
-    with atomic_file(path) as tmp:
-        fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", **kwargs)
+    try:
+        with atomic_file(path) as tmp:
+            fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", **kwargs)
+    finally:
+        plt.close(fig)
     return path
 
 

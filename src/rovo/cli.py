@@ -1,10 +1,15 @@
 """The ``rovo`` command line: a thin layer over the library.
 
-Bad input ends with a one-line error on stderr and exit code 2.
+Bad input ends with a one-line error on stderr and exit code 2. Outputs are
+checked before a command starts work and written atomically
+(:mod:`rovo.atomic`, :func:`writes_output`).
 """
 
 from __future__ import annotations
 
+import functools
+import inspect
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -16,6 +21,7 @@ from rich.progress import Progress
 from rich.table import Table
 
 from . import experiments, strict_json
+from .atomic import OutputError, atomic_directory, check_output_path, write_text
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Reduced-order velocity observers for robot arms.")
 # a fixed width when piped, so tables are not squeezed to 80 columns
@@ -48,6 +54,57 @@ def require_logs(logs, synthesis_options: dict) -> None:
         fail("give at least one LOG file (or --synthesize --out DIR)")
 
 
+FORCE_HELP = "Replace a read-only output, or a symbolic link given as the output (the link itself, not what it points to)."
+
+
+def _files(values) -> list[Path]:
+    """The paths among parameter values that are a path, a list of paths or ``None``."""
+    out = []
+    for value in values:
+        out += [] if value is None else list(value) if isinstance(value, (list, tuple)) else [value]
+    return out
+
+
+def writes_output(option: str, *, inputs: tuple[str, ...] = (), folder: bool = False):
+    """Decorate a command that writes to its parameter ``option``: add ``--force``, check the path first.
+
+    Before the command runs, a given output path is checked by
+    :func:`rovo.atomic.check_output_path` against the command's input files
+    (the parameters named in ``inputs``); a refused path, and an
+    :class:`~rovo.atomic.OutputError` raised while the command writes, end
+    with a one-line error and exit code 2.
+
+    Parameters
+    ----------
+    option : str
+        Name of the command's parameter holding the output path.
+    inputs : tuple of str
+        Names of the parameters holding input paths (a path, a list or ``None``).
+    folder : bool
+        The output is a folder (written by :func:`rovo.atomic.atomic_directory`).
+    """
+
+    def decorate(command):
+        signature = inspect.signature(command, eval_str=True)
+        force_option = inspect.Parameter("force", inspect.Parameter.KEYWORD_ONLY, annotation=bool,
+                                         default=typer.Option(False, "--force", help=FORCE_HELP))
+
+        @functools.wraps(command)
+        def wrapper(*args, force: bool = False, **kwargs):
+            try:
+                if kwargs.get(option) is not None:
+                    check_output_path(kwargs[option], _files(kwargs.get(name) for name in inputs),
+                                      force=force, directory=folder)
+                return command(*args, **kwargs)
+            except OutputError as exc:
+                fail(str(exc))
+
+        wrapper.__signature__ = signature.replace(parameters=[*signature.parameters.values(), force_option])
+        return wrapper
+
+    return decorate
+
+
 @app.command("list")
 def list_experiments() -> None:
     """List the experiments."""
@@ -70,6 +127,7 @@ def _print_result(result) -> None:
 
 
 @app.command()
+@writes_output("out", folder=True)
 def run(
     name: str = typer.Argument(..., help="Experiment name (see `rovo list`) or 'all'."),
     seed: int = typer.Option(0, help="Noise seed."),
@@ -105,6 +163,7 @@ def run(
 
 
 @app.command()
+@writes_output("output", inputs=("log", "urdf"))
 def estimate(
     log: Path = typer.Argument(..., help="CSV log with header t,q1..qn,tau1..taun (s, rad, N m)."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
@@ -148,6 +207,7 @@ def estimate(
 
 
 @app.command()
+@writes_output("out", inputs=("logs",), folder=True)
 def noise(
     logs: list[Path] = typer.Argument(None, help="Position logs with header t,q1..qn (s, rad), one ensemble per file."),
     band: str = typer.Option(None, help="Band edges lo,hi in Hz; lo is the separation cut-off (default 30 Hz to fs/2)."),
@@ -177,7 +237,8 @@ def noise(
         given = dict(sigma_deg=sigma_deg, ensembles=ensembles, rate=rate, duration=duration, seed=seed, joints=joints)
         settings = {k: defaults[k] if v is None else v for k, v in given.items()}
         try:
-            paths = nc.write_synthetic_logs(out, **settings)
+            with atomic_directory(out) as build:
+                paths = [out / p.name for p in nc.write_synthetic_logs(build, **settings)]
         except ValueError as exc:
             fail(str(exc))
         if as_json:
@@ -189,8 +250,6 @@ def noise(
     edges = parse_floats(band, "--band")
     if edges is not None and len(edges) != 2:
         fail(f"--band must be two numbers lo,hi in Hz, got {band!r}")
-    if out is not None and out.exists() and not out.is_dir():
-        fail(f"{out}: --out is not a directory")
     try:
         result = nc.characterise_files(logs, edges)
     except ValueError as exc:
@@ -200,8 +259,9 @@ def noise(
         from .analysis.noise_figures import write_figures
 
         try:
-            figures = write_figures(result, out)
-            (out / "noise.json").write_text(strict_json.dumps(payload, indent=1) + "\n")
+            with atomic_directory(out) as build:
+                figures = [out / p.name for p in write_figures(result, build)]
+                write_text(build / "noise.json", strict_json.dumps(payload, indent=1) + "\n")
         except OSError as exc:
             fail(f"{out}: cannot write the figures ({exc.strerror or exc})")
         payload["figures"] = [str(p) for p in figures]
@@ -378,6 +438,7 @@ def _stability_verdict(result) -> str:
 
 
 @app.command()
+@writes_output("out", folder=True)
 def tune(
     experiment: str = typer.Argument(..., help="tracking | pd-step | adaptive | force."),
     method: str = typer.Option(..., "--method", help="Method of the experiment whose gains are tuned."),
@@ -401,17 +462,19 @@ def tune(
     if n_trials < 1 or seeds < 1:
         fail(f"--n-trials and --seeds must be >= 1, got {n_trials} and {seeds}")
     folder = out or Path("runs") / f"tune-{experiment}-{method}-{time.strftime('%Y%m%d-%H%M%S')}"
-    folder.mkdir(parents=True, exist_ok=True)
-    storage = storage or f"sqlite:///{(folder / 'tune.db').resolve()}"
-    with Progress(console=errors, transient=True, disable=as_json) as progress:
-        task = progress.add_task(f"tuning {experiment}/{method}", total=n_trials)
-        try:
-            result = run_study(problem, n_trials=n_trials, seeds=range(seeds), storage=storage,
-                               study_name=study or f"{experiment}-{method}", sampler_seed=sampler_seed,
-                               callback=lambda s, t: progress.advance(task))
-        except ValueError as exc:
-            fail(str(exc))
-    write_tuning(result, problem, folder)
+    with atomic_directory(folder) as build:
+        if storage is None and (folder / "tune.db").is_file():  # a tuning folder given again: continue its study
+            shutil.copy2(folder / "tune.db", build / "tune.db")
+        with Progress(console=errors, transient=True, disable=as_json) as progress:
+            task = progress.add_task(f"tuning {experiment}/{method}", total=n_trials)
+            try:
+                result = run_study(problem, n_trials=n_trials, seeds=range(seeds),
+                                   storage=storage or f"sqlite:///{(build / 'tune.db').resolve()}",
+                                   study_name=study or f"{experiment}-{method}", sampler_seed=sampler_seed,
+                                   callback=lambda s, t: progress.advance(task))
+            except ValueError as exc:
+                fail(str(exc))
+        write_tuning(result, problem, build)
     if as_json:
         sys.stdout.write(strict_json.dumps(result.to_json()) + "\n")
         return
@@ -460,6 +523,7 @@ def _parse_settings(text: str | None, arm) -> dict[str, float]:
 
 
 @app.command("identify")
+@writes_output("out", inputs=("logs", "holdout", "urdf"), folder=True)
 def identify_command(
     logs: list[Path] = typer.Argument(None, help="Logs with header t,q1..qn,tau1..taun (s, rad, N m)."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load)."),
@@ -507,7 +571,9 @@ def identify_command(
                     "seed": 0 if seed is None else seed}
         try:
             with errors.status("simulating excitation logs", spinner="dots") if not as_json else _nullcontext():
-                paths = write_synthetic_logs(out, arm, theta=[truth[n] for n in arm.param_names], **settings)
+                with atomic_directory(out) as build:
+                    theta = [truth[n] for n in arm.param_names]
+                    paths = [out / p.name for p in write_synthetic_logs(build, arm, theta=theta, **settings)]
         except (ValueError, FloatingPointError) as exc:
             fail(str(exc))
         if as_json:
@@ -522,8 +588,6 @@ def identify_command(
         fail(f"--method must be batch or recursive, got {method!r}")
     if forgetting is not None and method != "recursive":
         fail("--forgetting applies to --method recursive only")
-    if out is not None and out.exists() and not out.is_dir():
-        fail(f"{out}: --out is not a directory")
     try:
         with errors.status("identifying", spinner="dots") if not as_json else _nullcontext():
             result = identify(arm, logs, params, method=method, cutoff=cutoff,
@@ -540,9 +604,10 @@ def identify_command(
         from .identification.figures import write_figures
 
         try:
-            figures = write_figures(result, folder, extra_fits=held_fits)
-            payload["figures"] = [str(p) for p in figures]
-            (folder / "identification.json").write_text(strict_json.dumps(payload, indent=1) + "\n")
+            with atomic_directory(folder) as build:
+                figures = write_figures(result, build, extra_fits=held_fits)
+                payload["figures"] = [str(folder / p.name) for p in figures]
+                write_text(build / "identification.json", strict_json.dumps(payload, indent=1) + "\n")
         except OSError as exc:
             fail(f"{folder}: cannot write the results ({exc.strerror or exc})")
     if as_json:

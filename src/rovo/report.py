@@ -2,8 +2,12 @@
 
 Layout written by :func:`write_run`::
 
-    OUT/report.md, OUT/report.html, OUT/results.json
+    OUT/report.md, OUT/report.html, OUT/results.json, OUT/.rovo-complete
     OUT/<experiment>/metrics.json, <method>_trace.csv, <figure>.png
+
+The folder is built under a hidden temporary name beside ``OUT`` and renamed
+to ``OUT`` when complete (:func:`rovo.atomic.atomic_directory`), so ``OUT``
+is either absent, the previous run, or this whole run.
 
 The report is one structure rendered twice, so the Markdown and the HTML
 always say the same thing.
@@ -16,10 +20,10 @@ import html
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from . import strict_json
+from .atomic import atomic_directory, atomic_file, save_figure, write_text
 from .experiments.result import ExperimentResult
 
 
@@ -70,7 +74,8 @@ def _trace_csv(path: Path, trace, seed_index: int = 0) -> None:
         cols[key] = arr if arr.ndim == 2 else arr[seed_index]
     header = ["t"] + [f"{k}{j + 1}" for k in list(cols)[1:] for j in range(n)]
     data = np.hstack(list(cols.values()))
-    np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt="%.9g")
+    with atomic_file(path) as tmp:
+        np.savetxt(tmp, data, delimiter=",", header=",".join(header), comments="", fmt="%.9g")
 
 
 def _file_stem(method: str) -> str:
@@ -82,14 +87,12 @@ def write_experiment(result: ExperimentResult, folder: Path) -> list[tuple[str, 
     """Write one experiment's metrics, traces and figures; returns ``(filename, caption)`` of the figures."""
     folder.mkdir(parents=True, exist_ok=True)
     payload = {"seeds": result.seeds, "per_seed": [result.to_json(i) for i in range(len(result.seeds))]}
-    (folder / "metrics.json").write_text(strict_json.dumps(payload, indent=1))
+    write_text(folder / "metrics.json", strict_json.dumps(payload, indent=1))
     for method, trace in result.traces.items():
         _trace_csv(folder / f"{_file_stem(method)}_trace.csv", trace)
     written = []
     for spec in result.figures:
-        fig = spec.draw(result)
-        fig.savefig(folder / spec.filename, dpi=110)
-        plt.close(fig)
+        save_figure(spec.draw(result), folder / spec.filename, dpi=110)
         written.append((spec.filename, spec.caption))
     return written
 
@@ -130,12 +133,16 @@ def _html(results, figures, out_dir: Path) -> str:
 
 
 def write_run(results: list[ExperimentResult], out_dir: Path) -> Path:
-    """Write every experiment and the combined report into ``out_dir``; returns the HTML report's path."""
+    """Write every experiment and the combined report as the folder ``out_dir``; returns the HTML report's path.
+
+    The folder appears complete or not at all (module docstring); an existing
+    ``out_dir`` is replaced only if it is empty or a run folder written this
+    way, else :class:`rovo.atomic.OutputError` is raised.
+    """
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    figures = {res.name: write_experiment(res, out_dir / res.name) for res in results}
-    (out_dir / "results.json").write_text(strict_json.dumps([r.to_json() for r in results], indent=1))
-    (out_dir / "report.md").write_text(_markdown(results, figures))
-    report = out_dir / "report.html"
-    report.write_text(_html(results, figures, out_dir))
-    return report
+    with atomic_directory(out_dir) as build:
+        figures = {res.name: write_experiment(res, build / res.name) for res in results}
+        write_text(build / "results.json", strict_json.dumps([r.to_json() for r in results], indent=1))
+        write_text(build / "report.md", _markdown(results, figures))
+        write_text(build / "report.html", _html(results, figures, build))
+    return out_dir / "report.html"

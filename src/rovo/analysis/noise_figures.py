@@ -15,6 +15,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..atomic import save_figure  # noqa: E402
 from .noise_characterisation import NoiseCharacterisation  # noqa: E402
 
 PSD_FILE = "noise_psd.png"
@@ -71,15 +72,8 @@ def density_figure(result: NoiseCharacterisation, bins: int = 60):
 
 
 def write_figures(result: NoiseCharacterisation, folder) -> list[Path]:
-    """Save :func:`psd_figure` and :func:`density_figure` as PNGs in ``folder`` (created); returns the paths."""
+    """Save :func:`psd_figure` and :func:`density_figure` as PNGs in ``folder`` (created), each atomically; returns the paths."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for name, draw in ((PSD_FILE, psd_figure), (DENSITY_FILE, density_figure)):
-        fig = draw(result)
-        try:
-            fig.savefig(folder / name, dpi=110)
-        finally:
-            plt.close(fig)
-        paths.append(folder / name)
-    return paths
+    return [save_figure(draw(result), folder / name, dpi=110)
+            for name, draw in ((PSD_FILE, psd_figure), (DENSITY_FILE, density_figure))]

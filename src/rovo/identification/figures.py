@@ -17,6 +17,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..atomic import save_figure
+
 __all__ = ["history_figure", "torque_figure", "write_figures"]
 
 
@@ -84,7 +86,7 @@ def _slug(name: str) -> str:
 
 
 def write_figures(result, out_dir, *, extra_fits=()) -> list[Path]:
-    """Write ``torque_<log>.png`` per log (and ``recursive.png``) into ``out_dir``; return the paths.
+    """Write ``torque_<log>.png`` per log (and ``recursive.png``) into ``out_dir``, each atomically; return the paths.
 
     ``extra_fits`` are further :class:`Fit` records (held-out logs) drawn the same way.
     """
@@ -96,15 +98,7 @@ def write_figures(result, out_dir, *, extra_fits=()) -> list[Path]:
         while slug in seen:
             slug += "_"
         seen.add(slug)
-        fig = torque_figure(fit)
-        path = out / f"torque_{slug}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save_figure(torque_figure(fit), out / f"torque_{slug}.png", dpi=110))
     if result.history is not None:
-        fig = history_figure(result)
-        path = out / "recursive.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save_figure(history_figure(result), out / "recursive.png", dpi=110))
     return paths

@@ -44,6 +44,7 @@ import numpy as np
 
 from .. import strict_json
 from .._checks import positive_scalar
+from ..atomic import write_text
 from ..control import ComputedTorque
 from ..control.reference import Reference
 from ..logs import Log, prepare_directory, write_log
@@ -302,5 +303,5 @@ def write_synthetic_logs(out_dir, model, *, prefix: str = "excitation", **kwargs
         "logs": [{"file": p.name, "seed": r.seed, "saturated_fraction": r.saturated, "trajectory": r.trajectory.to_json()}
                  for p, r in zip(paths, records)],
     }
-    (out_dir / "truth.json").write_text(strict_json.dumps(truth, indent=1) + "\n")
+    write_text(out_dir / "truth.json", strict_json.dumps(truth, indent=1) + "\n")
     return paths

@@ -11,6 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .. import strict_json  # noqa: E402
+from ..atomic import save_figure, write_text  # noqa: E402
 from .problems import TuningProblem  # noqa: E402
 from .study import DIVERGED_OBJECTIVE, TuneResult  # noqa: E402
 
@@ -40,10 +41,8 @@ def history_figure(result: TuneResult, problem: TuningProblem):
 
 
 def write_tuning(result: TuneResult, problem: TuningProblem, folder: Path) -> None:
-    """Write ``best.json`` and ``history.png`` into ``folder``."""
+    """Write ``best.json`` and ``history.png`` into ``folder``, each atomically."""
     folder = Path(folder)
-    (folder / "best.json").write_text(strict_json.dumps({**result.to_json(), "thesis_gains": problem.thesis_gains,
-                                                  "chatter_limit_nm": problem.chatter_limit.tolist()}, indent=1))
-    fig = history_figure(result, problem)
-    fig.savefig(folder / "history.png", dpi=110)
-    plt.close(fig)
+    best = {**result.to_json(), "thesis_gains": problem.thesis_gains, "chatter_limit_nm": problem.chatter_limit.tolist()}
+    write_text(folder / "best.json", strict_json.dumps(best, indent=1))
+    save_figure(history_figure(result, problem), folder / "history.png", dpi=110)
