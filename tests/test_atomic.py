@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 
@@ -17,6 +18,7 @@ from rovo.atomic import (
     remove_stale,
     write_text,
 )
+from rovo.atomic import _signals_held
 
 
 def _names(folder):
@@ -161,6 +163,15 @@ def test_a_folder_that_becomes_foreign_meanwhile_is_kept_and_the_new_one_dropped
             out.mkdir()
             (out / "theirs.txt").write_text("theirs")
     assert _names(out) == ["theirs.txt"] and _names(tmp_path) == ["a"]
+
+
+def test_a_signal_during_the_swap_of_folders_acts_after_it():
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with _signals_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            done.append("swap finished")
+    assert done == ["swap finished"]
 
 
 # --- the policy --------------------------------------------------------------------

@@ -11,7 +11,8 @@ only when it is complete:
   it writes the marker file :data:`MARKER` into it and renames it onto the
   target. An existing target folder is moved aside, the new one renamed in
   its place and the old one removed; SIGINT and SIGTERM are held back during
-  the two renames, so an interrupt leaves the old folder or the new one.
+  the two renames (in the main thread), so an interrupt leaves the old
+  folder or the new one.
   Only a folder that is empty or holds the marker (one rovo wrote this way)
   is replaced; any other is refused.
 
@@ -39,6 +40,7 @@ import shutil
 import signal
 import stat
 import tempfile
+import threading
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
@@ -142,16 +144,28 @@ def _write_error(path: Path, exc: OSError) -> OutputError:
 
 @contextlib.contextmanager
 def _signals_held() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM back (delivered on exit) where the platform allows it."""
-    held = {signal.SIGINT, signal.SIGTERM}
-    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - not on POSIX
+    """Hold SIGINT and SIGTERM back during the block, then act on the first that arrived.
+
+    Only the main thread can set handlers; elsewhere the block is not protected.
+    """
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    held = []
+    previous = {s: signal.signal(s, lambda signum, frame: held.append((signum, frame)))
+                for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        if held:
+            signum, frame = held[0]
+            handler = previous[signum]
+            if callable(handler):
+                handler(signum, frame)  # e.g. raises KeyboardInterrupt
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(signum)
 
 
 # ----------------------------------------------------------------------------- files
@@ -270,7 +284,7 @@ def _move_into_place(build: Path, path: Path) -> None:
         except BaseException:
             os.rename(aside, path)
             raise
-    _remove(aside)
+        _remove(aside)
 
 
 @contextlib.contextmanager

@@ -1,6 +1,7 @@
 """The ``rovo`` command line: a thin layer over the library.
 
-Bad input ends with a one-line error on stderr and exit code 2. Outputs are
+Bad input ends with a one-line error on stderr and exit code 2; Ctrl-C with
+``interrupted`` and exit code 130 (:mod:`rovo.interrupts`). Outputs are
 checked before a command starts work and written atomically
 (:mod:`rovo.atomic`, :func:`writes_output`).
 """
@@ -26,7 +27,8 @@ from .atomic import OutputError, atomic_directory, check_output_path, write_text
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Reduced-order velocity observers for robot arms.")
 # a fixed width when piped, so tables are not squeezed to 80 columns
 console = Console() if sys.stdout.isatty() else Console(width=120)
-errors = Console(stderr=True)
+# progress and spinners only on a terminal: elsewhere Rich leaves a blank line on stderr
+errors = Console(stderr=True, quiet=not sys.stderr.isatty())
 
 
 def fail(message: str) -> None:
@@ -103,6 +105,13 @@ def writes_output(option: str, *, inputs: tuple[str, ...] = (), folder: bool = F
         return wrapper
 
     return decorate
+
+
+def main() -> None:
+    """The ``rovo`` script and ``python -m rovo``: the app, with Ctrl-C and SIGTERM ending in one line."""
+    from .interrupts import run as run_interruptible
+
+    run_interruptible(app)
 
 
 @app.command("list")
