@@ -22,7 +22,7 @@ from rich.progress import Progress
 from rich.table import Table
 
 from . import experiments, strict_json
-from .atomic import OutputError, atomic_directory, check_output_path, write_text
+from .atomic import OutputError, atomic_directory, check_not_input, check_output_path, write_text
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Reduced-order velocity observers for robot arms.")
 # a fixed width when piped, so tables are not squeezed to 80 columns
@@ -107,6 +107,12 @@ def writes_output(option: str, *, inputs: tuple[str, ...] = (), folder: bool = F
     return decorate
 
 
+def non_negative(value: int | None, option: str) -> None:
+    """Refuse a negative seed given as ``option`` (NumPy's generators take seeds >= 0)."""
+    if value is not None and value < 0:
+        fail(f"{option} must be >= 0, got {value}")
+
+
 def main() -> None:
     """The ``rovo`` script and ``python -m rovo``: the app, with Ctrl-C and SIGTERM ending in one line."""
     from .interrupts import run as run_interruptible
@@ -144,6 +150,7 @@ def run(
     as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON only (the run folder is written only with --out)."),
 ) -> None:
     """Run an experiment (or all) and write its tables, figures and report."""
+    non_negative(seed, "--seed")
     names = list(experiments.REGISTRY) if name == "all" else [name]
     try:
         modules = [experiments.get(n) for n in names]
@@ -245,6 +252,7 @@ def noise(
         defaults = {"sigma_deg": 0.0818, "ensembles": 20, "rate": 150.0, "duration": 11.0, "seed": 0, "joints": 2}
         given = dict(sigma_deg=sigma_deg, ensembles=ensembles, rate=rate, duration=duration, seed=seed, joints=joints)
         settings = {k: defaults[k] if v is None else v for k, v in given.items()}
+        non_negative(seed, "--seed")
         try:
             with atomic_directory(out) as build:
                 paths = [out / p.name for p in nc.write_synthetic_logs(build, **settings)]
@@ -335,6 +343,9 @@ def stability(
         fail(str(exc))
     if theorem not in st.THEOREMS:
         fail(f"--theorem must be one of {', '.join(map(str, st.THEOREMS))}, got {theorem}")
+    if gamma is not None and theorem not in (4, 5):
+        fail(f"--gamma applies to theorems 4 and 5 only (theorem {theorem} has no adaptation)")
+    non_negative(seed, "--seed")
     n = arm.n_dof
     gains = {}
     for option, text in (("--K", K), ("--Kp", K_p), ("--Kd", K_d), ("--gamma", gamma)):
@@ -463,6 +474,7 @@ def tune(
     from .tuning import get_problem
     from .tuning import tune as run_study
     from .tuning.report import write_tuning
+    from .tuning.storage import check_storage
 
     try:
         problem = get_problem(experiment, method)
@@ -470,7 +482,13 @@ def tune(
         fail(str(exc))
     if n_trials < 1 or seeds < 1:
         fail(f"--n-trials and --seeds must be >= 1, got {n_trials} and {seeds}")
+    non_negative(sampler_seed, "--sampler-seed")
+    try:
+        database = check_storage(storage)
+    except ValueError as exc:
+        fail(str(exc))
     folder = out or Path("runs") / f"tune-{experiment}-{method}-{time.strftime('%Y%m%d-%H%M%S')}"
+    check_not_input(folder, [database], directory=True)  # the folder is replaced when the study ends
     with atomic_directory(folder) as build:
         if storage is None and (folder / "tune.db").is_file():  # a tuning folder given again: continue its study
             shutil.copy2(folder / "tune.db", build / "tune.db")
@@ -578,6 +596,7 @@ def identify_command(
         settings = {"n_logs": 2 if n_logs is None else n_logs, "duration": 30.0 if duration is None else duration,
                     "rate": 250.0 if rate is None else rate, "sigma": float(np.deg2rad(0.0818 if sigma_deg is None else sigma_deg)),
                     "seed": 0 if seed is None else seed}
+        non_negative(seed, "--seed")
         try:
             with errors.status("simulating excitation logs", spinner="dots") if not as_json else _nullcontext():
                 with atomic_directory(out) as build:

@@ -551,7 +551,8 @@ def analyse(
         :math:`m_d \\ge \\|\\dot q_d\\|` for Theorems 3, 5; for Theorem 6 the Cartesian
         :math:`m_d \\ge \\|\\dot x_v\\|` (m/s and rad/s).
     gamma : array_like, optional
-        Adaptation gain Γ (diagonal) for Theorems 4, 5; default ``DEFAULT_GAMMA``.
+        Adaptation gain Γ (diagonal: one value, or one per unknown parameter of
+        the model) for Theorems 4, 5; default ``DEFAULT_GAMMA``.
     beta : float
         The theorems' β > 0 (``DEFAULT_BETA``).
     q : array_like, shape (M, n), optional
@@ -600,6 +601,11 @@ def analyse(
         gamma = np.atleast_1d(finite_array(DEFAULT_GAMMA if gamma is None else gamma, "gamma"))
         if gamma.ndim != 1 or np.any(gamma <= 0):
             raise ValueError(f"gamma must be positive (a scalar or the diagonal of Gamma), got {gamma.tolist()}")
+        unknown = getattr(getattr(arm, "parameterisation", None), "unknown", ())
+        if unknown and gamma.size not in (1, len(unknown)):
+            count = "1 value" if len(unknown) == 1 else f"1 or {len(unknown)} values"
+            raise ValueError(f"gamma must have {count} (one per unknown parameter of {arm.name!r}: "
+                             f"{', '.join(unknown)}), got {gamma.size}")
     else:
         gamma = None
     if Kd is not None and unequal_kd == "error" and not np.all(Kd == Kd[0]):

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .problems import TuningProblem
+from .storage import check_storage
 
 DIVERGED_OBJECTIVE = 1.0e6  # objective of a trial whose loop diverged on some seed
 
@@ -100,9 +101,17 @@ def tune(
         workers should have).
     callback : callable, optional
         Called as ``callback(study, trial)`` after each trial (progress).
+
+    Raises
+    ------
+    ValueError
+        For ``n_trials < 1``, no seeds, or a ``storage`` that is not a usable
+        database URL (:func:`~rovo.tuning.storage.check_storage`) or cannot
+        be opened.
     """
     import optuna
 
+    check_storage(storage)
     if n_trials < 1:
         raise ValueError(f"n_trials must be >= 1, got {n_trials}")
     seeds = [int(s) for s in seeds]
@@ -141,7 +150,8 @@ def tune(
 
 def _open_study(optuna, storage, study_name, sampler, attempts: int = 5):
     """Create or join a study. SQLite gets a long lock timeout, and creating the database is retried:
-    two workers started together race to create its tables."""
+    two workers started together race to create its tables. A database that still cannot be opened
+    is a ``ValueError`` naming the storage."""
     import time
 
     from sqlalchemy.exc import SQLAlchemyError
@@ -153,9 +163,10 @@ def _open_study(optuna, storage, study_name, sampler, attempts: int = 5):
                 rdb = optuna.storages.RDBStorage(storage, engine_kwargs={"connect_args": {"timeout": 60}})
             return optuna.create_study(direction="minimize", storage=rdb, study_name=study_name,
                                        load_if_exists=True, sampler=sampler)
-        except SQLAlchemyError:
+        except SQLAlchemyError as exc:
             if attempt == attempts - 1:
-                raise
+                reason = str(getattr(exc, "orig", None) or exc).splitlines()[0]
+                raise ValueError(f"storage {storage!r}: cannot open the study ({reason})") from exc
             time.sleep(0.5 * (attempt + 1))
 
 

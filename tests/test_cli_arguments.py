@@ -1,0 +1,109 @@
+"""Arguments checked before a command starts its work: one-line errors, exit code 2, nothing left behind."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+import rovo
+import rovo.tuning
+from rovo.analysis.stability import analyse
+from rovo.cli import app
+from rovo.tuning.storage import check_storage
+
+runner = CliRunner()
+
+
+def _one_line_error(res, *words):
+    assert res.exit_code == 2, res.output
+    assert res.stderr.startswith("error: ") and res.stderr.count("\n") == 1, res.stderr
+    for w in words:
+        assert w in res.stderr, res.stderr
+
+
+@pytest.fixture
+def must_not_run(monkeypatch):
+    def work(*args, **kwargs):
+        pytest.fail("the command started its work before refusing its arguments")
+
+    monkeypatch.setattr(rovo.experiments.get("tracking"), "run", work)
+    monkeypatch.setattr(rovo.tuning, "tune", work)
+
+
+STABILITY = ["stability", "--model", "puma560-2dof-payload", "--K", "100,100", "--vmax", "2"]
+
+
+def test_gamma_needs_one_value_per_unknown_parameter():
+    _one_line_error(runner.invoke(app, [*STABILITY, "--theorem", "4", "--gamma", "1,2,3"]),
+                    "gamma must have 1 value", "a9", "got 3")
+    with pytest.raises(ValueError, match="one per unknown parameter"):
+        analyse("puma560-2dof-payload", 4, [100, 100], vmax=2.0, gamma=[1.0, 2.0])
+    res = runner.invoke(app, [*STABILITY, "--theorem", "4", "--gamma", "3", "--json"])
+    assert res.exit_code == 0 and json.loads(res.stdout)["gamma"] == [3.0]
+
+
+def test_gamma_is_refused_where_no_theorem_adapts():
+    _one_line_error(runner.invoke(app, [*STABILITY, "--theorem", "1", "--gamma", "5"]), "--gamma applies to theorems 4 and 5")
+
+
+@pytest.mark.parametrize(
+    "args, option",
+    [
+        (["run", "tracking", "--seed", "-1"], "--seed"),
+        (["noise", "--synthesize", "--out", "logs", "--seed", "-1"], "--seed"),
+        (["identify", "--synthesize", "--model", "puma560-2dof", "--out", "logs", "--seed", "-1"], "--seed"),
+        ([*STABILITY, "--theorem", "1", "--empirical", "--seed", "-1"], "--seed"),
+        (["tune", "tracking", "--method", "observer", "--sampler-seed", "-1"], "--sampler-seed"),
+    ],
+)
+def test_negative_seeds_are_refused_before_the_work(tmp_path, monkeypatch, must_not_run, args, option):
+    monkeypatch.chdir(tmp_path)
+    _one_line_error(runner.invoke(app, args), f"{option} must be >= 0, got -1")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "storage, words",
+    [
+        ("sqlite:////nonexistent/dir/x.db", "folder '/nonexistent/dir' of the SQLite database does not exist"),
+        ("bogus://x", "'bogus' is not a database"),
+        ("just-a-file.db", "must be a database URL"),
+    ],
+)
+@pytest.mark.parametrize("out", [None, "tuned"])
+def test_a_bad_storage_is_refused_and_leaves_no_folder(tmp_path, monkeypatch, must_not_run, storage, words, out):
+    monkeypatch.chdir(tmp_path)
+    args = ["tune", "tracking", "--method", "observer", "--storage", storage] + (["--out", out] if out else [])
+    _one_line_error(runner.invoke(app, args), words)
+    assert list(tmp_path.iterdir()) == []  # neither runs/ nor the --out folder nor a temporary
+
+
+def test_a_storage_inside_the_out_folder_is_refused(tmp_path, must_not_run):
+    out = tmp_path / "tuned"
+    out.mkdir()
+    res = runner.invoke(app, ["tune", "tracking", "--method", "observer", "--out", str(out),
+                              "--storage", f"sqlite:///{out / 'study.db'}"])
+    _one_line_error(res, "contains the input file")
+
+
+def test_the_library_checks_the_storage_too():
+    problem = rovo.tuning.get_problem("pd-step", "filtered-pd")
+    with pytest.raises(ValueError, match="must be a database URL"):
+        rovo.tuning.tune(problem, n_trials=1, seeds=[0], storage="just-a-file.db", study_name="s")
+    assert check_storage(None) is None and check_storage("sqlite://") is None
+    assert str(check_storage("sqlite:///study.db")) == "study.db"
+
+
+def test_a_tuning_folder_given_again_continues_its_study(tmp_path):
+    pytest.importorskip("optuna")
+    out = tmp_path / "tuned"
+    args = ["tune", "pd-step", "--method", "filtered-pd", "--n-trials", "1", "--seeds", "1", "--out", str(out), "--json"]
+    trials = []
+    for _ in range(2):
+        res = runner.invoke(app, args)
+        assert res.exit_code == 0, res.output
+        trials.append(json.loads(res.stdout)["n_trials"])
+    assert trials == [1, 2]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tuned"]
