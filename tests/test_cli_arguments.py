@@ -16,27 +16,11 @@ from rovo.tuning.storage import check_storage
 runner = CliRunner()
 
 
-def _one_line_error(res, *words):
-    assert res.exit_code == 2, res.output
-    assert res.stderr.startswith("error: ") and res.stderr.count("\n") == 1, res.stderr
-    for w in words:
-        assert w in res.stderr, res.stderr
-
-
-@pytest.fixture
-def must_not_run(monkeypatch):
-    def work(*args, **kwargs):
-        pytest.fail("the command started its work before refusing its arguments")
-
-    monkeypatch.setattr(rovo.experiments.get("tracking"), "run", work)
-    monkeypatch.setattr(rovo.tuning, "tune", work)
-
-
 STABILITY = ["stability", "--model", "puma560-2dof-payload", "--K", "100,100", "--vmax", "2"]
 
 
-def test_gamma_needs_one_value_per_unknown_parameter():
-    _one_line_error(runner.invoke(app, [*STABILITY, "--theorem", "4", "--gamma", "1,2,3"]),
+def test_gamma_needs_one_value_per_unknown_parameter(one_line_error):
+    one_line_error(runner.invoke(app, [*STABILITY, "--theorem", "4", "--gamma", "1,2,3"]),
                     "gamma must have 1 value", "a9", "got 3")
     with pytest.raises(ValueError, match="one per unknown parameter"):
         analyse("puma560-2dof-payload", 4, [100, 100], vmax=2.0, gamma=[1.0, 2.0])
@@ -44,8 +28,8 @@ def test_gamma_needs_one_value_per_unknown_parameter():
     assert res.exit_code == 0 and json.loads(res.stdout)["gamma"] == [3.0]
 
 
-def test_gamma_is_refused_where_no_theorem_adapts():
-    _one_line_error(runner.invoke(app, [*STABILITY, "--theorem", "1", "--gamma", "5"]), "--gamma applies to theorems 4 and 5")
+def test_gamma_is_refused_where_no_theorem_adapts(one_line_error):
+    one_line_error(runner.invoke(app, [*STABILITY, "--theorem", "1", "--gamma", "5"]), "--gamma applies to theorems 4 and 5")
 
 
 @pytest.mark.parametrize(
@@ -58,9 +42,9 @@ def test_gamma_is_refused_where_no_theorem_adapts():
         (["tune", "tracking", "--method", "observer", "--sampler-seed", "-1"], "--sampler-seed"),
     ],
 )
-def test_negative_seeds_are_refused_before_the_work(tmp_path, monkeypatch, must_not_run, args, option):
+def test_negative_seeds_are_refused_before_the_work(tmp_path, monkeypatch, must_not_run, one_line_error, args, option):
     monkeypatch.chdir(tmp_path)
-    _one_line_error(runner.invoke(app, args), f"{option} must be >= 0, got -1")
+    one_line_error(runner.invoke(app, args), f"{option} must be >= 0, got -1")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -73,19 +57,20 @@ def test_negative_seeds_are_refused_before_the_work(tmp_path, monkeypatch, must_
     ],
 )
 @pytest.mark.parametrize("out", [None, "tuned"])
-def test_a_bad_storage_is_refused_and_leaves_no_folder(tmp_path, monkeypatch, must_not_run, storage, words, out):
+def test_a_bad_storage_is_refused_and_leaves_no_folder(tmp_path, monkeypatch, must_not_run, one_line_error,
+                                                       storage, words, out):
     monkeypatch.chdir(tmp_path)
     args = ["tune", "tracking", "--method", "observer", "--storage", storage] + (["--out", out] if out else [])
-    _one_line_error(runner.invoke(app, args), words)
+    one_line_error(runner.invoke(app, args), words)
     assert list(tmp_path.iterdir()) == []  # neither runs/ nor the --out folder nor a temporary
 
 
-def test_a_storage_inside_the_out_folder_is_refused(tmp_path, must_not_run):
+def test_a_storage_inside_the_out_folder_is_refused(tmp_path, must_not_run, one_line_error):
     out = tmp_path / "tuned"
     out.mkdir()
     res = runner.invoke(app, ["tune", "tracking", "--method", "observer", "--out", str(out),
                               "--storage", f"sqlite:///{out / 'study.db'}"])
-    _one_line_error(res, "contains the input file")
+    one_line_error(res, "contains the input file")
 
 
 def test_the_library_checks_the_storage_too():

@@ -10,19 +10,11 @@ import pytest
 from typer.testing import CliRunner
 
 import rovo
-import rovo.tuning
 from rovo.atomic import MARKER
 from rovo.cli import app
 from rovo.logs import Log, write_log
 
 runner = CliRunner()
-
-
-def _one_line_error(res, *words):
-    assert res.exit_code == 2, res.output
-    assert res.stderr.startswith("error: ") and res.stderr.count("\n") == 1, res.stderr
-    for w in words:
-        assert w in res.stderr, res.stderr
 
 
 @pytest.fixture
@@ -39,21 +31,11 @@ def _estimate(log, out, *extra):
     return runner.invoke(app, ["estimate", str(log), "--model", "puma560-2dof", "--K", "20,20", "-o", str(out), *extra])
 
 
-@pytest.fixture
-def must_not_run(monkeypatch):
-    """Make the work of ``rovo run tracking`` and ``rovo tune`` fail the test if it starts."""
-    def work(*args, **kwargs):
-        pytest.fail("the command started its work before refusing the output")
-
-    monkeypatch.setattr(rovo.experiments.get("tracking"), "run", work)
-    monkeypatch.setattr(rovo.tuning, "tune", work)
-
-
 # --- estimate: the output is never the input -------------------------------------------
 
 
 @pytest.mark.parametrize("how", ["same", "dotdot", "symlink", "hardlink"])
-def test_estimate_refuses_to_overwrite_its_input(log, tmp_path, monkeypatch, how):
+def test_estimate_refuses_to_overwrite_its_input(log, tmp_path, monkeypatch, how, one_line_error):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "sub").mkdir()
     out = {"same": "log.csv", "dotdot": "sub/../log.csv", "symlink": "link.csv", "hardlink": "hard.csv"}[how]
@@ -63,32 +45,32 @@ def test_estimate_refuses_to_overwrite_its_input(log, tmp_path, monkeypatch, how
         os.link(log, out)
     before = log.read_bytes()
     for extra in ([], ["--force"]):  # --force never makes an input an output
-        _one_line_error(_estimate("log.csv", out, *extra), "is the input file", "refusing to overwrite")
+        one_line_error(_estimate("log.csv", out, *extra), "is the input file", "refusing to overwrite")
     assert log.read_bytes() == before
 
 
-def test_estimate_refuses_an_output_in_a_missing_folder_before_reading(tmp_path):
+def test_estimate_refuses_an_output_in_a_missing_folder_before_reading(tmp_path, one_line_error):
     res = _estimate(tmp_path / "missing.csv", tmp_path / "nowhere" / "v.csv")
-    _one_line_error(res, "does not exist", "nowhere")  # the output is checked first, the log is not read
+    one_line_error(res, "does not exist", "nowhere")  # the output is checked first, the log is not read
 
 
-def test_a_read_only_output_needs_force_and_keeps_its_mode(log, tmp_path):
+def test_a_read_only_output_needs_force_and_keeps_its_mode(log, tmp_path, one_line_error):
     out = tmp_path / "v.csv"
     out.write_text("old\n")
     os.chmod(out, 0o444)
-    _one_line_error(_estimate(log, out), "read-only", "--force")
+    one_line_error(_estimate(log, out), "read-only", "--force")
     assert out.read_text() == "old\n"
     res = _estimate(log, out, "--force")
     assert res.exit_code == 0, res.output
     assert out.read_text().startswith("t,v1,v2\n") and out.stat().st_mode & 0o777 == 0o444
 
 
-def test_a_symlink_output_needs_force_which_replaces_the_link_not_its_target(log, tmp_path):
+def test_a_symlink_output_needs_force_which_replaces_the_link_not_its_target(log, tmp_path, one_line_error):
     target = tmp_path / "precious.csv"
     target.write_text("precious\n")
     out = tmp_path / "v.csv"
     out.symlink_to(target)
-    _one_line_error(_estimate(log, out), "symbolic link", "--force")
+    one_line_error(_estimate(log, out), "symbolic link", "--force")
     res = _estimate(log, out, "--force")
     assert res.exit_code == 0, res.output
     assert not out.is_symlink() and out.read_text().startswith("t,v1,v2\n")
@@ -104,16 +86,16 @@ def test_estimate_leaves_no_temporary(log, tmp_path):
 
 
 @pytest.mark.parametrize("command", [["run", "tracking"], ["tune", "tracking", "--method", "observer"]])
-def test_run_and_tune_refuse_a_file_as_out_before_working(tmp_path, must_not_run, command):
+def test_run_and_tune_refuse_a_file_as_out_before_working(tmp_path, must_not_run, command, one_line_error):
     out = tmp_path / "results.csv"
     out.write_text("a file\n")
-    _one_line_error(runner.invoke(app, [*command, "--out", str(out)]), "not a directory")
+    one_line_error(runner.invoke(app, [*command, "--out", str(out)]), "not a directory")
     assert out.read_text() == "a file\n"
 
 
-def test_run_refuses_a_folder_it_did_not_write(tmp_path, must_not_run):
+def test_run_refuses_a_folder_it_did_not_write(tmp_path, must_not_run, one_line_error):
     (tmp_path / "notes.txt").write_text("mine")
-    _one_line_error(runner.invoke(app, ["run", "tracking", "--out", str(tmp_path)]), "did not write", MARKER)
+    one_line_error(runner.invoke(app, ["run", "tracking", "--out", str(tmp_path)]), "did not write", MARKER)
     assert (tmp_path / "notes.txt").read_text() == "mine"
 
 
@@ -124,11 +106,11 @@ def _position_log(path):
     return path
 
 
-def test_noise_and_identify_refuse_an_out_folder_holding_their_input(tmp_path):
+def test_noise_and_identify_refuse_an_out_folder_holding_their_input(tmp_path, one_line_error):
     log = _position_log(tmp_path / "log.csv")
-    _one_line_error(runner.invoke(app, ["noise", str(log), "--out", str(tmp_path)]), "contains the input file")
+    one_line_error(runner.invoke(app, ["noise", str(log), "--out", str(tmp_path)]), "contains the input file")
     res = runner.invoke(app, ["identify", str(log), "--model", "puma560-2dof", "--params", "f1", "--out", str(tmp_path)])
-    _one_line_error(res, "contains the input file")
+    one_line_error(res, "contains the input file")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["log.csv"]
 
 

@@ -19,8 +19,10 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import redirect_stderr
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -136,10 +138,10 @@ def _signal_at(args, cwd, target, signum, moment, delay):
     return proc.returncode, err.decode()
 
 
-def _run_folder_complete(folder: Path) -> bool:
+def _run_folder_complete(folder: Path, experiment: str = "tracking") -> bool:
     names = {p.name for p in folder.iterdir()}
-    return {MARKER, "report.html", "report.md", "results.json", "tracking"} <= names and \
-        json.loads((folder / "results.json").read_text())[0]["experiment"] == "tracking"
+    return {MARKER, "report.html", "report.md", "results.json", experiment} <= names and \
+        json.loads((folder / "results.json").read_text())[0]["experiment"] == experiment
 
 
 def _synthesized_complete(folder: Path) -> bool:
@@ -161,11 +163,20 @@ def _large_log(path: Path) -> Path:
 OLD_VELOCITIES = "t,v1,v2\n0.0,1.0,2.0\n1.0,1.0,2.0\n"
 
 
-def _case(name, tmp_path):
-    """The command for an output, the output for a signal, its check (complete or absent), the work's length (s)."""
+@dataclass
+class Case:
+    """A command whose output is signalled: how to run it, where it writes, what a complete output is."""
+
+    command: Callable[[Path], list]  # the arguments for an output path
+    output: Callable[[str], Path]  # the output path of the run that gets a signal (by name)
+    complete: Callable[[Path], bool]  # the output is complete, or absent (or, for estimate, the previous file)
+    work_s: float  # about how long the work takes once the command is ready (s)
+
+
+def _case(name, tmp_path) -> Case:
     if name == "run":
-        return (lambda out: ["run", "tracking", "--out", out]), (lambda s: tmp_path / f"run-{s}"), \
-            (lambda out: not out.exists() or _run_folder_complete(out)), 6.0
+        return Case(lambda out: ["run", "tracking", "--out", out], lambda s: tmp_path / f"run-{s}",
+                    lambda out: not out.exists() or _run_folder_complete(out), 6.0)
     if name == "estimate":
         log = _large_log(tmp_path / "large.csv")
 
@@ -174,13 +185,11 @@ def _case(name, tmp_path):
             out.write_text(OLD_VELOCITIES)  # the previous result, which must survive whole or be replaced whole
             return out
 
-        def complete(out):
-            return out.read_text() == OLD_VELOCITIES or read_velocities(out, 2)[1].shape == (ROWS, 2)
-
-        return (lambda out: ["estimate", log, "--model", "puma560-2dof", "--K", "20,20", "-o", out]), output, complete, 1.5
+        return Case(lambda out: ["estimate", log, "--model", "puma560-2dof", "--K", "20,20", "-o", out], output,
+                    lambda out: out.read_text() == OLD_VELOCITIES or read_velocities(out, 2)[1].shape == (ROWS, 2), 1.5)
     args = ["identify", "--synthesize", "--model", "puma560-2dof", "--logs", "1", "--duration", "10", "--seed", "1"]
-    return (lambda out: [*args, "--out", out]), (lambda s: tmp_path / f"syn-{s}"), \
-        (lambda out: not out.exists() or _synthesized_complete(out)), 1.0
+    return Case(lambda out: [*args, "--out", out], lambda s: tmp_path / f"syn-{s}",
+                lambda out: not out.exists() or _synthesized_complete(out), 1.0)
 
 
 SIGNALS = [(signal.SIGINT, "working"), (signal.SIGTERM, "writing"), (signal.SIGKILL, "writing")]
@@ -190,17 +199,17 @@ SIGNALS = [(signal.SIGINT, "working"), (signal.SIGTERM, "writing"), (signal.SIGK
 @needs_proc
 @pytest.mark.parametrize("name, seed", [("run", 0), ("estimate", 1), ("identify", 2)])
 def test_killed_commands_leave_complete_outputs_or_none(tmp_path, name, seed):
-    command, output, complete, work_s = _case(name, tmp_path)
+    case = _case(name, tmp_path)
     rng = random.Random(seed)
     plans = []
     for signum, moment in SIGNALS:
-        delay = rng.uniform(0.0, work_s if moment == "working" else 0.2)
-        plans.append((signum, moment, delay, output(signum.name)))
+        delay = rng.uniform(0.0, case.work_s if moment == "working" else 0.2)
+        plans.append((signum, moment, delay, case.output(signum.name)))
     with ThreadPoolExecutor(len(plans)) as pool:  # the three processes at once: the test stays short
-        outcomes = list(pool.map(lambda p: _signal_at(command(p[3]), tmp_path, p[3], p[0], p[1], p[2]), plans))
+        outcomes = list(pool.map(lambda p: _signal_at(case.command(p[3]), tmp_path, p[3], p[0], p[1], p[2]), plans))
     for (signum, moment, delay, out), (rc, err) in zip(plans, outcomes):
         what = f"{name}: {signum.name} {delay:.3f} s after {moment}: rc {rc}, stderr {err!r}"
-        assert complete(out), what
+        assert case.complete(out), what
         if signum == signal.SIGKILL:
             assert rc in (0, -signal.SIGKILL), what
             continue
@@ -210,11 +219,11 @@ def test_killed_commands_leave_complete_outputs_or_none(tmp_path, name, seed):
     # the next run of the target a SIGKILL hit removes its stale temporary and completes (for the run
     # folder a shorter experiment than tracking: the target is the folder)
     killed = plans[-1][3]
-    proc = _start(["run", "servo", "--out", killed] if name == "run" else command(killed), tmp_path)
+    proc = _start(["run", "servo", "--out", killed] if name == "run" else case.command(killed), tmp_path)
     _, err = proc.communicate(timeout=180)
     assert proc.returncode == 0, err.decode()
-    assert killed.exists() and _temporaries(killed) == []
-    assert name == "run" or complete(killed)
+    assert _temporaries(killed) == []
+    assert _run_folder_complete(killed, "servo") if name == "run" else killed.exists() and case.complete(killed)
 
 
 LONG_COMMANDS = [
