@@ -74,6 +74,8 @@ def _prefix(target: Path) -> str:
 
 
 def _process_alive(pid: int) -> bool:
+    if os.name == "nt":  # os.kill would end the process there: take every writer as alive
+        return True
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -115,7 +117,8 @@ def remove_stale(target) -> list[Path]:
     -------
     list of Path
         The temporaries removed. Those of a writer that is still running
-        (its process id is alive) are left alone.
+        (its process id is alive) are left alone, and on Windows, where
+        rovo does not probe other processes, all that carry a process id.
     """
     target = Path(target)
     head = f".{target.name}."
