@@ -59,6 +59,7 @@ def test_negative_seeds_are_refused_before_the_work(tmp_path, monkeypatch, must_
 @pytest.mark.parametrize("out", [None, "tuned"])
 def test_a_bad_storage_is_refused_and_leaves_no_folder(tmp_path, monkeypatch, must_not_run, one_line_error,
                                                        storage, words, out):
+    pytest.importorskip("sqlalchemy")
     monkeypatch.chdir(tmp_path)
     args = ["tune", "tracking", "--method", "observer", "--storage", storage] + (["--out", out] if out else [])
     one_line_error(runner.invoke(app, args), words)
@@ -66,6 +67,7 @@ def test_a_bad_storage_is_refused_and_leaves_no_folder(tmp_path, monkeypatch, mu
 
 
 def test_a_storage_inside_the_out_folder_is_refused(tmp_path, must_not_run, one_line_error):
+    pytest.importorskip("sqlalchemy")
     out = tmp_path / "tuned"
     out.mkdir()
     res = runner.invoke(app, ["tune", "tracking", "--method", "observer", "--out", str(out),
@@ -74,6 +76,7 @@ def test_a_storage_inside_the_out_folder_is_refused(tmp_path, must_not_run, one_
 
 
 def test_the_library_checks_the_storage_too():
+    pytest.importorskip("optuna")
     problem = rovo.tuning.get_problem("pd-step", "filtered-pd")
     with pytest.raises(ValueError, match="must be a database URL"):
         rovo.tuning.tune(problem, n_trials=1, seeds=[0], storage="just-a-file.db", study_name="s")
