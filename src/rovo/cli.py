@@ -1,11 +1,16 @@
 """The ``rovo`` command line: a thin layer over the library.
 
-Bad input ends with a one-line error on stderr and exit code 2.
+Bad input ends with a one-line error on stderr and exit code 2; Ctrl-C with
+``interrupted`` and exit code 130 (:mod:`rovo.interrupts`). Outputs are
+checked before a command starts work and written atomically
+(:mod:`rovo.atomic`, :func:`writes_output`).
 """
 
 from __future__ import annotations
 
-import json
+import functools
+import inspect
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -16,12 +21,14 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
-from . import experiments
+from . import experiments, strict_json
+from .atomic import OutputError, atomic_directory, check_not_input, check_output_path, write_text
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, help="Reduced-order velocity observers for robot arms.")
 # a fixed width when piped, so tables are not squeezed to 80 columns
 console = Console() if sys.stdout.isatty() else Console(width=120)
-errors = Console(stderr=True)
+# progress and spinners only on a terminal: elsewhere Rich leaves a blank line on stderr
+errors = Console(stderr=True, quiet=not sys.stderr.isatty())
 
 
 def fail(message: str) -> None:
@@ -49,6 +56,70 @@ def require_logs(logs, synthesis_options: dict) -> None:
         fail("give at least one LOG file (or --synthesize --out DIR)")
 
 
+FORCE_HELP = "Replace a read-only output, or a symbolic link given as the output (the link itself, not what it points to)."
+
+
+def _files(values) -> list[Path]:
+    """The paths among parameter values that are a path, a list of paths or ``None``."""
+    out = []
+    for value in values:
+        out += [] if value is None else list(value) if isinstance(value, (list, tuple)) else [value]
+    return out
+
+
+def writes_output(option: str, *, inputs: tuple[str, ...] = (), folder: bool = False):
+    """Decorate a command that writes to its parameter ``option``: add ``--force``, check the path first.
+
+    Before the command runs, a given output path is checked by
+    :func:`rovo.atomic.check_output_path` against the command's input files
+    (the parameters named in ``inputs``); a refused path, and an
+    :class:`~rovo.atomic.OutputError` raised while the command writes, end
+    with a one-line error and exit code 2.
+
+    Parameters
+    ----------
+    option : str
+        Name of the command's parameter holding the output path.
+    inputs : tuple of str
+        Names of the parameters holding input paths (a path, a list or ``None``).
+    folder : bool
+        The output is a folder (written by :func:`rovo.atomic.atomic_directory`).
+    """
+
+    def decorate(command):
+        signature = inspect.signature(command, eval_str=True)
+        force_option = inspect.Parameter("force", inspect.Parameter.KEYWORD_ONLY, annotation=bool,
+                                         default=typer.Option(False, "--force", help=FORCE_HELP))
+
+        @functools.wraps(command)
+        def wrapper(*args, force: bool = False, **kwargs):
+            try:
+                if kwargs.get(option) is not None:
+                    check_output_path(kwargs[option], _files(kwargs.get(name) for name in inputs),
+                                      force=force, directory=folder)
+                return command(*args, **kwargs)
+            except OutputError as exc:
+                fail(str(exc))
+
+        wrapper.__signature__ = signature.replace(parameters=[*signature.parameters.values(), force_option])
+        return wrapper
+
+    return decorate
+
+
+def non_negative(value: int | None, option: str) -> None:
+    """Refuse a negative seed given as ``option`` (NumPy's generators take seeds >= 0)."""
+    if value is not None and value < 0:
+        fail(f"{option} must be >= 0, got {value}")
+
+
+def main() -> None:
+    """The ``rovo`` script and ``python -m rovo``: the app, with Ctrl-C and SIGTERM ending in one line."""
+    from .interrupts import run as run_interruptible
+
+    run_interruptible(app)
+
+
 @app.command("list")
 def list_experiments() -> None:
     """List the experiments."""
@@ -71,6 +142,7 @@ def _print_result(result) -> None:
 
 
 @app.command()
+@writes_output("out", folder=True)
 def run(
     name: str = typer.Argument(..., help="Experiment name (see `rovo list`) or 'all'."),
     seed: int = typer.Option(0, help="Noise seed."),
@@ -78,6 +150,7 @@ def run(
     as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON only (the run folder is written only with --out)."),
 ) -> None:
     """Run an experiment (or all) and write its tables, figures and report."""
+    non_negative(seed, "--seed")
     names = list(experiments.REGISTRY) if name == "all" else [name]
     try:
         modules = [experiments.get(n) for n in names]
@@ -92,7 +165,7 @@ def run(
             progress.advance(task)
     if as_json:
         payload = results[0].to_json() if len(results) == 1 else {"seed": seed, "experiments": [r.to_json() for r in results]}
-        sys.stdout.write(json.dumps(payload) + "\n")
+        sys.stdout.write(strict_json.dumps(payload) + "\n")
     else:
         for result in results:
             _print_result(result)
@@ -195,6 +268,7 @@ def print_methods() -> None:
 
 
 @app.command()
+@writes_output("output", inputs=("log", "urdf", "model_file"))
 def estimate(
     log: Path = typer.Argument(None, help="CSV log t,q1..qn,tau1..taun (s, rad, N m), or a ROS bag of JointState (.bag, .db3, .mcap or a ROS 2 bag folder)."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
@@ -240,6 +314,7 @@ def estimate(
 
 
 @app.command("inspect")
+@writes_output("output", inputs=("log", "urdf", "model_file"))
 def inspect_command(
     log: Path = typer.Argument(..., help="CSV log or ROS bag (.bag, .db3, .mcap or a ROS 2 bag folder)."),
     model: str = typer.Option(None, "--model", help="Model name, for the torque residual (optional)."),
@@ -281,7 +356,7 @@ def inspect_command(
     if fixed is not None:
         payload["repair"] = {**fixed.to_json(), "output": None if output is None else str(output)}
     if as_json:
-        sys.stdout.write(json.dumps(payload) + "\n")
+        sys.stdout.write(strict_json.dumps(payload) + "\n")
         return
     _print_inspection(payload, found)
     if fixed is not None:
@@ -320,6 +395,7 @@ def _print_inspection(payload: dict, found) -> None:
 
 
 @app.command()
+@writes_output("out", inputs=("logs",), folder=True)
 def noise(
     logs: list[Path] = typer.Argument(None, help="Position logs with header t,q1..qn (s, rad), one ensemble per file."),
     band: str = typer.Option(None, help="Band edges lo,hi in Hz; lo is the separation cut-off (default 30 Hz to fs/2)."),
@@ -348,12 +424,14 @@ def noise(
         defaults = {"sigma_deg": 0.0818, "ensembles": 20, "rate": 150.0, "duration": 11.0, "seed": 0, "joints": 2}
         given = dict(sigma_deg=sigma_deg, ensembles=ensembles, rate=rate, duration=duration, seed=seed, joints=joints)
         settings = {k: defaults[k] if v is None else v for k, v in given.items()}
+        non_negative(seed, "--seed")
         try:
-            paths = nc.write_synthetic_logs(out, **settings)
+            with atomic_directory(out) as build:
+                paths = [out / p.name for p in nc.write_synthetic_logs(build, **settings)]
         except ValueError as exc:
             fail(str(exc))
         if as_json:
-            sys.stdout.write(json.dumps({"written": [str(p) for p in paths], **settings}) + "\n")
+            sys.stdout.write(strict_json.dumps({"written": [str(p) for p in paths], **settings}) + "\n")
         else:
             console.print(f"wrote {len(paths)} logs to {out}", highlight=False)
         return
@@ -361,8 +439,6 @@ def noise(
     edges = parse_floats(band, "--band")
     if edges is not None and len(edges) != 2:
         fail(f"--band must be two numbers lo,hi in Hz, got {band!r}")
-    if out is not None and out.exists() and not out.is_dir():
-        fail(f"{out}: --out is not a directory")
     try:
         result = nc.characterise_files(logs, edges)
     except ValueError as exc:
@@ -372,13 +448,14 @@ def noise(
         from .analysis.noise_figures import write_figures
 
         try:
-            figures = write_figures(result, out)
-            (out / "noise.json").write_text(json.dumps(payload, indent=1) + "\n")
+            with atomic_directory(out) as build:
+                figures = [out / p.name for p in write_figures(result, build)]
+                write_text(build / "noise.json", strict_json.dumps(payload, indent=1) + "\n")
         except OSError as exc:
             fail(f"{out}: cannot write the figures ({exc.strerror or exc})")
         payload["figures"] = [str(p) for p in figures]
     if as_json:
-        sys.stdout.write(json.dumps(payload) + "\n")
+        sys.stdout.write(strict_json.dumps(payload) + "\n")
         return
     table = Table(
         title=f"Noise of {payload['files']} log(s) at {result.fs:.4g} Hz, band {result.band[0]:g}-{result.band[1]:g} Hz",
@@ -433,6 +510,7 @@ def stability(
     labels = {"theorem": "--theorem", "K": "--K", "Kp": "--Kp", "Kd": "--Kd", "vmax": "--vmax", "gamma": "--gamma",
               "beta": "--beta", "empirical": "--empirical"}  # the study's messages name these options
     gains = {option: parse_floats(text, option) for option, text in (("--K", K), ("--Kp", K_p), ("--Kd", K_d), ("--gamma", gamma))}
+    non_negative(seed, "--seed")
     try:
         arm = models.load(model)
         inputs = check_inputs(arm, theorem, gains["--K"], gains["--Kp"], gains["--Kd"], vmax=vmax, gamma=gains["--gamma"],
@@ -445,7 +523,7 @@ def stability(
     except (ValueError, FloatingPointError) as exc:
         fail(str(exc))
     if as_json:
-        sys.stdout.write(json.dumps(result.to_json()) + "\n")
+        sys.stdout.write(strict_json.dumps(result.to_json()) + "\n")
         return
     _print_stability(result)
 
@@ -518,6 +596,7 @@ def _stability_verdict(result) -> str:
 
 
 @app.command()
+@writes_output("out", folder=True)
 def tune(
     experiment: str = typer.Argument(..., help="tracking | pd-step | adaptive | force."),
     method: str = typer.Option(..., "--method", help="Method of the experiment whose gains are tuned."),
@@ -533,6 +612,7 @@ def tune(
     from .experiments.tunable import get_problem
     from .tuning import tune as run_study
     from .tuning.report import write_tuning
+    from .tuning.storage import check_storage
 
     try:
         problem = get_problem(experiment, method)
@@ -540,20 +620,28 @@ def tune(
         fail(str(exc))
     if n_trials < 1 or seeds < 1:
         fail(f"--n-trials and --seeds must be >= 1, got {n_trials} and {seeds}")
+    non_negative(sampler_seed, "--sampler-seed")
+    try:
+        database = check_storage(storage)
+    except ValueError as exc:
+        fail(str(exc))
     folder = out or Path("runs") / f"tune-{experiment}-{method}-{time.strftime('%Y%m%d-%H%M%S')}"
-    folder.mkdir(parents=True, exist_ok=True)
-    storage = storage or f"sqlite:///{(folder / 'tune.db').resolve()}"
-    with Progress(console=errors, transient=True, disable=as_json) as progress:
-        task = progress.add_task(f"tuning {experiment}/{method}", total=n_trials)
-        try:
-            result = run_study(problem, n_trials=n_trials, seeds=range(seeds), storage=storage,
-                               study_name=study or f"{experiment}-{method}", sampler_seed=sampler_seed,
-                               callback=lambda s, t: progress.advance(task))
-        except ValueError as exc:
-            fail(str(exc))
-    write_tuning(result, problem, folder)
+    check_not_input(folder, [database], directory=True)  # the folder is replaced when the study ends
+    with atomic_directory(folder) as build:
+        if storage is None and (folder / "tune.db").is_file():  # a tuning folder given again: continue its study
+            shutil.copy2(folder / "tune.db", build / "tune.db")
+        with Progress(console=errors, transient=True, disable=as_json) as progress:
+            task = progress.add_task(f"tuning {experiment}/{method}", total=n_trials)
+            try:
+                result = run_study(problem, n_trials=n_trials, seeds=range(seeds),
+                                   storage=storage or f"sqlite:///{(build / 'tune.db').resolve()}",
+                                   study_name=study or f"{experiment}-{method}", sampler_seed=sampler_seed,
+                                   callback=lambda s, t: progress.advance(task))
+            except ValueError as exc:
+                fail(str(exc))
+        write_tuning(result, problem, build)
     if as_json:
-        sys.stdout.write(json.dumps(result.to_json()) + "\n")
+        sys.stdout.write(strict_json.dumps(result.to_json()) + "\n")
         return
     console.print(f"best {problem.objective_metric} = {result.best_value:.4g} (feasible: {result.feasible}) "
                   f"after {result.n_trials} trials; chatter {', '.join(f'{c:.2f}' for c in result.chatter_nm)} N m "
@@ -581,6 +669,7 @@ def _parse_settings(text: str | None, arm) -> dict[str, float]:
 
 
 @app.command("identify")
+@writes_output("out", inputs=("logs", "holdout", "urdf"), folder=True)
 def identify_command(
     logs: list[Path] = typer.Argument(None, help="Logs: CSV t,q1..qn,tau1..taun (s, rad, N m) or ROS bags of JointState."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load)."),
@@ -630,8 +719,6 @@ def identify_command(
         fail(f"--method must be batch or recursive, got {method!r}")
     if forgetting is not None and method != "recursive":
         fail("--forgetting applies to --method recursive only")
-    if out is not None and out.exists() and not out.is_dir():
-        fail(f"{out}: --out is not a directory")
     try:
         with errors.status("identifying", spinner="dots") if not as_json else _nullcontext():
             data = [read_input(p, arm, topic, joints) for p in logs]
@@ -649,10 +736,10 @@ def identify_command(
     if folder is not None:
         _write_identification(result, held_fits, payload, folder)
     if as_json:
-        sys.stdout.write(json.dumps(payload) + "\n")
+        sys.stdout.write(strict_json.dumps(payload) + "\n")
         return
     _print_identification(arm, result, held_fits)
-    console.print(f"results: {folder}", highlight=False)
+    console.print(f"results: {folder} (the identified model: {payload['model_file']}, for --model-file)", highlight=False)
 
 
 def _synthesize_excitation(arm, out: Path, as_json: bool, *, n_logs, duration, rate, sigma_deg, seed, set_) -> None:
@@ -666,13 +753,16 @@ def _synthesize_excitation(arm, out: Path, as_json: bool, *, n_logs, duration, r
     settings = {"n_logs": 2 if n_logs is None else n_logs, "duration": 30.0 if duration is None else duration,
                 "rate": 250.0 if rate is None else rate, "sigma": float(np.deg2rad(0.0818 if sigma_deg is None else sigma_deg)),
                 "seed": 0 if seed is None else seed}
+    non_negative(seed, "--seed")
     try:
         with errors.status("simulating excitation logs", spinner="dots") if not as_json else _nullcontext():
-            paths = write_synthetic_logs(out, arm, theta=[truth[n] for n in arm.param_names], **settings)
+            with atomic_directory(out) as build:
+                theta = [truth[n] for n in arm.param_names]
+                paths = [out / p.name for p in write_synthetic_logs(build, arm, theta=theta, **settings)]
     except (ValueError, FloatingPointError) as exc:
         fail(str(exc))
     if as_json:
-        sys.stdout.write(json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
+        sys.stdout.write(strict_json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
     else:
         console.print(f"wrote {len(paths)} logs and truth.json to {out}", highlight=False)
 
@@ -684,10 +774,11 @@ def _write_identification(result, held_fits, payload: dict, folder: Path) -> Non
     from .logs import LogError
 
     try:
-        figures = write_figures(result, folder, extra_fits=held_fits)
-        payload["figures"] = [str(p) for p in figures]
-        payload["model_file"] = str(write_model_file(result, folder))
-        (folder / "identification.json").write_text(json.dumps(payload, indent=1) + "\n")
+        with atomic_directory(folder) as build:
+            figures = write_figures(result, build, extra_fits=held_fits)
+            payload["figures"] = [str(folder / p.name) for p in figures]
+            payload["model_file"] = str(folder / write_model_file(result, build).name)
+            write_text(build / "identification.json", strict_json.dumps(payload, indent=1) + "\n")
     except (OSError, LogError) as exc:
         fail(f"{folder}: cannot write the results ({getattr(exc, 'strerror', None) or exc})")
 
@@ -711,4 +802,3 @@ def _print_identification(arm, result, held_fits) -> None:
         console.print(f"  note: {note}", highlight=False)
     for note in result.warnings:
         console.print(f"  [yellow]warning:[/yellow] {note}", highlight=False)
-    console.print(f"results: {folder} (the identified model: {payload['model_file']}, for --model-file)", highlight=False)

@@ -18,26 +18,32 @@ Choices the thesis leaves open, made here:
   they mean the log is of another arm;
 * a leading ``#`` on the header line is allowed (``np.savetxt`` writes one);
   blank lines are skipped; there are no other comment lines;
+* a value is a number in ASCII decimal or scientific notation (``-1.5``,
+  ``.5``, ``2e-3``), with ASCII spaces around it allowed: the other forms
+  Python's ``float`` reads (``1_000``, Arabic-Indic or fullwidth digits) are
+  non-numeric values, and ``nan``, ``inf`` or a number beyond the range of a
+  double (``1e999``) non-finite ones;
 * row numbers in messages count data rows from 1 and are followed by the
   line number in the file (the header is line 1).
 
 Every problem with a file raises :class:`LogError` (a ``ValueError``) with a
 one-line message that starts with the file's path. Files are written
-atomically: the text goes to a temporary file in the target's directory,
-which then replaces the target (``os.replace``), so an error never leaves a
-half-written file behind.
+atomically (:mod:`rovo.atomic`): the text goes to a temporary file in the
+target's directory, which then replaces the target (``os.replace``), so an
+error never leaves a half-written file behind.
 """
 
 from __future__ import annotations
 
 import csv
-import os
+import math
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from . import atomic
 
 __all__ = ["Log", "LogError", "read_log", "read_velocities", "write_log", "write_velocities"]
 
@@ -103,6 +109,11 @@ class Log:
 
 
 _JOINT_COLUMN = re.compile(r"^([A-Za-z_]+?)(\d+)$")
+# ASCII decimal or scientific notation only: Python's float() also takes "1_0",
+# Arabic-Indic and fullwidth digits, which a CSV of numbers should not hold.
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+_ASCII_SPACE = " \t\r\n\f\v"
 
 
 def _n_dof(n_dof) -> int:
@@ -192,14 +203,12 @@ def read_table(path, prefixes: tuple[str, ...], n: int) -> tuple[np.ndarray, np.
                     raise LogError(f"{path}: {where} has {len(fields)} fields but the header has {width}")
                 values = []
                 for name, j in zip(names, cols):
-                    raw = fields[j].strip()
-                    try:
-                        x = float(raw)
-                    except ValueError:
-                        shown = "an empty value" if not raw else f"non-numeric value {raw!r}"
-                        raise LogError(f"{path}: {where}, column {name}: {shown}") from None
-                    if not np.isfinite(x):
-                        raise LogError(f"{path}: {where}, column {name}: non-finite value {raw!r}")
+                    raw = fields[j].strip(_ASCII_SPACE)
+                    x = float(raw) if _NUMBER.fullmatch(raw) else None
+                    if x is None or not math.isfinite(x):  # not a number, or one beyond the doubles (1e999)
+                        shown = ("an empty value" if not raw else f"non-finite value {raw!r}"
+                                 if x is not None or _NON_FINITE.fullmatch(raw) else f"non-numeric value {raw!r}")
+                        raise LogError(f"{path}: {where}, column {name}: {shown}")
                     values.append(x)
                 if rows and not values[0] > rows[-1][0]:
                     raise LogError(
@@ -280,39 +289,13 @@ def format_rows(t: np.ndarray, columns: np.ndarray) -> str:
 
 
 def write_atomic(path, text: str) -> None:
-    path = Path(path)
-    directory = path.parent
-    if not directory.is_dir():
-        raise LogError(f"{path}: cannot write: directory {str(directory)!r} does not exist")
-    if path.is_dir():
-        raise LogError(f"{path}: cannot write: it is a directory")
+    """Write ``text`` to ``path`` atomically (:func:`rovo.atomic.atomic_file`); ``LogError`` if it cannot."""
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+        atomic.write_text(path, text)
+    except atomic.OutputError as exc:
+        raise LogError(str(exc)) from None
     except OSError as exc:
-        raise LogError(f"{path}: cannot write to {str(directory)!r} ({exc.strerror or exc})") from None
-    try:
-        with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        # mkstemp makes the file private (0600); give it the mode a plain
-        # open() would have: that of the file it replaces, else 0666 & ~umask.
-        try:
-            mode = path.stat().st_mode & 0o7777
-        except OSError:
-            umask = os.umask(0)
-            os.umask(umask)
-            mode = 0o666 & ~umask
-        os.chmod(tmp, mode)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(exc, OSError):
-            raise LogError(f"{path}: cannot write ({exc.strerror or exc})") from exc
-        raise
+        raise LogError(f"{path}: cannot write ({exc.strerror or exc})") from exc
 
 
 def prepare_directory(out_dir) -> Path:

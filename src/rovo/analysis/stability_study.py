@@ -26,6 +26,7 @@ import numpy as np
 from .._checks import finite_array, positive_gain, positive_scalar
 from ..models import load
 from ..models.base import ArmModel
+from ..strict_json import finite
 from .bounds import (DEFAULT_MIN_DET_RATIO, CartesianBounds, ModelBounds, cartesian_bounds, model_bounds, sigma_bound,
                      workspace_samples)
 from .region import ADAPTIVE_THEOREMS, EMPIRICAL_THEOREMS, EmpiricalRegion, empirical_region
@@ -131,6 +132,11 @@ def check_inputs(
         gamma = np.atleast_1d(finite_array(DEFAULT_GAMMA if gamma is None else gamma, name("gamma")))
         if gamma.ndim != 1 or np.any(gamma <= 0):
             raise ValueError(f"{name('gamma')} must be positive (a scalar or the diagonal of Gamma), got {gamma.tolist()}")
+        unknown = arm.unknown if arm.has_regressor else ()
+        if unknown and gamma.size not in (1, len(unknown)):
+            count = "1 value" if len(unknown) == 1 else f"1 or {len(unknown)} values"
+            raise ValueError(f"{name('gamma')} must have {count} (one per unknown parameter of {arm.name!r}: "
+                             f"{', '.join(unknown)}), got {gamma.size}")
     if theorem in OBSERVER_ONLY:
         Kp = Kd = None
     if Kd is not None and unequal_kd == "error" and not np.all(Kd == Kd[0]):
@@ -222,20 +228,7 @@ class StabilityResult:
             out["empirical_radius"] = self.empirical.radius
             out["conservatism"] = self.conservatism
             out["empirical"] = self.empirical.to_json()
-        return _json_safe(out)
-
-
-def _json_safe(x):
-    """Non-finite floats to ``None`` (JSON has no inf/NaN), recursively."""
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    if isinstance(x, (float, np.floating)):
-        return float(x) if math.isfinite(x) else None
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
+        return finite(out)  # JSON has no inf/NaN
 
 
 # -- evaluation ------------------------------------------------------------------------------
