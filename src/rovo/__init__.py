@@ -7,32 +7,52 @@ Order Velocity Observers*, and use them for control.
 >>> import rovo
 >>> model = rovo.models.load("puma560-2dof")
 >>> obs = rovo.ReducedOrderObserver(model, K=[20, 20], dt=0.004)
+
+The submodules and names below are imported on first use (PEP 562), so that
+``import rovo`` and the command line start without loading NumPy, SciPy or
+Matplotlib.
 """
 
-from . import control, metrics, models, observers, trajectories
-from .noise import PositionSensor
-from .observers import (
-    AdaptiveObserver,
-    BackwardDifferenceEstimator,
-    FilteredDifferenceEstimator,
-    ReducedOrderObserver,
-)
-from .sim import RK4Plant, Trace, simulate
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "AdaptiveObserver",
-    "BackwardDifferenceEstimator",
-    "FilteredDifferenceEstimator",
-    "PositionSensor",
-    "RK4Plant",
-    "ReducedOrderObserver",
-    "Trace",
-    "control",
-    "metrics",
-    "models",
-    "observers",
-    "simulate",
-    "trajectories",
-]
+#: Public name -> submodule that defines it.
+_NAMES = {
+    "AdaptiveObserver": "observers",
+    "BackwardDifferenceEstimator": "observers",
+    "FilteredDifferenceEstimator": "observers",
+    "ReducedOrderObserver": "observers",
+    "PositionSensor": "noise",
+    "RK4Plant": "sim",
+    "Trace": "sim",
+    "simulate": "sim",
+}
+_SUBMODULES = ("control", "metrics", "models", "observers", "trajectories")
+
+__all__ = sorted([*_NAMES, *_SUBMODULES])
+
+
+def __getattr__(name: str):
+    """Import a public submodule or name of :mod:`rovo` when it is first used."""
+    if name in _SUBMODULES:
+        return importlib.import_module(f".{name}", __name__)
+    if name in _NAMES:
+        value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
+
+if TYPE_CHECKING:  # the eager imports, for type checkers and editors
+    from . import control, metrics, models, observers, trajectories
+    from .noise import PositionSensor
+    from .observers import AdaptiveObserver, BackwardDifferenceEstimator, FilteredDifferenceEstimator, ReducedOrderObserver
+    from .sim import RK4Plant, Trace, simulate

@@ -13,12 +13,12 @@ from pathlib import Path
 import typer
 from rich import box
 from rich.console import Console
-from rich.progress import Progress
 from rich.table import Table
 
-from . import experiments
-
-app = typer.Typer(add_completion=False, no_args_is_help=True, help="Reduced-order velocity observers for robot arms.")
+# plain (Click) help: brackets stay literal ("rovo[urdf]", which Rich markup would eat), and the help starts in a
+# third of the time of Rich's formatting
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  context_settings={"max_content_width": 100}, help="Reduced-order velocity observers for robot arms.")
 # a fixed width when piped, so tables are not squeezed to 80 columns
 console = Console() if sys.stdout.isatty() else Console(width=120)
 errors = Console(stderr=True)
@@ -52,6 +52,8 @@ def require_logs(logs, synthesis_options: dict) -> None:
 @app.command("list")
 def list_experiments() -> None:
     """List the experiments."""
+    from . import experiments
+
     for name, module in experiments.REGISTRY.items():
         console.print(f"[bold]{name}[/bold]  {module.TITLE}")
 
@@ -78,6 +80,10 @@ def run(
     as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON only (the run folder is written only with --out)."),
 ) -> None:
     """Run an experiment (or all) and write its tables, figures and report."""
+    from rich.progress import Progress
+
+    from . import experiments
+
     names = list(experiments.REGISTRY) if name == "all" else [name]
     try:
         modules = [experiments.get(n) for n in names]
@@ -394,6 +400,7 @@ def tune(
     from .tuning import get_problem
     from .tuning import tune as run_study
     from .tuning.report import write_tuning
+    from rich.progress import Progress
 
     try:
         problem = get_problem(experiment, method)

@@ -16,7 +16,6 @@ return ``(..., n)``, one value per joint.
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
 
 from .sim import Trace
 
@@ -56,6 +55,8 @@ def chatter(tau, t, dt: float, t_from: float = TRANSIENT_S, cutoff_hz: float = C
     record if shorter), so that the filter's start-up transient does not show
     as chatter where the torque is still changing at the ends.
     """
+    from scipy.signal import butter, sosfiltfilt  # here, so that importing rovo does not load scipy.signal
+
     fs = 1.0 / dt
     if cutoff_hz >= fs / 2:
         raise ValueError(f"cutoff_hz ({cutoff_hz}) must be below the Nyquist frequency {fs / 2} Hz")

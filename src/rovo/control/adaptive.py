@@ -16,11 +16,18 @@ position to use come from an adaptive estimator
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from ..observers.adaptive import AdaptiveEstimate, tracking_reference
+# the module, not its names: rovo.observers.adaptive imports rovo.control.reference, so when it is
+# imported first this module runs while it is still half-initialised
+from ..observers import adaptive as adaptive_observers
 from .gains import FeedbackLaw
 from .reference import Reference
+
+if TYPE_CHECKING:
+    from ..observers.adaptive import AdaptiveEstimate
 
 
 class AdaptiveTracking(FeedbackLaw):
@@ -28,7 +35,7 @@ class AdaptiveTracking(FeedbackLaw):
 
     def __call__(self, q_n, estimate: AdaptiveEstimate, ref: Reference) -> np.ndarray:
         q, v_hat = estimate.q_ctrl, estimate.v_hat
-        q_err, x_r, xdot_r = tracking_reference(q, v_hat, ref)
+        q_err, x_r, xdot_r = adaptive_observers.tracking_reference(q, v_hat, ref)
         theta = self.model.parameterisation.with_unknown(estimate.a_hat)
         feedforward = np.einsum("...ij,...j->...i", self.model.regressor(q, v_hat, xdot_r, x_r), theta)
         return feedforward - self.K_d * (v_hat - x_r) - self.K_p * q_err

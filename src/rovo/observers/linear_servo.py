@@ -106,7 +106,6 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-from scipy.signal import cont2discrete
 
 from .._checks import choice, finite_array
 from .streaming import StreamingEstimator
@@ -163,6 +162,8 @@ def sampled_plant(model, dt: float) -> tuple[np.ndarray, np.ndarray]:
     :math:`A_d = e^{A\Delta}`, :math:`b_d = \int_0^\Delta e^{As}\,ds\;b`,
     from ``scipy.signal.cont2discrete``.
     """
+    from scipy.signal import cont2discrete  # imported here: scipy.signal takes most of a second to load
+
     A, B, c = plant_matrices(model)
     Ad, Bd, *_ = cont2discrete((A, B, c, np.zeros((1, 1))), float(dt), method="zoh")
     return Ad, Bd
