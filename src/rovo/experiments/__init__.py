@@ -1,7 +1,14 @@
 """The thesis's studies as named, runnable experiments.
 
-Each module has ``NAME``, ``TITLE`` and ``run(seeds) -> ExperimentResult``;
-``REGISTRY`` maps names to modules in the order ``rovo run all`` runs them.
+Each module has ``NAME``, ``TITLE`` and ``run(seeds, *, quick=False,
+progress=silent) -> ExperimentResult``; ``REGISTRY`` maps names to modules
+in the order ``rovo run all`` reports them.
+
+``quick=True`` makes the slow studies smaller for a first look (each says
+how in its ``run``; the studies that take seconds ignore it), and
+``progress(fraction, detail)`` is told how far the study has got
+(:mod:`rovo.progress`). Slow studies also give ``EXPECTED_S``, their rough
+run time, so that :mod:`rovo.runner` starts them first.
 """
 
 from __future__ import annotations

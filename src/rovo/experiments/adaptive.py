@@ -32,10 +32,12 @@ from .. import metrics
 from ..control import AdaptiveTracking
 from ..models import load
 from ..observers import AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
+from ..progress import ProgressCallback, silent
 from ..sim import Trace, simulate
 from ..trajectories import HeldSetPoints, quintic_test_trajectory
 from . import figures
 from .chapter3 import DT, deg, noisy_sensor
+from .methods import simulate_methods
 from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
 NAME = "adaptive"
@@ -118,9 +120,9 @@ def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
     return adaptive_metrics(trace, load("puma560-2dof-payload"))
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run the four methods over ``seeds``."""
-    traces = {method: simulate_method(method, gains, seeds) for method, gains in GAINS.items()}
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Run the four methods over ``seeds`` (``quick`` changes nothing: the study takes seconds)."""
+    traces = simulate_methods(GAINS, simulate_method, seeds, progress)
     result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS)
     for name, tr in traces.items():
         n_div = int(tr.diverged.sum())

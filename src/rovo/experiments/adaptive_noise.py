@@ -36,6 +36,7 @@ import numpy as np
 from ..control import AdaptiveTracking
 from ..models import load
 from ..noise import PositionSensor
+from ..progress import ProgressCallback, silent
 from ..sim import simulate
 from ..trajectories import HeldSetPoints, quintic_test_trajectory
 from . import figures
@@ -44,10 +45,13 @@ from .chapter3 import DT, deg
 from .result import ExperimentResult, FigureSpec
 
 NAME = "adaptive-noise"
+EXPECTED_S = 25  # rough run time on one core: in processes the longest start first
 TITLE = "Adaptive law under position noise: published vs. recommended (sweep of sigma and gamma)"
 SIGMAS_DEG = (0.0, 0.02, 0.04, 0.0818, 0.12)
 GAMMAS = (1.5, 5.0, 15.0)
 N_SEEDS = 20
+# run(quick=True): fewer seeds and noise levels, no ablations (the cost is per simulated batch, not per seed)
+QUICK_SEEDS, QUICK_SIGMAS_DEG = 4, (0.0, 0.02, 0.04, 0.0818)
 LAWS = {"published": ("euler", False), "recommended": ("decorrelated", True)}
 # the two halves of the recommended law apart, at the thesis's sigma and gamma
 ABLATIONS = {"published+projection": ("euler", True), "decorrelated-unprojected": ("decorrelated", False)}
@@ -58,18 +62,39 @@ def method_name(law: str, sigma_deg: float, gamma: float) -> str:
     return f"{law}/sigma={sigma_deg:g}/gamma={gamma:g}"
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run the sweep; ``seeds[0]`` is the first of ``N_SEEDS`` consecutive seeds."""
+def swept_sigmas(result) -> list[float]:
+    """The noise levels of the sweep in ``result`` (deg), in the order of ``SIGMAS_DEG``."""
+    return [s for s in SIGMAS_DEG if method_name(next(iter(LAWS)), s, GAMMAS[0]) in result.metrics]
+
+
+def run_laws(result) -> list[str]:
+    """The laws and ablations run at the thesis's sigma and gamma in ``result``."""
+    return [law for law in (*LAWS, *ABLATIONS) if method_name(law, 0.0818, 5.0) in result.metrics]
+
+
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Run the sweep over ``seeds``; one seed ``s`` stands for ``s, s + 1, ...``, ``N_SEEDS`` of them.
+
+    ``quick`` runs ``QUICK_SEEDS`` seeds (from one seed) at the noise levels
+    ``QUICK_SIGMAS_DEG``, without the ablations.
+    """
     model, trajectory = load("puma560-2dof-payload"), quintic_test_trajectory()
     held = HeldSetPoints(trajectory, SET_POINT_PERIOD_S)
     law = AdaptiveTracking(model, [500.0, 500.0], [50.0, 50.0])
-    run_seeds = [seeds[0] + k for k in range(N_SEEDS)]
+    run_seeds = [int(s) for s in seeds]
+    if len(run_seeds) == 1:
+        run_seeds = [run_seeds[0] + k for k in range(QUICK_SEEDS if quick else N_SEEDS)]
+    n_seeds = len(run_seeds)
     batch_seeds = run_seeds * len(GAMMAS)  # common random numbers across gamma
-    gamma = np.repeat(GAMMAS, N_SEEDS)[:, None]
+    gamma = np.repeat(GAMMAS, n_seeds)[:, None]
+    sigmas, ablations = (QUICK_SIGMAS_DEG, {}) if quick else (SIGMAS_DEG, ABLATIONS)
     traces, table = {}, {}
+    n_batches, done = len(LAWS) * len(sigmas) + len(ablations), 0
     for law_name, (update, projected) in LAWS.items():
         estimator = observer_controller(model, trajectory, law=update, gamma=gamma, projected=projected)
-        for sigma in SIGMAS_DEG:
+        for sigma in sigmas:
+            progress(done / n_batches, f"{law_name} law, sigma = {sigma:g} deg")
+            done += 1
             batch = simulate(
                 model, law, estimator, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
                 v_hat0=deg(np.array(OBSERVER_V0_DEG_S)), sensor=PositionSensor(float(deg(sigma))), seeds=batch_seeds,
@@ -77,14 +102,16 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
             )
             for g_index, g in enumerate(GAMMAS):
                 name = method_name(law_name, sigma, g)
-                tr = batch[list(range(g_index * N_SEEDS, (g_index + 1) * N_SEEDS))]
+                tr = batch[list(range(g_index * n_seeds, (g_index + 1) * n_seeds))]
                 m = adaptive_metrics(tr, model)
                 late = tr.t >= tr.t[-1] - BIAS_WINDOW_S
                 bias = tr.extras["a_hat"][:, late, 0].mean(axis=1, keepdims=True) - A9_TRUE_KG
                 m["a9_bias_kg"] = np.where(tr.diverged[:, None], np.nan, bias)
                 m["diverged"] = tr.diverged[:, None].astype(float)
                 traces[name], table[name] = tr, m
-    for law_name, (update, projected) in ABLATIONS.items():
+    for law_name, (update, projected) in ablations.items():
+        progress(done / n_batches, f"{law_name} at sigma = 0.0818 deg")
+        done += 1
         estimator = observer_controller(model, trajectory, law=update, projected=projected)
         tr = simulate(
             model, law, estimator, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
@@ -95,7 +122,10 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
         traces[name], table[name] = tr, adaptive_metrics(tr, model)
         table[name]["diverged"] = tr.diverged[:, None].astype(float)
     result = ExperimentResult(NAME, TITLE, run_seeds, traces, table)
-    result.findings += _findings(result)
+    result.findings += _findings(result, n_seeds)
+    if quick:
+        result.findings.append(f"Quick run: {n_seeds} seeds per point, sigma = {', '.join(f'{s:g}' for s in sigmas)} deg "
+                               "only, and no ablations.")
     result.notes = __doc__.split("\n\n", 1)[1]
     result.figures = [
         FigureSpec("a9_final_vs_sigma.png", "Final payload estimate against noise (median and quartiles over seeds)",
@@ -116,25 +146,25 @@ def _stat(result, name, metric, fn=np.median):
     return fn(worst) if worst.size else np.nan
 
 
-def _findings(result) -> list[str]:
+def _findings(result, n_seeds: int) -> list[str]:
     out = []
-    bias = {s: _stat(result, method_name("published", s, 5.0), "a9_bias_kg") for s in SIGMAS_DEG}
+    bias = {s: _stat(result, method_name("published", s, 5.0), "a9_bias_kg") for s in swept_sigmas(result)}
     out.append(
         "Published law, γ = 5: median bias of â9 over the last 3 s "
         + ", ".join(f"{b:+.3f} kg at σ = {s:g}°" for s, b in bias.items())
         + f"; the bias at 0.04° is {bias[0.04] - bias[0.0]:+.3f} kg against {bias[0.02] - bias[0.0]:+.3f} kg at 0.02° "
         f"(×{(bias[0.04] - bias[0.0]) / (bias[0.02] - bias[0.0]):.1f} for ×2 in σ; σ² scaling gives ×4)."
     )
-    for law in (*LAWS, *ABLATIONS):
+    for law in run_laws(result):
         name = method_name(law, 0.0818, 5.0)
         m = result.metrics[name]
         div = int(np.nansum(m["diverged"]))
-        err = np.nanmedian(m["pos_err_max_deg"], axis=0) if div < N_SEEDS else [np.nan, np.nan]
-        a9 = np.nanmedian(m["a9_final_kg"]) if div < N_SEEDS else np.nan
+        err = np.nanmedian(m["pos_err_max_deg"], axis=0) if div < n_seeds else [np.nan, np.nan]
+        a9 = np.nanmedian(m["a9_final_kg"]) if div < n_seeds else np.nan
         in_box = bool(np.all((m["a9_min_kg"] >= A9_BOUNDS_KG[0]) & (m["a9_max_kg"] <= A9_BOUNDS_KG[1])))
         pd = bool(np.all(m["H_hat_min_eig"] > 0))
         out.append(
-            f"{law} law at σ = 0.0818°, γ = 5 ({N_SEEDS} seeds): diverged on {div}; median max position error after 1 s "
+            f"{law} law at σ = 0.0818°, γ = 5 ({n_seeds} seeds): diverged on {div}; median max position error after 1 s "
             f"{err[0]:.2f}°, {err[1]:.2f}°; median final â9 {a9:.2f} kg ({abs(a9 / A9_TRUE_KG - 1) * 100:.0f} % from 1.25); "
             f"â9 in [0, 5] kg on every seed: {'yes' if in_box and div == 0 else 'no'}; Ĥ ≻ 0 on every seed: {'yes' if pd and div == 0 else 'no'}."
         )
@@ -147,19 +177,20 @@ def _sweep_figure(result, metric: str, ylabel: str, truth: float | None = None, 
     Points where the loop diverged on more than half of the seeds are left
     out and marked with an ×; ``ylim`` crops the axis.
     """
+    sigmas = swept_sigmas(result)
     fig, axes = plt.subplots(1, len(GAMMAS), figsize=(11, 3.6), sharey=True)
     for ax, g in zip(axes, GAMMAS):
         for law, style in zip(LAWS, ("r", "b")):
             stats = []
-            for s in SIGMAS_DEG:
+            for s in sigmas:
                 v = np.max(result.metrics[method_name(law, s, g)][metric], axis=1)  # NaN where diverged
                 ok = np.isfinite(v)
                 stats.append(np.percentile(v[ok], [25, 50, 75]) if ok.mean() >= 0.5 else [np.nan] * 3)
                 if ok.mean() < 0.5:
                     ax.plot([s], [truth if truth is not None else 0.0], style + "x", ms=10)
             lo, med, hi = np.array(stats).T
-            ax.plot(SIGMAS_DEG, med, style + "o-", label=law)
-            ax.fill_between(SIGMAS_DEG, lo, hi, color=style, alpha=0.2)
+            ax.plot(sigmas, med, style + "o-", label=law)
+            ax.fill_between(sigmas, lo, hi, color=style, alpha=0.2)
         if truth is not None:
             ax.axhline(truth, color="k", ls="--", lw=0.8)
         if ylim is not None:

@@ -9,6 +9,7 @@ import numpy as np
 from .. import metrics
 from ..models import load
 from ..noise import PositionSensor
+from ..progress import ProgressCallback, silent
 from ..sim import Trace, simulate
 
 DT = 0.004  # s, 250 Hz (3.6)
@@ -29,17 +30,19 @@ def noisy_sensor(std_deg: float = NOISE_STD_DEG) -> PositionSensor:
     return PositionSensor(float(deg(std_deg)))
 
 
-def run_methods(model, setups: dict, seeds: Sequence[int], **common) -> dict[str, Trace]:
+def run_methods(model, setups: dict, seeds: Sequence[int], progress: ProgressCallback = silent, **common) -> dict[str, Trace]:
     """Simulate each method of ``setups`` over ``seeds`` as one batch.
 
     ``setups`` maps a method name to ``(controller, estimator, options)``;
     ``options`` are :func:`~rovo.sim.simulate` keywords of that method alone,
-    ``common`` those shared by all.
+    ``common`` those shared by all. ``progress`` is told before each method
+    the fraction of methods done and the method's name.
     """
-    return {
-        name: simulate(model, controller, estimator, seeds=seeds, **common, **options)
-        for name, (controller, estimator, options) in setups.items()
-    }
+    traces = {}
+    for k, (name, (controller, estimator, options)) in enumerate(setups.items()):
+        progress(k / len(setups), name)
+        traces[name] = simulate(model, controller, estimator, seeds=seeds, **common, **options)
+    return traces
 
 
 def step_study_metrics(traces: dict[str, Trace]) -> dict[str, dict[str, np.ndarray]]:

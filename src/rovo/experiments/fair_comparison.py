@@ -19,10 +19,12 @@ from collections.abc import Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..progress import ProgressCallback, silent
 from ..tuning import evaluate, get_problem, tune
 from .result import ExperimentResult, FigureSpec
 
 NAME = "fair-comparison"
+EXPECTED_S = 600  # rough run time on one core: in processes the longest start first
 TITLE = "Fair comparison: the thesis's gains and tuned gains for every method under one chatter limit"
 # experiment -> (methods, the observer method first; trials per method; seeds per trial)
 PLAN = {
@@ -31,17 +33,35 @@ PLAN = {
     "adaptive": (("observer", "observer-published", "slotine-li", "slotine-li-raw-position"), 20, 4),
     "force": (("observer", "hogan"), 8, 2),
 }
+# run(quick=True): the two fast experiments only, with these trials per method and seeds per trial
+QUICK_EXPERIMENTS, QUICK_TRIALS, QUICK_SEEDS = ("tracking", "pd-step"), 3, 1
 
 
-def run(seeds: Sequence[int] = (0,), progress=None) -> ExperimentResult:
-    """Tune and score every method; ``seeds[0]`` offsets the study's seeds and seeds the sampler."""
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Tune and score every method; ``seeds[0]`` offsets the study's seeds and seeds the sampler.
+
+    ``quick`` tunes the methods of ``QUICK_EXPERIMENTS`` alone, with
+    ``QUICK_TRIALS`` trials per method on ``QUICK_SEEDS`` seeds instead of
+    the budgets of ``PLAN``.
+    """
+    plan = {experiment: (methods, QUICK_TRIALS, QUICK_SEEDS) for experiment, (methods, _, _) in PLAN.items()
+            if experiment in QUICK_EXPERIMENTS} if quick else PLAN
+    total = sum(len(methods) * n_trials for methods, n_trials, _ in plan.values())
+    done = 0
     traces, table, rows = {}, {}, {}
-    for experiment, (methods, n_trials, n_seeds) in PLAN.items():
+    for experiment, (methods, n_trials, n_seeds) in plan.items():
         study_seeds = [seeds[0] + k for k in range(n_seeds)]
         for method in methods:
             problem = get_problem(experiment, method)
+
+            def trial_done(study, trial, before=done, label=f"tuning {experiment}/{method}", n=n_trials):
+                progress((before + trial.number + 1) / total, f"{label}, trial {trial.number + 1} of {n}")
+
+            progress(done / total, f"tuning {experiment}/{method}")
             tuned = tune(problem, n_trials=n_trials, seeds=study_seeds, storage=None,
-                         study_name=f"{experiment}-{method}", sampler_seed=seeds[0])
+                         study_name=f"{experiment}-{method}", sampler_seed=seeds[0], callback=trial_done)
+            done += n_trials
+            progress(done / total, f"scoring {experiment}/{method} with the thesis's and the tuned gains")
             for label, gains in (("thesis", problem.thesis_gains), ("tuned", tuned.best_gains)):
                 ev = evaluate(problem, gains, study_seeds)
                 name = f"{experiment}/{method}/{label}"
@@ -52,18 +72,29 @@ def run(seeds: Sequence[int] = (0,), progress=None) -> ExperimentResult:
                     "feasible": np.full((n_seeds, 1), float(ev.feasible(problem.chatter_limit))),
                 }
                 rows[name] = (ev, gains)
-            if progress:
-                progress(experiment, method)
     result = ExperimentResult(NAME, TITLE, [seeds[0]], traces, table)
     result.findings += _findings(table)
     result.findings += [
         f"{name}: " + "; ".join(f"{g} = " + ", ".join(f"{v:.3g}" for v in vals) for g, vals in gains.items())
         for name, (ev, gains) in rows.items() if name.endswith("/tuned")
     ]
+    if quick:
+        result.findings.append(f"Quick run: {' and '.join(QUICK_EXPERIMENTS)} only, {QUICK_TRIALS} trials per method on "
+                               f"{QUICK_SEEDS} seed(s), not the budgets of the full study.")
     result.notes = __doc__.split("\n\n", 1)[1]
     result.figures = [FigureSpec("objectives.png", "Objective with the thesis's and with tuned gains (hatched: chatter limit broken)",
                                  lambda r: _figure(r))]
     return result
+
+
+def _methods(table) -> dict[str, list[str]]:
+    """Experiment -> its methods, as they appear in the result's ``EXPERIMENT/METHOD/GAINS`` names."""
+    out: dict[str, list[str]] = {}
+    for name in table:
+        experiment, method, _ = name.split("/")
+        if method not in out.setdefault(experiment, []):
+            out[experiment].append(method)
+    return out
 
 
 def _value(table, experiment, method, label):
@@ -73,7 +104,7 @@ def _value(table, experiment, method, label):
 
 def _findings(table) -> list[str]:
     out = []
-    for experiment, (methods, _, _) in PLAN.items():
+    for experiment, methods in _methods(table).items():
         observer, baseline = methods[0], methods[-1] if experiment != "adaptive" else "slotine-li"
         parts = []
         for label in ("thesis", "tuned"):
@@ -91,8 +122,9 @@ def _findings(table) -> list[str]:
 
 
 def _figure(result):
-    fig, axes = plt.subplots(1, len(PLAN), figsize=(13, 3.8))
-    for ax, (experiment, (methods, _, _)) in zip(axes, PLAN.items()):
+    plan = _methods(result.metrics)
+    fig, axes = plt.subplots(1, len(plan), figsize=(13, 3.8), squeeze=False)
+    for ax, (experiment, methods) in zip(axes[0], plan.items()):
         x = np.arange(len(methods))
         for k, (label, color) in enumerate((("thesis", "tab:gray"), ("tuned", "tab:blue"))):
             vals = [_value(result.metrics, experiment, m, label) for m in methods]
@@ -104,6 +136,6 @@ def _figure(result):
         ax.set_yscale("log")
         ax.set_title(experiment)
         ax.grid(True, axis="y", alpha=0.3)
-    axes[0].legend(fontsize=8)
+    axes[0, 0].legend(fontsize=8)
     fig.tight_layout()
     return fig

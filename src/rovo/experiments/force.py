@@ -26,6 +26,7 @@ velocity (x, y).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import matplotlib.pyplot as plt
@@ -37,12 +38,15 @@ from ..environment import Wall
 from ..models import load
 from ..noise import PositionSensor
 from ..observers import FilteredDifference, ReducedOrder
+from ..progress import ProgressCallback, silent
 from ..sim import Trace, simulate
 from ..trajectories import TruncatedEllipse
 from .figures import panel_figure
+from .methods import simulate_methods
 from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
 NAME = "force"
+EXPECTED_S = 30  # rough run time on one core: in processes the longest start first
 TITLE = "Contact force control: force-compensated observer vs. Hogan's impedance control (5.4)"
 DT = 1.0 / 400.0
 DURATION_S = 10.0
@@ -52,6 +56,7 @@ ORIENTATION_ERROR_DEG = 4.0
 DESIRED_FORCE_N = 19.6
 SETTLE_BAND = 0.10
 SUBSTEPS = 8  # halving the sub-step changes the contact force by well under 1 % (tests/test_force.py)
+QUICK_SUBSTEPS = 4  # run(quick=True): half the work, for a first look
 
 THESIS = [
     ThesisValue("hogan", "pos_err_mean_mm", (7.0,), "Table 5.1"),
@@ -79,14 +84,14 @@ def build(model, method: str, gains: dict):
     return HoganImpedance(model, gains["M"], gains["B"], gains["G"]), FilteredDifference(model, gains["K_f"])
 
 
-def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
-    """One method of the study with the given gains, over ``seeds`` as one batch."""
+def simulate_method(method: str, gains: dict, seeds: Sequence[int], *, substeps: int = SUBSTEPS) -> Trace:
+    """One method of the study with the given gains, over ``seeds`` as one batch (RK4 ``substeps`` per sample)."""
     model = load("puma560-3dof-planar")
     controller, estimator = build(model, method, gains)
     q0 = model.inverse_kinematics([*START, np.deg2rad(ORIENTATION_ERROR_DEG)], elbow="up")
     return simulate(model, controller, estimator, TruncatedEllipse(), dt=DT, duration=DURATION_S, q0=q0,
                     sensor=PositionSensor(float(np.deg2rad(NOISE_STD_DEG))), seeds=seeds, environment=Wall(),
-                    substeps=SUBSTEPS, allow_divergence=True)
+                    substeps=substeps, allow_divergence=True)
 
 
 def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
@@ -139,10 +144,11 @@ def force_metrics(trace: Trace, model, trajectory: TruncatedEllipse) -> dict[str
     return table
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run both methods over ``seeds``."""
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Run both methods over ``seeds``; ``quick`` halves the plant's sub-steps (``QUICK_SUBSTEPS``)."""
     model, trajectory, wall = load("puma560-3dof-planar"), TruncatedEllipse(), Wall()
-    traces = {method: simulate_method(method, gains, seeds) for method, gains in GAINS.items()}
+    substeps = QUICK_SUBSTEPS if quick else SUBSTEPS
+    traces = simulate_methods(GAINS, functools.partial(simulate_method, substeps=substeps), seeds, progress)
     result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS)
     med = result.finite_median
     ratio = med("hogan", "force_err_mean_n")[0] / med("observer", "force_err_mean_n")[0]
@@ -155,6 +161,8 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
         "Mean |torque| per joint: observer " + ", ".join(f"{x:.1f}" for x in med("observer", "torque_mean_nm"))
         + " N m; Hogan " + ", ".join(f"{x:.1f}" for x in med("hogan", "torque_mean_nm")) + " N m.",
     ]
+    if quick:
+        result.findings.append(f"Quick run: {QUICK_SUBSTEPS} RK4 sub-steps per sample instead of {SUBSTEPS}.")
     result.notes = __doc__.split("\n\n", 1)[1]
     result.figures = [
         FigureSpec("fig5_1_path.png", "Fig. 5.1a/5.5a: tool path against the virtual trajectory and the wall",

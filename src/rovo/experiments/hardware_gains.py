@@ -24,6 +24,7 @@ import numpy as np
 from .. import metrics
 from ..control import AdaptiveTracking, ModelBasedTracking, PDGravity
 from ..models import load
+from ..progress import ProgressCallback, silent
 from ..observers import ReducedOrder
 from ..trajectories import HeldSetPoints, Step, quintic_test_trajectory
 from . import figures
@@ -37,14 +38,16 @@ TITLE = "The PUMA-560 experiment gains in simulation (3.7)"
 SET_POINT_PERIOD_S = 0.012
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run each gain set over ``seeds``."""
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Run each gain set over ``seeds`` (``quick`` changes nothing: the study takes seconds)."""
     model, sensor = puma(), noisy_sensor()
+    progress(0.0, "p2p-3.7.1")
     observer = ReducedOrder(model, [100.0, 100.0], "euler")
     p2p = simulate(
         model, PDGravity(model, [1000.0, 750.0], [200.0, 150.0]), observer, Step(deg(np.array(STEP_TARGET_DEG))),
         dt=DT, duration=3.0, q0=deg(np.array(STEP_START_DEG)), sensor=sensor, seeds=seeds, saturate=True,
     )
+    progress(1 / 3, "tracking-3.7.2")
     trajectory = quintic_test_trajectory()
     kd = 2.0 * np.sqrt(500.0)
     tracking = simulate(
@@ -52,6 +55,7 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
         reference=HeldSetPoints(trajectory, SET_POINT_PERIOD_S), dt=DT, duration=6.0, q0=trajectory(0.0).q,
         sensor=sensor, seeds=seeds, saturate=True,
     )
+    progress(2 / 3, "adaptive-4.5")
     payload_arm = load("puma560-2dof-payload")
     adaptive = simulate(
         payload_arm, AdaptiveTracking(payload_arm, [500.0, 500.0], [50.0, 50.0]),

@@ -20,8 +20,10 @@ from ..control import PDGravity
 from ..observers import FilteredDifference, ReducedOrder
 from ..trajectories import Step
 from . import figures
+from ..progress import ProgressCallback, silent
 from ..sim import Trace, simulate
 from .chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, step_study_metrics
+from .methods import simulate_methods
 from .result import ExperimentResult, nan_where_diverged
 
 NAME = "pd-step"
@@ -55,9 +57,9 @@ def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
     return step_study_metrics({"m": trace})["m"]
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run both loops over ``seeds`` as one batch each."""
-    traces = {method: simulate_method(method, gains, seeds) for method, gains in GAINS.items()}
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Run both loops over ``seeds`` as one batch each (``quick`` changes nothing: the study takes seconds)."""
+    traces = simulate_methods(GAINS, simulate_method, seeds, progress)
     result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()})
     filt, obs = result.median("filtered-pd", "settling_time_s"), result.median("observer-pd", "settling_time_s")
     faster = "settles faster" if np.all(obs < filt) else "does not settle faster on every joint"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -51,6 +52,9 @@ class ExperimentResult:
     notes : str
         Set-up choices and known differences from the thesis (Markdown).
     figures : list of FigureSpec
+    diverged : dict or None
+        Method name -> number of seeds on which its loop diverged, kept by
+        :meth:`detached` (otherwise read from ``traces``).
     """
 
     name: str
@@ -62,6 +66,22 @@ class ExperimentResult:
     findings: list[str] = field(default_factory=list)
     notes: str = ""
     figures: Sequence[FigureSpec] = ()
+    diverged: dict[str, int] | None = None
+
+    def diverged_seeds(self, method: str) -> int:
+        """On how many seeds the loop of ``method`` diverged (0 for a method without a trace)."""
+        trace = self.traces.get(method)
+        if trace is not None:
+            return int(np.sum(trace.diverged))
+        return (self.diverged or {}).get(method, 0)
+
+    def detached(self) -> ExperimentResult:
+        """A copy without the traces and the figure functions: small and picklable, enough for a report.
+
+        Call it after the figures are drawn (:func:`rovo.report.write_experiment`).
+        """
+        counts = {method: self.diverged_seeds(method) for method in self.metrics}
+        return dataclasses.replace(self, traces={}, figures=(), diverged=counts)
 
     def median(self, method: str, metric: str) -> np.ndarray:
         """Median over seeds of one metric, per joint."""
@@ -79,6 +99,17 @@ class ExperimentResult:
             "seed": self.seeds[seed_index],
             "methods": {
                 method: {k: [_json_number(x) for x in v[seed_index]] for k, v in metrics.items()}
+                for method, metrics in self.metrics.items()
+            },
+        }
+
+    def median_json(self) -> dict:
+        """``{"experiment", "seeds", "methods": {METHOD: {METRIC: [per joint]}}}``, medians over the seeds where defined."""
+        return {
+            "experiment": self.name,
+            "seeds": list(self.seeds),
+            "methods": {
+                method: {k: [_json_number(x) for x in self.finite_median(method, k)] for k in metrics}
                 for method, metrics in self.metrics.items()
             },
         }

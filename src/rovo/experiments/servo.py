@@ -52,6 +52,7 @@ from ..control.reference import Reference
 from ..models import LinearServo
 from ..noise import PositionSensor
 from ..observers.linear_servo import LinearFullOrder, LinearReducedOrder, full_order_error_matrix, reduced_order_error_matrix
+from ..progress import ProgressCallback, silent
 from ..sim import simulate
 from . import figures
 from .result import ExperimentResult, FigureSpec
@@ -144,8 +145,11 @@ def _error_metrics(trace, theory_deg: np.ndarray | None) -> dict[str, np.ndarray
     return out
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run the noise-free observers (the seed only labels them) and the noisy pair over ``seeds``."""
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Run the noise-free observers (the seed only labels them) and the noisy pair over ``seeds``.
+
+    ``quick`` changes nothing: the study takes a second.
+    """
     model = LinearServo()
     full = LinearFullOrder.from_poles(model, [POLE, POLE])
     reduced = LinearReducedOrder.from_pole(model, POLE)

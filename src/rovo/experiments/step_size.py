@@ -20,6 +20,7 @@ from .. import metrics
 from ..control import PDGravity
 from ..noise import PositionSensor
 from ..observers import ReducedOrder
+from ..progress import ProgressCallback, silent
 from ..trajectories import Step
 from . import figures
 from .chapter3 import STEP_START_DEG, STEP_TARGET_DEG, deg, puma, run_methods, step_study_metrics
@@ -27,20 +28,21 @@ from .pd_step import OBSERVER_ERROR_DEG_S
 from .result import ExperimentResult, FigureSpec
 
 NAME = "step-size"
+EXPECTED_S = 10  # rough run time on one core: in processes the longest start first
 TITLE = "Observer convergence at 4 ms and 0.25 ms sampling (3.6.6)"
 DURATION_S = 3.0
 PERIODS = {"dt-4ms": 0.004, "dt-0.25ms": 0.00025}
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run the noise-free step at both periods (the seed only labels the run)."""
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Run the noise-free step at both periods (the seed only labels the run; ``quick`` changes nothing)."""
     model = puma()
     law = PDGravity(model, [1000.0, 750.0], [200.0, 150.0])
     observer = ReducedOrder(model, [100.0, 100.0], "euler")
     setups = {name: (law, observer, {"dt": dt}) for name, dt in PERIODS.items()}
     traces = run_methods(
         model, setups, seeds, trajectory=Step(deg(np.array(STEP_TARGET_DEG))), duration=DURATION_S,
-        q0=deg(np.array(STEP_START_DEG)), v_hat0=-deg(np.array(OBSERVER_ERROR_DEG_S)), sensor=PositionSensor(0.0),
+        q0=deg(np.array(STEP_START_DEG)), v_hat0=-deg(np.array(OBSERVER_ERROR_DEG_S)), sensor=PositionSensor(0.0), progress=progress,
     )
     table = step_study_metrics(traces)
     for name, tr in traces.items():

@@ -21,8 +21,10 @@ from ..control import ComputedTorque, ModelBasedTracking
 from ..observers import FilteredDifference, ReducedOrder
 from ..trajectories import quintic_test_trajectory
 from . import figures
+from ..progress import ProgressCallback, silent
 from ..sim import Trace, simulate
 from .chapter3 import DT, deg, noisy_sensor, puma
+from .methods import simulate_methods
 from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
 NAME = "tracking"
@@ -66,9 +68,9 @@ def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
     return metrics.trace_metrics(trace)
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Run both methods over ``seeds`` as one batch each."""
-    traces = {method: simulate_method(method, gains, seeds) for method, gains in GAINS.items()}
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Run both methods over ``seeds`` as one batch each (``quick`` changes nothing: the study takes seconds)."""
+    traces = simulate_methods(GAINS, simulate_method, seeds, progress)
     result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS)
     ratio = result.median("computed-torque", "pos_err_mean_deg") / result.median("observer", "pos_err_mean_deg")
     result.findings.append(

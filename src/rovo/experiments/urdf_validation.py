@@ -39,6 +39,7 @@ import numpy as np
 from numpy.polynomial import Polynomial
 
 from .. import metrics
+from ..progress import ProgressCallback, silent
 from .result import ExperimentResult, FigureSpec
 
 NAME = "urdf-validation"
@@ -113,8 +114,11 @@ def setup(robot: Robot):
     return model, MujocoPlant(model), trajectory, q0, controller, methods
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Both arms, both methods, over ``seeds`` (MuJoCo advances the runs of a batch one by one)."""
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Both arms, both methods, over ``seeds`` (MuJoCo advances the runs of a batch one by one).
+
+    ``quick`` changes nothing: the study takes seconds.
+    """
     from ..noise import PositionSensor
     from ..observers import ReducedOrder
     from ..observers.reduced_order import stiffness
@@ -127,7 +131,8 @@ def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
         result.findings.append(f"Skipped: this study {missing}.")
         return result
     sensor = PositionSensor(float(np.deg2rad(NOISE_STD_DEG)))
-    for robot in ROBOTS:
+    for k, robot in enumerate(ROBOTS):
+        progress(k / len(ROBOTS), robot.name)
         model, plant, trajectory, q0, controller, methods = setup(robot)
         start = q0 + np.deg2rad(INITIAL_ERROR_DEG)
         common = dict(dt=robot.dt, duration=2 * HALF_PERIOD_S + REST_S, q0=start, sensor=sensor, seeds=seeds, plant=plant)

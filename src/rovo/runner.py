@@ -1,0 +1,146 @@
+"""Running registered experiments one after another or in worker processes, each into its run-folder subfolder.
+
+Each experiment is run, its folder (metrics, traces, figures) written where it
+ran, and only a :meth:`~rovo.experiments.ExperimentResult.detached` result
+(no traces, no figure functions) comes back, so results are small and cross
+process boundaries. Experiments are seeded, so the results do not depend on
+``jobs``; they come back in the order asked for.
+
+With ``jobs > 1`` the experiments run in a pool of ``jobs`` processes (started
+by ``spawn``, so that the threads of the parent's progress display are not
+forked), the longest first (an experiment module's ``EXPECTED_S``, rough
+seconds). Workers send their progress to the parent through a manager's
+queue.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from .progress import Progress, ProgressCallback, silent
+
+
+@dataclass(frozen=True)
+class Finished:
+    """One experiment's detached result, the figures written for it and its run time."""
+
+    result: object  # ExperimentResult, detached
+    figures: list[tuple[str, str]]  # (file name, caption) in the experiment's folder; empty without a folder
+    seconds: float
+
+
+def available_cores() -> int:
+    """Cores this process may run on (its CPU affinity where the platform has one)."""
+    if hasattr(os, "process_cpu_count"):  # Python 3.13
+        return os.process_cpu_count() or 1
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0)) or 1
+    return os.cpu_count() or 1
+
+
+def run_one(name: str, seeds: Sequence[int], quick: bool, folder: Path | None,
+            progress: ProgressCallback = silent) -> Finished:
+    """Run experiment ``name`` and, if ``folder`` is given, write ``folder/name``; the time includes the writing."""
+    from . import experiments
+
+    start = time.perf_counter()
+    result = experiments.get(name).run(list(seeds), quick=quick, progress=progress)
+    figures = []
+    if folder is not None:
+        from .report import write_experiment
+
+        progress(1.0, "writing tables and figures")
+        figures = write_experiment(result, Path(folder) / name)
+    return Finished(result.detached(), figures, time.perf_counter() - start)
+
+
+def run_experiments(names: Sequence[str], seeds: Sequence[int], *, quick: bool = False, jobs: int = 1,
+                    folder: Path | None = None, progress: Progress | None = None) -> list[Finished]:
+    """Run the experiments ``names`` (see :func:`run_one`), ``jobs`` at a time, reporting to ``progress``.
+
+    Returns one :class:`Finished` per name, in the order of ``names``.
+    """
+    if jobs < 1:
+        raise ValueError(f"jobs must be >= 1, got {jobs}")
+    progress = progress or Progress("quiet")
+    if jobs == 1 or len(names) == 1:
+        return [_run_here(name, k, len(names), seeds, quick, folder, progress) for k, name in enumerate(names)]
+    return _run_in_pool(names, seeds, quick, min(jobs, len(names)), folder, progress)
+
+
+def _run_here(name, k, n, seeds, quick, folder, progress: Progress) -> Finished:
+    progress.start(name)
+    done = run_one(name, seeds, quick, folder, progress.callback(name))
+    progress.finish(name, f"{k + 1} of {n} done")
+    return done
+
+
+# ----------------------------------------------------------------------------- worker processes
+
+_queue = None  # a worker's queue to the parent, set by _init_worker
+
+
+def _init_worker(queue) -> None:
+    global _queue
+    _queue = queue
+
+
+def _run_in_worker(name: str, seeds, quick: bool, folder) -> Finished:
+    _queue.put(("start", name, None, None))
+    return run_one(name, seeds, quick, folder, lambda fraction, detail="": _queue.put(("update", name, fraction, detail)))
+
+
+def _relay(queue, progress: Progress) -> None:
+    """Pass the messages of the workers and of the pool's owner to ``progress`` until the ``None`` sentinel."""
+    for kind, name, fraction, detail in iter(queue.get, None):
+        if kind == "start":
+            progress.start(name)
+        elif kind == "update":
+            progress.update(name, fraction, detail)
+        else:
+            progress.finish(name, detail)
+
+
+def _expected_seconds(name: str) -> float:
+    """An experiment's ``EXPECTED_S`` (0 if it has none): the longest are started first."""
+    from . import experiments
+
+    return float(getattr(experiments.get(name), "EXPECTED_S", 0.0))
+
+
+def _run_in_pool(names, seeds, quick, jobs, folder, progress: Progress) -> list[Finished]:
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    context = multiprocessing.get_context("spawn")
+    # a manager's queue: a put returns once the message is queued, so every message a worker sent comes
+    # before the "finish" this process sends when the worker's result has arrived
+    with context.Manager() as manager:
+        queue = manager.Queue()
+        relay = threading.Thread(target=_relay, args=(queue, progress), name="rovo-relay", daemon=True)
+        relay.start()
+        out: dict[str, Finished] = {}
+        try:
+            with ProcessPoolExecutor(jobs, mp_context=context, initializer=_init_worker, initargs=(queue,)) as pool:
+                pending = {pool.submit(_run_in_worker, name, list(seeds), quick, folder): name
+                           for name in sorted(names, key=_expected_seconds, reverse=True)}
+                try:
+                    while pending:
+                        finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                        for future in finished:
+                            name = pending.pop(future)
+                            out[name] = future.result()
+                            queue.put(("finish", name, None, f"{len(out)} of {len(names)} done"))
+                except BaseException:
+                    for future in pending:
+                        future.cancel()
+                    raise
+        finally:
+            queue.put(None)
+            relay.join()
+    return [out[name] for name in names]
