@@ -37,7 +37,7 @@ def test_run_writes_report_folder(tmp_path):
     out = tmp_path / "run"
     res = runner.invoke(app, ["run", "pd-step", "--out", str(out)])
     assert res.exit_code == 0, res.output
-    assert "thesis" in res.output and "settling_time_s" in res.output
+    assert "2 % settling (s)" in res.stdout and "observer-pd" in res.stdout  # the summary table
     for f in ("report.md", "report.html", "results.json", "pd-step/metrics.json", "pd-step/filtered-pd_trace.csv"):
         assert (out / f).is_file(), f
     pngs = sorted(p.name for p in (out / "pd-step").glob("*.png"))

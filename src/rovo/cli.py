@@ -14,6 +14,7 @@ import typer
 from rich import box
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 
 # plain (Click) help: brackets stay literal ("rovo[urdf]", which Rich markup would eat), and the help starts in a
 # third of the time of Rich's formatting
@@ -58,16 +59,26 @@ def list_experiments() -> None:
         console.print(f"[bold]{name}[/bold]  {module.TITLE}")
 
 
-def _print_result(result) -> None:
-    from .report import table_cells
+def _rich_table(t) -> Table:
+    """A :class:`rovo.experiments.tables.Table` for the terminal, first column left-aligned, the rest right."""
+    table = Table(title=Text(t.title), title_justify="left", box=box.SIMPLE_HEAD)
+    first = max([len(t.header[0]), *(len(row[0]) for row in t.rows)])
+    for k, h in enumerate(t.header):
+        table.add_column(Text(h), justify="left" if k == 0 else "right", min_width=first if k == 0 else None,
+                         no_wrap=k == 0, overflow="fold")
+    for row in t.rows:
+        table.add_row(*map(Text, row))
+    return table
 
-    header, body = table_cells(result)
-    table = Table(title=result.title, title_justify="left", box=box.SIMPLE_HEAD)
-    for h in header:
-        table.add_column(h, justify="left" if h in ("method", "metric", "source") else "right")
-    for row in body:
-        table.add_row(*row)
-    console.print(table)
+
+def _print_result(result) -> None:
+    from .experiments.tables import tables_of
+
+    console.print(f"[bold]{result.title}[/bold]", highlight=False)
+    for t in tables_of(result):
+        console.print(_rich_table(t))
+        if t.note:
+            console.print(f"  {t.note}", highlight=False)
     for finding in result.findings:
         console.print(f"  • {finding}", highlight=False)
 

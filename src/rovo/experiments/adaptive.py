@@ -48,6 +48,7 @@ A9_TRUE_KG = 1.25
 A9_BOUNDS_KG = (0.0, 5.0)
 GAMMA = 5.0
 OBSERVER_V0_DEG_S = (10.0, -10.0)
+SUMMARY = ("pos_err_max_deg", "vel_err_max_deg_s", "torque_mean_nm", "a9_final_kg", "chatter_nm")  # the report's columns
 
 _PROPOSED = [
     ("pos_err_max_deg", (0.3, 0.4)),
@@ -123,7 +124,8 @@ def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
 def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
     """Run the four methods over ``seeds`` (``quick`` changes nothing: the study takes seconds)."""
     traces = simulate_methods(GAINS, simulate_method, seeds, progress)
-    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS)
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS,
+                              summary=SUMMARY)
     for name, tr in traces.items():
         n_div = int(tr.diverged.sum())
         a9 = np.nanmedian(result.metrics[name]["a9_final_kg"]) if n_div < len(seeds) else np.nan

@@ -43,6 +43,7 @@ from . import figures
 from .adaptive import A9_BOUNDS_KG, A9_TRUE_KG, DURATION_S, OBSERVER_V0_DEG_S, SET_POINT_PERIOD_S, adaptive_metrics, observer_controller
 from .chapter3 import DT, deg
 from .result import ExperimentResult, FigureSpec
+from .tables import Table, cell
 
 NAME = "adaptive-noise"
 EXPECTED_S = 25  # rough run time on one core: in processes the longest start first
@@ -126,12 +127,13 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     if quick:
         result.findings.append(f"Quick run: {n_seeds} seeds per point, sigma = {', '.join(f'{s:g}' for s in sigmas)} deg "
                                "only, and no ablations.")
+    result.tables = sweep_tables(result, n_seeds)
     result.notes = __doc__.split("\n\n", 1)[1]
     result.figures = [
         FigureSpec("a9_final_vs_sigma.png", "Final payload estimate against noise (median and quartiles over seeds)",
-                   lambda r: _sweep_figure(r, "a9_final_kg", "final a9 estimate (kg)", truth=A9_TRUE_KG, ylim=(-1.0, 5.0))),
+                   lambda r: sweep_figure(r, "a9_final_kg", "final a9 estimate (kg)", truth=A9_TRUE_KG, ylim=(-1.0, 5.0))),
         FigureSpec("pos_err_vs_sigma.png", "Largest position error after 1 s (worse joint) against noise",
-                   lambda r: _sweep_figure(r, "pos_err_max_deg", "max position error (deg)")),
+                   lambda r: sweep_figure(r, "pos_err_max_deg", "max position error (deg)")),
         FigureSpec("a9_time_sigma0.0818_gamma5.png", "a9(t) for seed 0 at sigma = 0.0818 deg, gamma = 5",
                    lambda r: figures.parameter_estimate(
                        {law: r.traces[method_name(law, 0.0818, 5.0)] for law in LAWS}, 0, A9_TRUE_KG, "a9 estimate (kg)")),
@@ -171,7 +173,37 @@ def _findings(result, n_seeds: int) -> list[str]:
     return out
 
 
-def _sweep_figure(result, metric: str, ylabel: str, truth: float | None = None, ylim=None):
+def sweep_tables(result, n_seeds: int) -> list[Table]:
+    """The sweep in two compact tables: the final â9 over σ and γ, and the four laws at the thesis's σ and γ."""
+
+    def final_a9(name):
+        div = int(np.nansum(result.metrics[name]["diverged"]))
+        if div == n_seeds:
+            return "all diverged"
+        a9 = cell([np.nanmedian(result.metrics[name]["a9_final_kg"])])
+        return a9 + (f" ({div} diverged)" if div else "")
+
+    sigmas = swept_sigmas(result)
+    sweep = Table(
+        f"Final â9 (kg, true {A9_TRUE_KG}): median over the seeds that did not diverge ({n_seeds} seeds per point)",
+        ("law", "γ", *(f"σ = {s:g}°" for s in sigmas)),
+        tuple((law, f"{g:g}", *(final_a9(method_name(law, s, g)) for s in sigmas)) for law in LAWS for g in GAMMAS),
+    )
+    rows = []
+    for law in run_laws(result):
+        m = result.metrics[method_name(law, 0.0818, 5.0)]
+        div = int(np.nansum(m["diverged"]))
+        ok = div < n_seeds
+        rows.append((law, f"{div} of {n_seeds}", cell(np.nanmedian(m["pos_err_max_deg"], axis=0)) if ok else "—",
+                     cell([np.nanmedian(m["a9_final_kg"])]) if ok else "—",
+                     ("" if "a9_bias_kg" not in m else cell([np.nanmedian(m["a9_bias_kg"])]) if ok else "—")))
+    at_thesis = Table("At the thesis's σ = 0.0818°, γ = 5: the two laws and their halves apart",
+                      ("law", "diverged", "max |q − q_d| (deg)", "final â9 (kg)", "â9 bias (kg)"), tuple(rows),
+                      "Medians over the seeds that did not diverge; the bias is the mean of â9 − 1.25 kg over the last 3 s.")
+    return [sweep, at_thesis]
+
+
+def sweep_figure(result, metric: str, ylabel: str, truth: float | None = None, ylim=None):
     """Median and quartiles of ``metric`` (worse joint) against σ, one panel per γ.
 
     Points where the loop diverged on more than half of the seeds are left

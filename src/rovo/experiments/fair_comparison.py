@@ -21,7 +21,9 @@ import numpy as np
 
 from ..progress import ProgressCallback, silent
 from ..tuning import evaluate, get_problem, tune
+from ..tuning.study import DIVERGED_OBJECTIVE
 from .result import ExperimentResult, FigureSpec
+from .tables import Table, cell, label
 
 NAME = "fair-comparison"
 EXPECTED_S = 600  # rough run time on one core: in processes the longest start first
@@ -82,6 +84,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
         result.findings.append(f"Quick run: {' and '.join(QUICK_EXPERIMENTS)} only, {QUICK_TRIALS} trials per method on "
                                f"{QUICK_SEEDS} seed(s), not the budgets of the full study.")
     result.notes = __doc__.split("\n\n", 1)[1]
+    result.tables = [gains_table(table)]
     result.figures = [FigureSpec("objectives.png", "Objective with the thesis's and with tuned gains (hatched: chatter limit broken)",
                                  lambda r: _figure(r))]
     return result
@@ -119,6 +122,30 @@ def _findings(table) -> list[str]:
             verdict = "no feasible tuned gains for one of the methods within the budget"
         out.append(f"{experiment}: " + "; ".join(parts) + f" — {verdict}.")
     return out
+
+
+def _diverged(value: float) -> bool:
+    return value >= DIVERGED_OBJECTIVE
+
+
+def _objective_text(value: float, feasible: bool) -> str:
+    return "diverged" if _diverged(value) else cell([value]) + ("" if feasible else " †")
+
+
+def gains_table(table) -> Table:
+    """Both gain sets of every method side by side: the objective and the worst chatter against the limit."""
+    rows = []
+    for experiment, methods in _methods(table).items():
+        for method in methods:
+            problem = get_problem(experiment, method)
+            thesis, tuned = (_value(table, experiment, method, g) for g in ("thesis", "tuned"))
+            chatter = [table[f"{experiment}/{method}/{g}"]["chatter_nm"][0] for g in ("thesis", "tuned")]
+            rows.append((experiment, method, label(problem.objective_metric), _objective_text(*thesis), _objective_text(*tuned),
+                         cell(chatter[0]), cell(chatter[1]), cell(problem.chatter_limit)))
+    return Table("Objective with the thesis's and with tuned gains (seed 0 first)",
+                 ("experiment", "method", "objective", "thesis's gains", "tuned gains", "chatter, thesis's gains (N m)",
+                  "chatter, tuned (N m)", "chatter limit (N m)"), tuple(rows),
+                 "† the chatter limit is broken on some joint and seed; chatter is the worst over the seeds, per joint.")
 
 
 def _figure(result):

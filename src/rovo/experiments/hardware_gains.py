@@ -36,6 +36,7 @@ from ..sim import simulate
 NAME = "hardware-gains"
 TITLE = "The PUMA-560 experiment gains in simulation (3.7)"
 SET_POINT_PERIOD_S = 0.012
+SUMMARY = ("pos_err_max_deg", "pos_err_mean_deg", "chatter_nm")  # the report's columns
 
 
 def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
@@ -69,7 +70,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
         "tracking-3.7.2": metrics.trace_metrics(tracking),
         "adaptive-4.5": adaptive_metrics(adaptive, payload_arm),
     }
-    result = ExperimentResult(NAME, TITLE, list(seeds), traces, table)
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, table, summary=SUMMARY)
     for name in traces:
         worst = result.median(name, "pos_err_max_deg")
         verdict = "below" if np.all(worst < 1.0) else "not below"

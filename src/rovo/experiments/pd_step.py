@@ -30,6 +30,7 @@ NAME = "pd-step"
 TITLE = "Point-to-point PD control: filtered difference vs. observer (3.6.2-3.6.3)"
 DURATION_S = 3.0
 OBSERVER_ERROR_DEG_S = (-5.0, 5.0)  # x~(0) = x(0) - x^(0)
+SUMMARY = ("settling_time_s", "overshoot_deg", "chatter_nm", "vel_est_rms_deg_s")  # the report's columns
 
 
 GAINS = {
@@ -60,7 +61,7 @@ def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
 def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
     """Run both loops over ``seeds`` as one batch each (``quick`` changes nothing: the study takes seconds)."""
     traces = simulate_methods(GAINS, simulate_method, seeds, progress)
-    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()})
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, summary=SUMMARY)
     filt, obs = result.median("filtered-pd", "settling_time_s"), result.median("observer-pd", "settling_time_s")
     faster = "settles faster" if np.all(obs < filt) else "does not settle faster on every joint"
     result.findings.append(

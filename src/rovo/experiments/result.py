@@ -52,6 +52,12 @@ class ExperimentResult:
     notes : str
         Set-up choices and known differences from the thesis (Markdown).
     figures : list of FigureSpec
+    summary : tuple of str
+        Metrics of the report's summary table (default: those the thesis
+        prints, else all; :func:`rovo.experiments.tables.summary_table`).
+    tables : list of Table
+        Tables that replace the summary table in the report, for results
+        that are not one row per method (a sweep, gain sets).
     diverged : dict or None
         Method name -> number of seeds on which its loop diverged, kept by
         :meth:`detached` (otherwise read from ``traces``).
@@ -66,6 +72,8 @@ class ExperimentResult:
     findings: list[str] = field(default_factory=list)
     notes: str = ""
     figures: Sequence[FigureSpec] = ()
+    summary: tuple[str, ...] = ()
+    tables: list = field(default_factory=list)
     diverged: dict[str, int] | None = None
 
     def diverged_seeds(self, method: str) -> int:

@@ -32,6 +32,7 @@ EXPECTED_S = 10  # rough run time on one core: in processes the longest start fi
 TITLE = "Observer convergence at 4 ms and 0.25 ms sampling (3.6.6)"
 DURATION_S = 3.0
 PERIODS = {"dt-4ms": 0.004, "dt-0.25ms": 0.00025}
+SUMMARY = ("vel_est_rms_run_deg_s", "vel_est_rms_deg_s", "settling_time_s")  # the report's columns
 
 
 def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
@@ -47,7 +48,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     table = step_study_metrics(traces)
     for name, tr in traces.items():
         table[name]["vel_est_rms_run_deg_s"] = metrics.rms(np.rad2deg(tr.v_hat - tr.v), tr.t, t_from=0.0)
-    result = ExperimentResult(NAME, TITLE, list(seeds), traces, table)
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, table, summary=SUMMARY)
     coarse, fine = result.median("dt-4ms", "vel_est_rms_run_deg_s"), result.median("dt-0.25ms", "vel_est_rms_run_deg_s")
     result.findings.append(
         "Over the run the observer's RMS velocity error is "

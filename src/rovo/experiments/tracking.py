@@ -31,6 +31,7 @@ NAME = "tracking"
 TITLE = "Trajectory tracking: computed torque vs. observer-based control (3.6.4-3.6.5)"
 DURATION_S = 6.0
 INITIAL_ERROR_DEG = (-5.0, -5.0)
+SUMMARY = ("pos_err_mean_deg", "vel_err_mean_deg_s", "chatter_nm")  # the report's columns
 
 THESIS = [
     ThesisValue("computed-torque", "pos_err_mean_deg", (0.59, 0.32), "Table 3.2"),
@@ -71,7 +72,8 @@ def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
 def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
     """Run both methods over ``seeds`` as one batch each (``quick`` changes nothing: the study takes seconds)."""
     traces = simulate_methods(GAINS, simulate_method, seeds, progress)
-    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS)
+    result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS,
+                              summary=SUMMARY)
     ratio = result.median("computed-torque", "pos_err_mean_deg") / result.median("observer", "pos_err_mean_deg")
     result.findings.append(
         "The observer loop's mean position error is "

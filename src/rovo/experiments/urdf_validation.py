@@ -53,6 +53,7 @@ AMPLITUDE_DEG = 20.0
 HALF_PERIOD_S = 2.0
 REST_S = 1.0
 INITIAL_ERROR_DEG = 1.0
+SUMMARY = ("vel_est_rms_deg_s", "pos_err_mean_deg")  # the report's columns
 
 
 @dataclass(frozen=True)
@@ -124,7 +125,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     from ..observers.reduced_order import stiffness
     from ..sim import simulate
 
-    result = ExperimentResult(NAME, TITLE, list(seeds), {}, {})
+    result = ExperimentResult(NAME, TITLE, list(seeds), {}, {}, summary=SUMMARY)
     result.notes = __doc__.split("\n\n", 1)[1]
     missing = _requirements()
     if missing:

@@ -1,0 +1,36 @@
+"""The compact tables and figures of the sweep and the fair comparison, from fabricated metrics (no simulation)."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+
+from fabricated import N_SEEDS, fabricated_comparison, fabricated_sweep
+from rovo.experiments import adaptive_noise, fair_comparison
+from rovo.experiments.result import ExperimentResult
+
+def test_sweep_tables_are_compact():
+    result = fabricated_sweep()
+    sweep, at_thesis = adaptive_noise.sweep_tables(result, N_SEEDS)
+    assert len(sweep.rows) == len(adaptive_noise.LAWS) * len(adaptive_noise.GAMMAS)  # not one row per method and metric
+    assert sweep.header[2:] == tuple(f"σ = {s:g}°" for s in adaptive_noise.SIGMAS_DEG)
+    published_5 = next(row for row in sweep.rows if row[:2] == ("published", "5"))
+    assert published_5[-2:] == ("all diverged", "all diverged") and published_5[2] != "all diverged"
+    rows = {row[0]: row for row in at_thesis.rows}
+    assert set(rows) == {*adaptive_noise.LAWS, *adaptive_noise.ABLATIONS}
+    assert rows["published"][1:] == ("4 of 4", "—", "—", "—")
+    assert rows["recommended"][1] == "0 of 4" and rows["published+projection"][4] == ""  # no bias for the halves
+
+
+def test_sweep_figure_has_a_panel_per_gamma():
+    fig = adaptive_noise.sweep_figure(fabricated_sweep(), "a9_final_kg", "final a9 (kg)", truth=1.25)
+    assert [ax.get_title() for ax in fig.axes] == [f"γ = {g:g}" for g in adaptive_noise.GAMMAS]
+    plt.close(fig)
+
+
+def test_gains_table_marks_broken_limits_and_divergence():
+    table = fair_comparison.gains_table(fabricated_comparison())
+    rows = {(row[0], row[1]): row for row in table.rows}
+    assert len(rows) == sum(len(methods) for methods, _, _ in fair_comparison.PLAN.values())
+    assert rows[("adaptive", "observer-published")][3:5] == ("diverged", "diverged")
+    assert rows[("tracking", "observer")][3:5] == ("0.1 †", "0.1")
+    assert rows[("tracking", "observer")][2] == "mean |q − q_d| (deg)" and rows[("pd-step", "observer-pd")][2] == "2 % settling (s)"
