@@ -34,3 +34,17 @@ def test_gains_table_marks_broken_limits_and_divergence():
     assert rows[("adaptive", "observer-published")][3:5] == ("diverged", "diverged")
     assert rows[("tracking", "observer")][3:5] == ("0.1 †", "0.1")
     assert rows[("tracking", "observer")][2] == "mean |q − q_d| (deg)" and rows[("pd-step", "observer-pd")][2] == "2 % settling (s)"
+
+
+def test_objectives_figure_draws_no_bar_for_a_diverged_run():
+    fig = fair_comparison.objectives_figure(ExperimentResult("fair-comparison", "t", [0], {}, fabricated_comparison()))
+    panels = [ax for ax in fig.axes if ax.get_visible()]
+    assert [ax.get_title() for ax in panels] == list(fair_comparison.PLAN)
+    adaptive = panels[2]
+    assert max(bar.get_height() for bar in adaptive.patches) < 1.0
+    assert sum(t.get_text() == "diverged" for t in adaptive.texts) == 2
+    assert all(ax.get_ylabel() for ax in panels)
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert legend == ["thesis's gains", "tuned gains", "chatter limit broken"]
+    assert [h.get_hatch() for h in fig.legends[0].legend_handles] == [None, None, "//"]
+    plt.close(fig)

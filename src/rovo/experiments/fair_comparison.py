@@ -86,7 +86,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     result.notes = __doc__.split("\n\n", 1)[1]
     result.tables = [gains_table(table)]
     result.figures = [FigureSpec("objectives.png", "Objective with the thesis's and with tuned gains (hatched: chatter limit broken)",
-                                 lambda r: _figure(r))]
+                                 objectives_figure)]
     return result
 
 
@@ -148,21 +148,41 @@ def gains_table(table) -> Table:
                  "† the chatter limit is broken on some joint and seed; chatter is the worst over the seeds, per joint.")
 
 
-def _figure(result):
+def objectives_figure(result):
+    """One panel per experiment: a bar per method and gain set (hatched where the chatter limit is broken)."""
+    from matplotlib.patches import Patch
+    from matplotlib.ticker import LogFormatterSciNotation, NullFormatter
+
+    colors = {"thesis": "tab:gray", "tuned": "tab:blue"}
     plan = _methods(result.metrics)
-    fig, axes = plt.subplots(1, len(plan), figsize=(13, 3.8), squeeze=False)
-    for ax, (experiment, methods) in zip(axes[0], plan.items()):
+    rows = (len(plan) + 1) // 2
+    fig, axes = plt.subplots(rows, 2, figsize=(11, 3.75 * rows + 0.5), squeeze=False)
+    for ax in axes.flat[len(plan):]:
+        ax.set_visible(False)
+    for ax, (experiment, methods) in zip(axes.flat, plan.items()):
         x = np.arange(len(methods))
-        for k, (label, color) in enumerate((("thesis", "tab:gray"), ("tuned", "tab:blue"))):
-            vals = [_value(result.metrics, experiment, m, label) for m in methods]
-            bars = ax.bar(x + (k - 0.5) * 0.38, [min(v, 1e3) for v, _ in vals], 0.38, color=color, label=label)
-            for bar, (_, ok) in zip(bars, vals):
-                if not ok:
-                    bar.set_hatch("//")
-        ax.set_xticks(x, methods, rotation=20, fontsize=7)
-        ax.set_yscale("log")
+        drawn = []
+        for k, gains in enumerate(colors):
+            for xi, method in zip(x + (k - 0.5) * 0.38, methods):
+                value, ok = _value(result.metrics, experiment, method, gains)
+                if _diverged(value):
+                    ax.text(xi, 0.02, "diverged", rotation=90, ha="center", va="bottom", fontsize=8,
+                            color=colors[gains], transform=ax.get_xaxis_transform())
+                    continue
+                ax.bar(xi, value, 0.38, color=colors[gains], hatch=None if ok else "//", edgecolor="white" if ok else "black")
+                drawn.append(value)
+        ax.set_xticks(x, [m.replace("-", "-\n", 1) if len(m) > 12 else m for m in methods], fontsize=8)
+        if drawn and max(drawn) > 20 * min(drawn):  # a log axis only where the bars span decades
+            ax.set_yscale("log")
+            ax.set_ylim(min(drawn) / 3, max(drawn) * 3)
+            ax.yaxis.set_major_formatter(LogFormatterSciNotation())
+            ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.set_ylabel(label(get_problem(experiment, methods[0]).objective_metric))
         ax.set_title(experiment)
         ax.grid(True, axis="y", alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
-    fig.tight_layout()
+    handles = [Patch(color=colors["thesis"], label="thesis's gains"), Patch(color=colors["tuned"], label="tuned gains"),
+               Patch(facecolor="white", edgecolor="black", hatch="//", label="chatter limit broken")]
+    fig.suptitle("Objective with the thesis's and with tuned gains (lower is better)", fontsize=11)
+    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.4 / fig.get_figheight(), 1, 1))
     return fig

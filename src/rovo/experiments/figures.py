@@ -6,6 +6,8 @@ Plotting is kept apart from the numerics: these functions only read a
 
 from __future__ import annotations
 
+import textwrap
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -14,6 +16,14 @@ import numpy as np  # noqa: E402
 
 from ..sim import Trace  # noqa: E402
 from .result import FigureSpec  # noqa: E402
+
+
+def _wrap(label: str, width: int = 24) -> str:
+    """A y label on two lines when it is longer than a panel is high (at its colon, else at a space)."""
+    if len(label) <= width:
+        return label
+    head, sep, tail = label.partition(": ")
+    return f"{head}:\n{tail}" if sep else textwrap.fill(label, width)
 
 
 def panel_figure(title: str, panels: list[tuple[str, list[tuple]]]):
@@ -26,7 +36,7 @@ def panel_figure(title: str, panels: list[tuple[str, list[tuple]]]):
     for k, (ax, (ylabel, curves)) in enumerate(zip(axes[:, 0], panels)):
         for t, y, label, style in curves:
             ax.plot(t, y, style, label=label, linewidth=1.0)
-        ax.set_ylabel(ylabel)
+        ax.set_ylabel(_wrap(ylabel))
         ax.text(0.01, 0.85, f"({chr(97 + k)})", transform=ax.transAxes)
         ax.grid(True, alpha=0.3)
         if any(c[2] for c in curves):
@@ -109,13 +119,35 @@ def torques(traces: dict[str, Trace], title: str, seed_index: int = 0):
 
 
 def parameter_estimate(traces: dict[str, Trace], index: int, true_value: float, ylabel: str, seed_index: int = 0):
-    """One entry of the parameter estimate against time for each method, with its true value (Fig. 4.6)."""
+    """One entry of the parameter estimate against time for each method, with its true value (Fig. 4.6).
+
+    The axis spans the runs that did not diverge (and the true value); a run
+    that diverged is drawn until it leaves the axis, marked there with an
+    ×, and labelled "diverged" in the legend, so that it does not flatten
+    the other curves.
+    """
     styles = ("b-", "r-", "g-", "m-", "c-")
     first = next(iter(traces.values()))
-    curves = [(first.t, np.full_like(first.t, true_value), "true", "k--")]
-    curves += [
-        (tr.t, tr.extras["a_hat"][seed_index, :, index], label, style)
-        for (label, tr), style in zip(traces.items(), styles)
-        if "a_hat" in tr.extras
-    ]
-    return panel_figure(ylabel, [(ylabel, curves)])
+    estimates = {label: (tr, tr.extras["a_hat"][seed_index, :, index]) for label, tr in traces.items() if "a_hat" in tr.extras}
+    kept = [a for tr, a in estimates.values() if not tr.diverged[seed_index] and np.all(np.isfinite(a))]
+    lo = min([true_value, *(np.min(a) for a in kept)])
+    hi = max([true_value, *(np.max(a) for a in kept)])
+    pad = 0.1 * (hi - lo) or 0.1 * abs(true_value) or 1.0
+    lo, hi = lo - pad, hi + pad
+    fig = panel_figure(ylabel, [(ylabel, [(first.t, np.full_like(first.t, true_value), "true", "k--")])])
+    ax = fig.axes[0]
+    for (label, (tr, a)), style in zip(estimates.items(), styles):
+        outside = ~np.isfinite(a) | (a < lo) | (a > hi)
+        if not (tr.diverged[seed_index] or outside.any()):
+            ax.plot(tr.t, a, style, label=label, linewidth=1.0)
+            continue
+        leave = int(np.argmax(outside)) if outside.any() else len(a)
+        line, = ax.plot(tr.t[:leave], a[:leave], style, label=f"{label} (diverged)", linewidth=1.0)
+        if leave < len(a):
+            edge = hi if not np.isfinite(a[leave]) or a[leave] > hi else lo
+            ax.plot([tr.t[leave]], [edge], "x", color=line.get_color(), ms=9, mew=2, clip_on=False)
+    ax.set_ylim(lo, hi)
+    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)  # beside the axes, off the curves
+    fig.set_size_inches(9.0, 3.4)
+    fig.tight_layout()
+    return fig

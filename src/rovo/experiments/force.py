@@ -194,7 +194,8 @@ def _path_figure(result, model, wall):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
-    ax.legend()
+    ax.set_title("Tool path against the virtual trajectory and the wall", fontsize=10)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=4, fontsize=8, frameon=False)  # below, off the path
     fig.tight_layout()
     return fig
 
