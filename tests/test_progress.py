@@ -57,12 +57,26 @@ def test_heartbeat_names_every_running_task_and_only_those():
     progress.start("servo")
     progress.finish("servo")
     clock.now += 75.0
-    out.truncate(0), out.seek(0)
     progress.beat()
     assert out.getvalue().splitlines() == [
+        "[     0.0 s] servo: done in 0.0 s",
+        "[     0.0 s] force: started",  # announced late, stamped when it started
+        "[     0.0 s] identifying: started",
         "[1 min 15 s] force: 0 %, 1 min 15 s so far",
         "[1 min 15 s] identifying: 1 min 15 s so far",
     ]
+
+
+def test_started_lines_wait_a_second():
+    out, clock = io.StringIO(), Clock()
+    progress = Progress("plain", stream=out, clock=clock)
+    progress.start("identifying")
+    progress.announce()
+    assert out.getvalue() == ""  # an input error now would be the only line
+    clock.now += 1.0
+    progress.announce()
+    progress.announce()
+    assert out.getvalue() == "[     0.0 s] identifying: started\n"
 
 
 def test_fraction_is_clipped_and_unknown_tasks_are_ignored():
@@ -100,7 +114,7 @@ def test_task_block_finishes_on_success_only():
     with pytest.raises(RuntimeError), progress.task("broken"):
         raise RuntimeError("boom")
     text = out.getvalue()
-    assert "ok: done" in text and "broken: started" in text and "broken: done" not in text
+    assert "ok: done" in text and "broken" not in text
     progress.beat()  # neither task is running any more
     assert out.getvalue() == text
 

@@ -5,7 +5,9 @@ identification). On a terminal (``mode="bar"``) each running task is a Rich
 progress bar with its elapsed time and, where the task knows how far it has
 got, an estimate of the time left. When stderr is not a terminal
 (``mode="plain"``, a log file or a pipe) it prints plain lines instead: one
-when a task starts and one when it ends, and every ``heartbeat`` seconds (10
+when a task starts (once it has run for a second, so that a command that
+fails on its input prints its one-line error alone) and one when it ends,
+and every ``heartbeat`` seconds (10
 by default, or ``ROVO_HEARTBEAT_S``) a line per running task with how far it
 has got and its elapsed time, so that a log shows the command is alive.
 ``mode="quiet"`` prints nothing.
@@ -34,6 +36,7 @@ from dataclasses import dataclass
 MODES = ("bar", "plain", "quiet")
 HEARTBEAT_S = 10.0
 HEARTBEAT_ENV = "ROVO_HEARTBEAT_S"  # overrides HEARTBEAT_S, e.g. for a log with a line every minute
+START_DELAY_S = 1.0  # a task's "started" line waits this long, so that input errors stay one line
 
 #: ``progress(fraction, detail)``: how far a task has got (0..1) and what it is doing.
 ProgressCallback = Callable[[float, str], None]
@@ -57,6 +60,7 @@ class _Task:
     started: float
     fraction: float | None = None
     detail: str = ""
+    announced: bool = False  # its "started" line is out (plain mode)
 
 
 def _seconds(s: float) -> str:
@@ -134,9 +138,7 @@ class Progress:
         """Begin task ``name``; ``measured`` tasks report a fraction done (a bar with an ETA), others only run."""
         with self._lock:
             self._tasks[name] = _Task(self._clock(), 0.0 if measured else None, detail)
-            if self.mode == "plain":
-                self._line(f"{name}: started" + (f" ({detail})" if detail else ""))
-            elif self._bar is not None:
+            if self._bar is not None:
                 self._bar_ids[name] = self._bar.add_task(self._describe(name, detail), total=1.0 if measured else None)
 
     def update(self, name: str, fraction: float | None = None, detail: str | None = None) -> None:
@@ -194,11 +196,27 @@ class Progress:
             if self.mode == "plain":
                 self._line(text)
 
+    def announce(self) -> None:
+        """Print the "started" line of each task running for ``START_DELAY_S`` (plain mode), stamped when it started.
+
+        The lines wait so that a command that fails on its input at once
+        prints its one-line error alone; the heartbeat thread calls this.
+        """
+        with self._lock:
+            if self.mode != "plain":
+                return
+            now = self._clock()
+            for name, task in self._tasks.items():
+                if not task.announced and now - task.started >= START_DELAY_S:
+                    task.announced = True
+                    self._line(f"{name}: started", at=task.started)
+
     def beat(self) -> None:
         """Print one status line per running task (plain mode); the heartbeat thread calls this."""
         with self._lock:
             if self.mode != "plain":
                 return
+            self.announce()
             now = self._clock()
             for name, task in self._tasks.items():
                 parts = [f"{100 * task.fraction:.0f} %"] if task.fraction is not None else []
@@ -209,12 +227,19 @@ class Progress:
     # ------------------------------------------------------------------ output
 
     def _heartbeat_loop(self) -> None:
-        while not self._stop.wait(self.heartbeat):
-            self.beat()
+        tick = min(START_DELAY_S, self.heartbeat) / 2
+        last_beat = self._clock()
+        while not self._stop.wait(tick):
+            if self._clock() - last_beat >= self.heartbeat:
+                last_beat = self._clock()
+                self.beat()
+            else:
+                self.announce()
 
-    def _line(self, text: str) -> None:
+    def _line(self, text: str, at: float | None = None) -> None:
         stream = sys.stderr if self._stream is None else self._stream
-        stream.write(f"[{_seconds(self._clock() - self._t0):>10}] {text}\n")
+        when = self._clock() if at is None else at
+        stream.write(f"[{_seconds(when - self._t0):>10}] {text}\n")
         stream.flush()
 
     @staticmethod
