@@ -153,7 +153,7 @@ def _findings(result, n_seeds: int) -> list[str]:
     bias = {s: _stat(result, method_name("published", s, 5.0), "a9_bias_kg") for s in swept_sigmas(result)}
     out.append(
         "Published law, γ = 5: median bias of â9 over the last 3 s "
-        + ", ".join(f"{b:+.3f} kg at σ = {s:g}°" for s, b in bias.items())
+        + ", ".join((f"{b:+.3f} kg" if np.isfinite(b) else "diverged") + f" at σ = {s:g}°" for s, b in bias.items())
         + f"; the bias at 0.04° is {bias[0.04] - bias[0.0]:+.3f} kg against {bias[0.02] - bias[0.0]:+.3f} kg at 0.02° "
         f"(×{(bias[0.04] - bias[0.0]) / (bias[0.02] - bias[0.0]):.1f} for ×2 in σ; σ² scaling gives ×4)."
     )
@@ -165,6 +165,9 @@ def _findings(result, n_seeds: int) -> list[str]:
         a9 = np.nanmedian(m["a9_final_kg"]) if div < n_seeds else np.nan
         in_box = bool(np.all((m["a9_min_kg"] >= A9_BOUNDS_KG[0]) & (m["a9_max_kg"] <= A9_BOUNDS_KG[1])))
         pd = bool(np.all(m["H_hat_min_eig"] > 0))
+        if div == n_seeds:
+            out.append(f"{law} law at σ = 0.0818°, γ = 5: the loop diverged on all {n_seeds} seeds.")
+            continue
         out.append(
             f"{law} law at σ = 0.0818°, γ = 5 ({n_seeds} seeds): diverged on {div}; median max position error after 1 s "
             f"{err[0]:.2f}°, {err[1]:.2f}°; median final â9 {a9:.2f} kg ({abs(a9 / A9_TRUE_KG - 1) * 100:.0f} % from 1.25); "

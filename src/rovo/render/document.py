@@ -63,7 +63,7 @@ def experiment_section(result, figures: Sequence[tuple[str, str]]) -> Section:
     return Section(
         anchor=result.name,
         title=result.title,
-        meta=f"Experiment `{result.name}`, {_seeds(result.seeds)}; medians over seeds.",
+        meta=f"Experiment `{result.name}`, {_seeds(result.seeds)}" + ("; medians over the seeds." if len(result.seeds) > 1 else "."),
         findings=tuple(result.findings),
         tables=tuple(tables_of(result)),
         notes=result.notes.strip(),
