@@ -87,7 +87,7 @@ def test_estimate_writes_velocities(log_file, tmp_path, args):
 @pytest.mark.parametrize(
     "args, words",
     [
-        (["--model", "puma560-2dof", "--method", "observer"], "needs K"),
+        (["--model", "puma560-2dof", "--method", "observer"], "--method observer needs --K"),
         (["--model", "servo", "--K", "2"], "wrong number of joints"),
         (["--model", "puma", "--K", "2,2"], "model must be one of"),
         (["--model", "puma560-2dof", "--K", "2,x"], "--K must be comma-separated numbers"),

@@ -31,7 +31,7 @@ def test_the_public_api_loads_no_heavy_library():
     assert loaded_after("import rovo\nfor name in rovo.__all__: getattr(rovo, name)") == []
 
 
-@pytest.mark.parametrize("args", [["--help"], ["run", "--help"]])
+@pytest.mark.parametrize("args", [["--help"], ["--version"], ["run", "--help"], ["models"]])
 def test_cli_loads_no_heavy_library(args):
     code = (f"import sys\nsys.argv = ['rovo', *{args!r}]\nfrom rovo.cli import app\n"
             "try:\n    app()\nexcept SystemExit:\n    pass")

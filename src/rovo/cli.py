@@ -6,6 +6,7 @@ Bad input ends with a one-line error on stderr and exit code 2.
 from __future__ import annotations
 
 import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -22,13 +23,49 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=N
                   context_settings={"max_content_width": 100}, help="Reduced-order velocity observers for robot arms.")
 # a fixed width when piped, so tables are not squeezed to 80 columns
 console = Console() if sys.stdout.isatty() else Console(width=120)
-errors = Console(stderr=True)
 
 
 def fail(message: str) -> None:
     """Print a one-line error and exit with code 2."""
     sys.stderr.write(f"error: {message}\n")
     raise typer.Exit(code=2)
+
+
+# the library's argument names as the commands' options, for its error messages (in_option_terms)
+ESTIMATE_OPTIONS = {"K": "--K", "K_f": "--Kf", "method": "--method", "discretisation": "--discretisation",
+                    "damping": "--damping", "armature": "--armature"}
+STABILITY_OPTIONS = {"K": "--K", "K_p": "--Kp", "K_d": "--Kd", "Kp": "--Kp", "Kd": "--Kd", "kd": "--Kd", "gamma": "--gamma",
+                     "beta": "--beta", "vmax": "--vmax", "directions": "--directions", "horizon": "--horizon",
+                     "dt": "--dt", "r_max": "--r-max"}
+TUNE_OPTIONS = {"method": "--method", "n_trials": "--n-trials", "seeds": "--seeds"}
+IDENTIFY_OPTIONS = {"params": "--params", "method": "--method", "forgetting": "--forgetting", "cutoff": "--cutoff",
+                    "damping": "--damping", "armature": "--armature", "n_logs": "--logs"}
+
+
+def in_option_terms(message: str, options: dict[str, str]) -> str:
+    """A library error message with its argument names as the command's options.
+
+    ``"K_f must be positive"`` -> ``"--Kf must be positive"``; a quoted value
+    after a name becomes the option's argument (``"method 'difference'"``,
+    ``"discretisation='zoh'"`` -> ``"--method difference"``,
+    ``"--discretisation zoh"``). Names are matched as whole words.
+    """
+    names = "|".join(sorted(map(re.escape, options), key=len, reverse=True))
+    pattern = re.compile(rf"(?<![\w.\-'])({names})(?![\w'])(?:(=| )'([^']*)')?")
+
+    def replace(match: re.Match) -> str:
+        option = options[match.group(1)]
+        return f"{option} {match.group(3)}" if match.group(3) is not None else option
+
+    return pattern.sub(replace, message)
+
+
+def warn_without_armature(armature: str | None, model: str | None, urdf: Path | None) -> None:
+    """A warning on stderr when a URDF arm (``--urdf``, or ``--model`` naming a .urdf file) is loaded without ``--armature``."""
+    if armature is None and (urdf is not None or str(model).lower().endswith(".urdf")):
+        sys.stderr.write("warning: no --armature: the URDF arm gets no motor inertia, which for a geared arm "
+                         "underestimates H and makes a damped arm stiffer than it is; give the motors' reflected "
+                         "inertia (kg m^2) if known\n")
 
 
 def parse_floats(text: str | None, option: str) -> list[float] | None:
@@ -50,13 +87,34 @@ def require_logs(logs, synthesis_options: dict) -> None:
         fail("give at least one LOG file (or --synthesize --out DIR)")
 
 
-@app.command("list")
-def list_experiments() -> None:
-    """List the experiments."""
-    from . import experiments
+def _version(value: bool) -> None:
+    if value:
+        from . import __version__
 
-    for name, module in experiments.REGISTRY.items():
-        console.print(f"[bold]{name}[/bold]  {module.TITLE}")
+        sys.stdout.write(f"rovo {__version__}\n")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print rovo's version and exit."),
+) -> None:
+    pass
+
+
+def parse_seeds(text: str, option: str = "--seeds") -> list[int]:
+    """``"0-3,7"`` -> ``[0, 1, 2, 3, 7]``: comma-separated seeds and inclusive ranges; an error naming ``option`` otherwise."""
+    seeds = []
+    for item in text.split(","):
+        lo, dash, hi = item.strip().partition("-")
+        try:
+            first, last = int(lo), int(hi) if dash else int(lo)
+        except ValueError:
+            fail(f"{option} must be seeds and ranges like 0-19 or 0,3,5, got {text!r}")
+        if first < 0 or last < first:
+            fail(f"{option}: a range must go up from a seed >= 0, got {item.strip()!r}")
+        seeds += [s for s in range(first, last + 1) if s not in seeds]
+    return seeds
 
 
 def _rich_table(t) -> Table:
@@ -71,6 +129,50 @@ def _rich_table(t) -> Table:
     return table
 
 
+@app.command("list")
+def list_experiments() -> None:
+    """List the experiments."""
+    from . import experiments
+
+    table = Table(box=box.SIMPLE_HEAD)
+    table.add_column("experiment", style="bold", no_wrap=True)
+    table.add_column("what it runs")
+    for name, module in experiments.REGISTRY.items():
+        table.add_row(name, module.TITLE)
+    console.print(table, highlight=False)
+
+
+@app.command("models")
+def list_models() -> None:
+    """List the built-in models and the example-robot-data arms (loaded with --urdf, needs rovo[urdf])."""
+    from . import models
+    from .models.urdf.robots import EXAMPLE_ROBOTS, example_robot_data_dir
+
+    table = Table(title="Built-in models (--model NAME)", title_justify="left", box=box.SIMPLE_HEAD)
+    for h in ("model", "joints", "description"):
+        table.add_column(h, justify="right" if h == "joints" else "left", no_wrap=h == "model")
+    for name, factory in models.REGISTRY.items():
+        summary = " ".join((factory.__doc__ or "").strip().split("\n\n")[0].replace("``", "").split())
+        table.add_row(name, str(factory().n_dof), Text(summary))
+    console.print(table, highlight=False)
+    try:
+        root = example_robot_data_dir()
+    except ImportError:
+        root = None
+    table = Table(title="example-robot-data arms (--urdf PATH, needs rovo[urdf])", title_justify="left", box=box.SIMPLE_HEAD)
+    for h in ("arm", "URDF under robots/", "installed"):
+        table.add_column(h, no_wrap=True)
+    for name, rel in EXAMPLE_ROBOTS.items():
+        table.add_row(name, rel, "yes" if root and (root / rel).is_file() else "no")
+    console.print(Text(table.title), highlight=False)
+    table.title = None
+    console.print(table, highlight=False)
+    console.print(f"  robots/ is {root}" if root else "  example-robot-data is not installed: pip install 'rovo[urdf]'",
+                  highlight=False, markup=False)
+    console.print("  The path of an arm: python3 -c \"from rovo.models.urdf import example_robot; print(example_robot('ur5'))\"",
+                  highlight=False, markup=False)
+
+
 def _print_result(result) -> None:
     from .experiments.tables import tables_of
 
@@ -83,43 +185,67 @@ def _print_result(result) -> None:
         console.print(f"  • {finding}", highlight=False)
 
 
+def _json_payload(results, seeds: list[int]) -> dict:
+    """One experiment's JSON, or all of them; several seeds give medians over the seeds where defined."""
+    if len(seeds) == 1:
+        per = [r.to_json() for r in results]
+        return per[0] if len(per) == 1 else {"seed": seeds[0], "experiments": per}
+    per = [r.median_json() for r in results]
+    return per[0] if len(per) == 1 else {"seeds": seeds, "experiments": per}
+
+
 @app.command()
 def run(
     name: str = typer.Argument(..., help="Experiment name (see `rovo list`) or 'all'."),
-    seed: int = typer.Option(0, help="Noise seed."),
+    seed: int = typer.Option(None, help="Noise seed (default 0)."),
+    seeds: str = typer.Option(None, "--seeds", help="Noise seeds, ranges and commas: 0-19 or 0,3,5; tables give medians over them."),
     out: Path = typer.Option(None, help="Run folder (default runs/NAME-seedN-TIME)."),
     as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON only (the run folder is written only with --out)."),
+    quick: bool = typer.Option(False, "--quick", help="A first look in about a minute: the slow studies on fewer seeds, trials and sub-steps."),
+    jobs: int = typer.Option(None, "--jobs", help="Experiments run at once, each in its own process (default: the cores available)."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr."),
 ) -> None:
     """Run an experiment (or all) and write its tables, figures and report."""
-    from rich.progress import Progress
-
     from . import experiments
+    from .progress import Progress, choose_mode
+    from .runner import available_cores, run_experiments
 
+    if seed is not None and seeds is not None:
+        fail("give --seed or --seeds, not both")
+    seed_list = parse_seeds(seeds) if seeds is not None else [0 if seed is None else seed]
+    if jobs is not None and jobs < 1:
+        fail(f"--jobs must be >= 1, got {jobs}")
     names = list(experiments.REGISTRY) if name == "all" else [name]
     try:
-        modules = [experiments.get(n) for n in names]
+        for n in names:
+            experiments.get(n)
     except ValueError as exc:
         fail(str(exc))
-    results = []
-    with Progress(console=errors, transient=True, disable=as_json) as progress:
-        task = progress.add_task("experiments", total=len(modules))
-        for module in modules:
-            progress.update(task, description=f"running {module.NAME}")
-            results.append(module.run([seed]))
-            progress.advance(task)
+    jobs = min(jobs or available_cores(), len(names))
+    folder = None
+    if out is not None or not as_json:
+        label = f"seed{seed_list[0]}" if len(seed_list) == 1 else f"seeds{seeds.replace(',', '_')}"
+        folder = out or Path("runs") / f"{name}-{label}-{time.strftime('%Y%m%d-%H%M%S')}"
+    started = time.perf_counter()
+    with Progress(choose_mode(quiet)) as progress:
+        what = f"{len(names)} experiment{'s' if len(names) > 1 else ''}"
+        progress.note(f"running {what} on {jobs} process{'es' if jobs > 1 else ''}" + (" (quick)" if quick else ""))
+        finished = run_experiments(names, seed_list, quick=quick, jobs=jobs, folder=folder, progress=progress)
+        results = [f.result for f in finished]
+        if folder is not None:
+            from .render.document import RunTime
+            from .report import write_report
+
+            progress.start("report", measured=False)
+            run_time = RunTime(time.perf_counter() - started, jobs, {f.result.name: f.seconds for f in finished})
+            report = write_report(results, {f.result.name: f.figures for f in finished}, folder, run_time, quick)
+            progress.finish("report", str(report))
     if as_json:
-        payload = results[0].to_json() if len(results) == 1 else {"seed": seed, "experiments": [r.to_json() for r in results]}
-        sys.stdout.write(json.dumps(payload) + "\n")
+        sys.stdout.write(json.dumps(_json_payload(results, seed_list)) + "\n")
     else:
         for result in results:
             _print_result(result)
-    if out is not None or not as_json:
-        from .report import write_run
-
-        folder = out or Path("runs") / f"{name}-seed{seed}-{time.strftime('%Y%m%d-%H%M%S')}"
-        report = write_run(results, folder)
-        if not as_json:
-            console.print(f"report: {report}", highlight=False)
+        console.print(f"report: {report}", highlight=False)
 
 
 @app.command()
@@ -152,6 +278,7 @@ def estimate(
             arm = models.from_urdf(urdf, **{k: v for k, v in options.items() if v is not None})
         else:
             arm = models.load(model)
+        warn_without_armature(armature, model, urdf)
         data = read_log(log, arm.n_dof)
         v = estimate_velocities(
             arm, data, method, K=one_or_all(parse_floats(K, "--K")), K_f=one_or_all(parse_floats(K_f, "--Kf")),
@@ -161,7 +288,7 @@ def estimate(
     except ImportError as exc:
         fail(str(exc))
     except (LogError, ValueError, FloatingPointError) as exc:
-        fail(str(exc))
+        fail(in_option_terms(str(exc), ESTIMATE_OPTIONS))
     console.print(f"wrote {len(data.t)} estimates to {output}", highlight=False)
 
 
@@ -271,6 +398,7 @@ def stability(
     seed: int = typer.Option(0, help="Seed of the directions for --empirical."),
     r_max: float = typer.Option(1000.0, "--r-max", help="Largest norm of e(0) tried by --empirical."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr (--empirical)."),
 ) -> None:
     """Gain condition and region of attraction of Theorems 1-6, optionally against simulation (1-5)."""
     import dataclasses
@@ -314,26 +442,20 @@ def stability(
         if empirical:
             from .analysis.region import empirical_region
 
-            with errors.status("simulating the region of attraction", spinner="dots") if not as_json else _nullcontext():
+            from .progress import Progress, choose_mode
+
+            with Progress(choose_mode(quiet)) as progress, progress.task("simulating the region of attraction", measured=False):
                 region = empirical_region(
                     arm, theorem, result.K, result.Kp, result.Kd, vmax=vmax, directions=directions, seed=seed,
                     dt=dt, horizon=horizon, r_max=r_max, **({"gamma": result.gamma} if theorem in (4, 5) else {}),
                 )
             result = dataclasses.replace(result, empirical=region)
     except (ValueError, FloatingPointError) as exc:
-        fail(str(exc))
+        fail(in_option_terms(str(exc), STABILITY_OPTIONS))
     if as_json:
         sys.stdout.write(json.dumps(result.to_json()) + "\n")
         return
     _print_stability(result)
-
-
-class _nullcontext:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
 
 
 def _print_stability(result) -> None:
@@ -406,30 +528,37 @@ def tune(
     out: Path = typer.Option(None, "--out", help="Run folder (default runs/tune-EXPERIMENT-METHOD-TIME)."),
     sampler_seed: int = typer.Option(None, "--sampler-seed", help="TPE seed (default random, as parallel workers need)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr."),
 ) -> None:
     """Tune a method's gains under the torque-chatter limit (Optuna, one batched run of all seeds per trial)."""
+    from .progress import Progress, choose_mode
     from .tuning import get_problem
     from .tuning import tune as run_study
     from .tuning.report import write_tuning
-    from rich.progress import Progress
 
     try:
         problem = get_problem(experiment, method)
     except ValueError as exc:
-        fail(str(exc))
+        fail(in_option_terms(str(exc), TUNE_OPTIONS))
     if n_trials < 1 or seeds < 1:
         fail(f"--n-trials and --seeds must be >= 1, got {n_trials} and {seeds}")
     folder = out or Path("runs") / f"tune-{experiment}-{method}-{time.strftime('%Y%m%d-%H%M%S')}"
     folder.mkdir(parents=True, exist_ok=True)
     storage = storage or f"sqlite:///{(folder / 'tune.db').resolve()}"
-    with Progress(console=errors, transient=True, disable=as_json) as progress:
-        task = progress.add_task(f"tuning {experiment}/{method}", total=n_trials)
+    trials_done = []
+
+    def trial_done(study, trial, report):
+        trials_done.append(trial.number)
+        last = "—" if trial.value is None else f"{trial.value:.4g}"
+        report(len(trials_done) / n_trials, f"trial {len(trials_done)} of {n_trials}, last objective {last}")
+
+    with Progress(choose_mode(quiet)) as progress, progress.task(f"tuning {experiment}/{method}") as report:
         try:
             result = run_study(problem, n_trials=n_trials, seeds=range(seeds), storage=storage,
                                study_name=study or f"{experiment}-{method}", sampler_seed=sampler_seed,
-                               callback=lambda s, t: progress.advance(task))
+                               callback=lambda s, t: trial_done(s, t, report))
         except ValueError as exc:
-            fail(str(exc))
+            fail(in_option_terms(str(exc), TUNE_OPTIONS))
     write_tuning(result, problem, folder)
     if as_json:
         sys.stdout.write(json.dumps(result.to_json()) + "\n")
@@ -453,12 +582,15 @@ def _identify_model(model: str | None, urdf: Path | None, damping: str | None, a
     one_or_all = lambda values: values[0] if values is not None and len(values) == 1 else values  # noqa: E731
     try:
         if model is not None:
-            return models.load(model)
-        options = {"damping": one_or_all(parse_floats(damping, "--damping")),
-                   "armature": one_or_all(parse_floats(armature, "--armature"))}
-        return models.from_urdf(urdf, **{k: v for k, v in options.items() if v is not None})
+            arm = models.load(model)
+        else:
+            options = {"damping": one_or_all(parse_floats(damping, "--damping")),
+                       "armature": one_or_all(parse_floats(armature, "--armature"))}
+            arm = models.from_urdf(urdf, **{k: v for k, v in options.items() if v is not None})
     except (ValueError, ImportError) as exc:
-        fail(str(exc))
+        fail(in_option_terms(str(exc), IDENTIFY_OPTIONS))
+    warn_without_armature(armature, model, urdf)
+    return arm
 
 
 def _parse_settings(text: str | None, arm) -> dict[str, float]:
@@ -499,12 +631,14 @@ def identify_command(
     sigma_deg: float = typer.Option(None, "--sigma-deg", help="--synthesize: position-noise sigma (deg) (default 0.0818)."),
     seed: int = typer.Option(None, "--seed", help="--synthesize: seed of the phases and noise (default 0)."),
     set_: str = typer.Option(None, "--set", help="--synthesize: true parameter values NAME=VALUE,... (default the model's)."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr."),
 ) -> None:
     """Identify a model's parameters from logs of positions and torques (or synthesize logs to try it on)."""
     import numpy as np
 
     from .identification import IdentificationError, identify, predict
     from .logs import LogError
+    from .progress import Progress, choose_mode
 
     arm = _identify_model(model, urdf, damping, armature)
     logs = logs or []
@@ -525,10 +659,10 @@ def identify_command(
                     "rate": 250.0 if rate is None else rate, "sigma": float(np.deg2rad(0.0818 if sigma_deg is None else sigma_deg)),
                     "seed": 0 if seed is None else seed}
         try:
-            with errors.status("simulating excitation logs", spinner="dots") if not as_json else _nullcontext():
+            with Progress(choose_mode(quiet)) as progress, progress.task("simulating excitation logs", measured=False):
                 paths = write_synthetic_logs(out, arm, theta=[truth[n] for n in arm.param_names], **settings)
         except (ValueError, FloatingPointError) as exc:
-            fail(str(exc))
+            fail(in_option_terms(str(exc), IDENTIFY_OPTIONS))
         if as_json:
             sys.stdout.write(json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
         else:
@@ -544,12 +678,17 @@ def identify_command(
     if out is not None and out.exists() and not out.is_dir():
         fail(f"{out}: --out is not a directory")
     try:
-        with errors.status("identifying", spinner="dots") if not as_json else _nullcontext():
-            result = identify(arm, logs, params, method=method, cutoff=cutoff,
-                              forgetting=1.0 if forgetting is None else forgetting, warn=False)
-            held_fits = predict(result, holdout) if holdout else []
+        with Progress(choose_mode(quiet)) as progress:
+            with progress.task(f"identifying from {len(logs)} log{'s' if len(logs) > 1 else ''}", measured=False):
+                result = identify(arm, logs, params, method=method, cutoff=cutoff,
+                                  forgetting=1.0 if forgetting is None else forgetting, warn=False)
+            if holdout:
+                with progress.task(f"predicting {len(holdout)} held-out log{'s' if len(holdout) > 1 else ''}", measured=False):
+                    held_fits = predict(result, holdout)
+            else:
+                held_fits = []
     except (IdentificationError, LogError, ValueError) as exc:
-        fail(str(exc))
+        fail(in_option_terms(str(exc), IDENTIFY_OPTIONS))
     payload = result.to_json()
     payload["holdout_relative_rms_error"] = {f.name: f.relative_rms_error.tolist() for f in held_fits}
     folder = out
