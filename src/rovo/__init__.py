@@ -52,7 +52,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # the eager imports, for type checkers and editors
-    from . import control, metrics, models, observers, trajectories
-    from .noise import PositionSensor
-    from .observers import AdaptiveObserver, BackwardDifferenceEstimator, FilteredDifferenceEstimator, ReducedOrderObserver
-    from .sim import RK4Plant, Trace, simulate
+    from . import control, metrics, models, observers, trajectories  # noqa: F401
+    from .noise import PositionSensor  # noqa: F401
+    from .observers import AdaptiveObserver, BackwardDifferenceEstimator, FilteredDifferenceEstimator, ReducedOrderObserver  # noqa: F401
+    from .sim import RK4Plant, Trace, simulate  # noqa: F401

@@ -23,7 +23,8 @@ from ..progress import ProgressCallback, silent
 from ..tuning import evaluate, get_problem, tune
 from ..tuning.study import DIVERGED_OBJECTIVE
 from .result import ExperimentResult, FigureSpec
-from .tables import Table, cell, label
+from .tables import Table, cell
+from .tables import label as metric_label
 
 NAME = "fair-comparison"
 EXPECTED_S = 600  # rough run time on one core: in processes the longest start first
@@ -140,7 +141,7 @@ def gains_table(table) -> Table:
             problem = get_problem(experiment, method)
             thesis, tuned = (_value(table, experiment, method, g) for g in ("thesis", "tuned"))
             chatter = [table[f"{experiment}/{method}/{g}"]["chatter_nm"][0] for g in ("thesis", "tuned")]
-            rows.append((experiment, method, label(problem.objective_metric), _objective_text(*thesis), _objective_text(*tuned),
+            rows.append((experiment, method, metric_label(problem.objective_metric), _objective_text(*thesis), _objective_text(*tuned),
                          cell(chatter[0]), cell(chatter[1]), cell(problem.chatter_limit)))
     return Table("Objective with the thesis's and with tuned gains (seed 0 first)",
                  ("experiment", "method", "objective", "thesis's gains", "tuned gains", "chatter, thesis's gains (N m)",
@@ -177,7 +178,7 @@ def objectives_figure(result):
             ax.set_ylim(min(drawn) / 3, max(drawn) * 3)
             ax.yaxis.set_major_formatter(LogFormatterSciNotation())
             ax.yaxis.set_minor_formatter(NullFormatter())
-        ax.set_ylabel(label(get_problem(experiment, methods[0]).objective_metric))
+        ax.set_ylabel(metric_label(get_problem(experiment, methods[0]).objective_metric))
         ax.set_title(experiment)
         ax.grid(True, axis="y", alpha=0.3)
     handles = [Patch(color=colors["thesis"], label="thesis's gains"), Patch(color=colors["tuned"], label="tuned gains"),
