@@ -68,15 +68,32 @@ def run_experiments(names: Sequence[str], seeds: Sequence[int], *, quick: bool =
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
     progress = progress or Progress("quiet")
+    if len(names) > 1:
+        progress.start(OVERALL, measured=True)
     if jobs == 1 or len(names) == 1:
-        return [_run_here(name, k, len(names), seeds, quick, folder, progress) for k, name in enumerate(names)]
-    return _run_in_pool(names, seeds, quick, min(jobs, len(names)), folder, progress)
+        out = [_run_here(name, k, len(names), seeds, quick, folder, progress) for k, name in enumerate(names)]
+    else:
+        out = _run_in_pool(names, seeds, quick, min(jobs, len(names)), folder, progress)
+    if len(names) > 1:
+        progress.finish(OVERALL)
+    return out
+
+
+#: The task that counts the experiments done when several run.
+OVERALL = "experiments"
+
+
+def _finished(progress: Progress, name: str, done: int, total: int) -> None:
+    """Experiment ``name`` has ended, the ``done``-th of ``total``."""
+    progress.finish(name, f"{done} of {total} done")
+    if total > 1:
+        progress.update(OVERALL, done / total, f"{done} of {total} done")
 
 
 def _run_here(name, k, n, seeds, quick, folder, progress: Progress) -> Finished:
     progress.start(name)
     done = run_one(name, seeds, quick, folder, progress.callback(name))
-    progress.finish(name, f"{k + 1} of {n} done")
+    _finished(progress, name, k + 1, n)
     return done
 
 
@@ -97,13 +114,13 @@ def _run_in_worker(name: str, seeds, quick: bool, folder) -> Finished:
 
 def _relay(queue, progress: Progress) -> None:
     """Pass the messages of the workers and of the pool's owner to ``progress`` until the ``None`` sentinel."""
-    for kind, name, fraction, detail in iter(queue.get, None):
+    for kind, name, first, second in iter(queue.get, None):
         if kind == "start":
             progress.start(name)
         elif kind == "update":
-            progress.update(name, fraction, detail)
+            progress.update(name, first, second)  # fraction, detail
         else:
-            progress.finish(name, detail)
+            _finished(progress, name, first, second)  # done, total
 
 
 def _expected_seconds(name: str) -> float:
@@ -135,7 +152,7 @@ def _run_in_pool(names, seeds, quick, jobs, folder, progress: Progress) -> list[
                         for future in finished:
                             name = pending.pop(future)
                             out[name] = future.result()
-                            queue.put(("finish", name, None, f"{len(out)} of {len(names)} done"))
+                            queue.put(("finish", name, len(out), len(names)))
                 except BaseException:
                     for future in pending:
                         future.cancel()
