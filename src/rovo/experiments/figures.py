@@ -30,14 +30,15 @@ def panel_figure(title: str, panels: list[tuple[str, list[tuple]]]):
     """A column of panels sharing the time axis.
 
     ``panels`` is a list of ``(ylabel, curves)`` with each curve
-    ``(t, y, label, style)``; panels are lettered (a), (b), ... as in the thesis.
+    ``(t, y, label, style)``; two or more panels are lettered (a), (b), ... as in the thesis.
     """
     fig, axes = plt.subplots(len(panels), 1, figsize=(7.0, 1.9 * len(panels) + 0.6), sharex=True, squeeze=False)
     for k, (ax, (ylabel, curves)) in enumerate(zip(axes[:, 0], panels)):
         for t, y, label, style in curves:
             ax.plot(t, y, style, label=label, linewidth=1.0)
         ax.set_ylabel(_wrap(ylabel))
-        ax.text(0.01, 0.85, f"({chr(97 + k)})", transform=ax.transAxes)
+        if len(panels) > 1:  # letters only where there is more than one panel
+            ax.text(0.01, 0.85, f"({chr(97 + k)})", transform=ax.transAxes)
         ax.grid(True, alpha=0.3)
         if any(c[2] for c in curves):
             ax.legend(loc="best", fontsize=8)
