@@ -37,7 +37,7 @@ def test_run_writes_report_folder(tmp_path):
     out = tmp_path / "run"
     res = runner.invoke(app, ["run", "pd-step", "--out", str(out)])
     assert res.exit_code == 0, res.output
-    assert "thesis" in res.output and "settling_time_s" in res.output
+    assert "2 % settling (s)" in res.stdout and "observer-pd" in res.stdout  # the summary table
     for f in ("report.md", "report.html", "results.json", "pd-step/metrics.json", "pd-step/filtered-pd_trace.csv"):
         assert (out / f).is_file(), f
     pngs = sorted(p.name for p in (out / "pd-step").glob("*.png"))
@@ -87,7 +87,7 @@ def test_estimate_writes_velocities(log_file, tmp_path, args):
 @pytest.mark.parametrize(
     "args, words",
     [
-        (["--model", "puma560-2dof", "--method", "observer"], "needs K"),
+        (["--model", "puma560-2dof", "--method", "observer"], "--method observer needs --K"),
         (["--model", "servo", "--K", "2"], "wrong number of joints"),
         (["--model", "puma", "--K", "2,2"], "model must be one of"),
         (["--model", "puma560-2dof", "--K", "2,x"], "--K must be comma-separated numbers"),

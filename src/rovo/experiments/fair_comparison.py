@@ -19,11 +19,16 @@ from collections.abc import Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..progress import ProgressCallback, silent
 from ..tuning import evaluate, tune
+from ..tuning.study import DIVERGED_OBJECTIVE
 from .result import ExperimentResult, FigureSpec
+from .tables import Table, cell
+from .tables import label as metric_label
 from .tunable import get_problem
 
 NAME = "fair-comparison"
+EXPECTED_S = 600  # rough run time on one core: in processes the longest start first
 TITLE = "Fair comparison: the thesis's gains and tuned gains for every method under one chatter limit"
 # experiment -> (methods, the observer method first; trials per method; seeds per trial)
 PLAN = {
@@ -32,17 +37,35 @@ PLAN = {
     "adaptive": (("observer", "observer-published", "slotine-li", "slotine-li-raw-position"), 20, 4),
     "force": (("observer", "hogan"), 8, 2),
 }
+# run(quick=True): the two fast experiments only, with these trials per method and seeds per trial
+QUICK_EXPERIMENTS, QUICK_TRIALS, QUICK_SEEDS = ("tracking", "pd-step"), 3, 1
 
 
-def run(seeds: Sequence[int] = (0,), progress=None) -> ExperimentResult:
-    """Tune and score every method; ``seeds[0]`` offsets the study's seeds and seeds the sampler."""
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Tune and score every method; ``seeds[0]`` offsets the study's seeds and seeds the sampler.
+
+    ``quick`` tunes the methods of ``QUICK_EXPERIMENTS`` alone, with
+    ``QUICK_TRIALS`` trials per method on ``QUICK_SEEDS`` seeds instead of
+    the budgets of ``PLAN``.
+    """
+    plan = {experiment: (methods, QUICK_TRIALS, QUICK_SEEDS) for experiment, (methods, _, _) in PLAN.items()
+            if experiment in QUICK_EXPERIMENTS} if quick else PLAN
+    total = sum(len(methods) * n_trials for methods, n_trials, _ in plan.values())
+    done = 0
     traces, table, rows = {}, {}, {}
-    for experiment, (methods, n_trials, n_seeds) in PLAN.items():
+    for experiment, (methods, n_trials, n_seeds) in plan.items():
         study_seeds = [seeds[0] + k for k in range(n_seeds)]
         for method in methods:
             problem = get_problem(experiment, method)
+
+            def trial_done(study, trial, before=done, label=f"tuning {experiment}/{method}", n=n_trials):
+                progress((before + trial.number + 1) / total, f"{label}, trial {trial.number + 1} of {n}")
+
+            progress(done / total, f"tuning {experiment}/{method}")
             tuned = tune(problem, n_trials=n_trials, seeds=study_seeds, storage=None,
-                         study_name=f"{experiment}-{method}", sampler_seed=seeds[0])
+                         study_name=f"{experiment}-{method}", sampler_seed=seeds[0], callback=trial_done)
+            done += n_trials
+            progress(done / total, f"scoring {experiment}/{method} with the thesis's and the tuned gains")
             for label, gains in (("thesis", problem.thesis_gains), ("tuned", tuned.best_gains)):
                 ev = evaluate(problem, gains, study_seeds)
                 name = f"{experiment}/{method}/{label}"
@@ -53,18 +76,30 @@ def run(seeds: Sequence[int] = (0,), progress=None) -> ExperimentResult:
                     "feasible": np.full((n_seeds, 1), float(ev.feasible(problem.chatter_limit))),
                 }
                 rows[name] = (ev, gains)
-            if progress:
-                progress(experiment, method)
     result = ExperimentResult(NAME, TITLE, [seeds[0]], traces, table)
     result.findings += _findings(table)
     result.findings += [
         f"{name}: " + "; ".join(f"{g} = " + ", ".join(f"{v:.3g}" for v in vals) for g, vals in gains.items())
         for name, (ev, gains) in rows.items() if name.endswith("/tuned")
     ]
+    if quick:
+        result.findings.append(f"Quick run: {' and '.join(QUICK_EXPERIMENTS)} only, {QUICK_TRIALS} trials per method on "
+                               f"{QUICK_SEEDS} seed(s), not the budgets of the full study.")
     result.notes = __doc__.split("\n\n", 1)[1]
+    result.tables = [gains_table(table)]
     result.figures = [FigureSpec("objectives.png", "Objective with the thesis's and with tuned gains (hatched: chatter limit broken)",
-                                 lambda r: _figure(r))]
+                                 objectives_figure)]
     return result
+
+
+def _methods(table) -> dict[str, list[str]]:
+    """Experiment -> its methods, as they appear in the result's ``EXPERIMENT/METHOD/GAINS`` names."""
+    out: dict[str, list[str]] = {}
+    for name in table:
+        experiment, method, _ = name.split("/")
+        if method not in out.setdefault(experiment, []):
+            out[experiment].append(method)
+    return out
 
 
 def _value(table, experiment, method, label):
@@ -74,7 +109,7 @@ def _value(table, experiment, method, label):
 
 def _findings(table) -> list[str]:
     out = []
-    for experiment, (methods, _, _) in PLAN.items():
+    for experiment, methods in _methods(table).items():
         observer, baseline = methods[0], methods[-1] if experiment != "adaptive" else "slotine-li"
         parts = []
         for label in ("thesis", "tuned"):
@@ -91,20 +126,65 @@ def _findings(table) -> list[str]:
     return out
 
 
-def _figure(result):
-    fig, axes = plt.subplots(1, len(PLAN), figsize=(13, 3.8))
-    for ax, (experiment, (methods, _, _)) in zip(axes, PLAN.items()):
+def _diverged(value: float) -> bool:
+    return value >= DIVERGED_OBJECTIVE
+
+
+def _objective_text(value: float, feasible: bool) -> str:
+    return "diverged" if _diverged(value) else cell([value]) + ("" if feasible else " †")
+
+
+def gains_table(table) -> Table:
+    """Both gain sets of every method side by side: the objective and the worst chatter against the limit."""
+    rows = []
+    for experiment, methods in _methods(table).items():
+        for method in methods:
+            problem = get_problem(experiment, method)
+            thesis, tuned = (_value(table, experiment, method, g) for g in ("thesis", "tuned"))
+            chatter = [table[f"{experiment}/{method}/{g}"]["chatter_nm"][0] for g in ("thesis", "tuned")]
+            rows.append((experiment, method, metric_label(problem.objective_metric), _objective_text(*thesis), _objective_text(*tuned),
+                         cell(chatter[0]), cell(chatter[1]), cell(problem.chatter_limit)))
+    return Table("Objective with the thesis's and with tuned gains (seed 0 first)",
+                 ("experiment", "method", "objective", "thesis's gains", "tuned gains", "chatter, thesis's gains (N m)",
+                  "chatter, tuned (N m)", "chatter limit (N m)"), tuple(rows),
+                 "† the chatter limit is broken on some joint and seed; chatter is the worst over the seeds, per joint.")
+
+
+def objectives_figure(result):
+    """One panel per experiment: a bar per method and gain set (hatched where the chatter limit is broken)."""
+    from matplotlib.patches import Patch
+    from matplotlib.ticker import LogFormatterSciNotation, NullFormatter
+
+    colors = {"thesis": "tab:gray", "tuned": "tab:blue"}
+    plan = _methods(result.metrics)
+    rows = (len(plan) + 1) // 2
+    fig, axes = plt.subplots(rows, 2, figsize=(11, 3.75 * rows + 0.5), squeeze=False)
+    for ax in axes.flat[len(plan):]:
+        ax.set_visible(False)
+    for ax, (experiment, methods) in zip(axes.flat, plan.items()):
         x = np.arange(len(methods))
-        for k, (label, color) in enumerate((("thesis", "tab:gray"), ("tuned", "tab:blue"))):
-            vals = [_value(result.metrics, experiment, m, label) for m in methods]
-            bars = ax.bar(x + (k - 0.5) * 0.38, [min(v, 1e3) for v, _ in vals], 0.38, color=color, label=label)
-            for bar, (_, ok) in zip(bars, vals):
-                if not ok:
-                    bar.set_hatch("//")
-        ax.set_xticks(x, methods, rotation=20, fontsize=7)
-        ax.set_yscale("log")
+        drawn = []
+        for k, gains in enumerate(colors):
+            for xi, method in zip(x + (k - 0.5) * 0.38, methods):
+                value, ok = _value(result.metrics, experiment, method, gains)
+                if _diverged(value):
+                    ax.text(xi, 0.02, "diverged", rotation=90, ha="center", va="bottom", fontsize=8,
+                            color=colors[gains], transform=ax.get_xaxis_transform())
+                    continue
+                ax.bar(xi, value, 0.38, color=colors[gains], hatch=None if ok else "//", edgecolor="white" if ok else "black")
+                drawn.append(value)
+        ax.set_xticks(x, [m.replace("-", "-\n", 1) if len(m) > 12 else m for m in methods], fontsize=8)
+        if drawn and max(drawn) > 20 * min(drawn):  # a log axis only where the bars span decades
+            ax.set_yscale("log")
+            ax.set_ylim(min(drawn) / 3, max(drawn) * 3)
+            ax.yaxis.set_major_formatter(LogFormatterSciNotation())
+            ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.set_ylabel(metric_label(get_problem(experiment, methods[0]).objective_metric))
         ax.set_title(experiment)
         ax.grid(True, axis="y", alpha=0.3)
-    axes[0].legend(fontsize=8)
-    fig.tight_layout()
+    handles = [Patch(color=colors["thesis"], label="thesis's gains"), Patch(color=colors["tuned"], label="tuned gains"),
+               Patch(facecolor="white", edgecolor="black", hatch="//", label="chatter limit broken")]
+    fig.suptitle("Objective with the thesis's and with tuned gains (lower is better)", fontsize=11)
+    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.4 / fig.get_figheight(), 1, 1))
     return fig

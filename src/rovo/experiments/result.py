@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -52,6 +53,15 @@ class ExperimentResult:
     notes : str
         Set-up choices and known differences from the thesis (Markdown).
     figures : list of FigureSpec
+    summary : tuple of str
+        Metrics of the report's summary table (default: those the thesis
+        prints, else all; :func:`rovo.experiments.tables.summary_table`).
+    tables : list of Table
+        Tables that replace the summary table in the report, for results
+        that are not one row per method (a sweep, gain sets).
+    diverged : dict or None
+        Method name -> number of seeds on which its loop diverged, kept by
+        :meth:`detached` (otherwise read from ``traces``).
     """
 
     name: str
@@ -63,6 +73,24 @@ class ExperimentResult:
     findings: list[str] = field(default_factory=list)
     notes: str = ""
     figures: Sequence[FigureSpec] = ()
+    summary: tuple[str, ...] = ()
+    tables: list = field(default_factory=list)
+    diverged: dict[str, int] | None = None
+
+    def diverged_seeds(self, method: str) -> int:
+        """On how many seeds the loop of ``method`` diverged (0 for a method without a trace)."""
+        trace = self.traces.get(method)
+        if trace is not None:
+            return int(np.sum(trace.diverged))
+        return (self.diverged or {}).get(method, 0)
+
+    def detached(self) -> ExperimentResult:
+        """A copy without the traces and the figure functions: small and picklable, enough for a report.
+
+        Call it after the figures are drawn (:func:`rovo.report.write_experiment`).
+        """
+        counts = {method: self.diverged_seeds(method) for method in self.metrics}
+        return dataclasses.replace(self, traces={}, figures=(), diverged=counts)
 
     def median(self, method: str, metric: str) -> np.ndarray:
         """Median over seeds of one metric, per joint."""
@@ -81,6 +109,17 @@ class ExperimentResult:
             "methods": {
                 # null where a metric is undefined (NaN, e.g. never settled)
                 method: {k: finite(np.asarray(v[seed_index], dtype=float)) for k, v in metrics.items()}
+                for method, metrics in self.metrics.items()
+            },
+        }
+
+    def median_json(self) -> dict:
+        """``{"experiment", "seeds", "methods": {METHOD: {METRIC: [per joint]}}}``, medians over the seeds where defined."""
+        return {
+            "experiment": self.name,
+            "seeds": list(self.seeds),
+            "methods": {
+                method: {k: [_json_number(x) for x in self.finite_median(method, k)] for k in metrics}
                 for method, metrics in self.metrics.items()
             },
         }

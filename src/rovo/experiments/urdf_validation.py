@@ -39,6 +39,7 @@ import numpy as np
 from numpy.polynomial import Polynomial
 
 from .. import metrics
+from ..progress import ProgressCallback, silent
 from .result import ExperimentResult, FigureSpec
 
 NAME = "urdf-validation"
@@ -52,6 +53,7 @@ AMPLITUDE_DEG = 20.0
 HALF_PERIOD_S = 2.0
 REST_S = 1.0
 INITIAL_ERROR_DEG = 1.0
+SUMMARY = ("vel_est_rms_deg_s", "pos_err_mean_deg")  # the report's columns
 
 
 @dataclass(frozen=True)
@@ -113,21 +115,25 @@ def setup(robot: Robot):
     return model, MujocoPlant(model), trajectory, q0, controller, methods
 
 
-def run(seeds: Sequence[int] = (0,)) -> ExperimentResult:
-    """Both arms, both methods, over ``seeds`` (MuJoCo advances the runs of a batch one by one)."""
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+    """Both arms, both methods, over ``seeds`` (MuJoCo advances the runs of a batch one by one).
+
+    ``quick`` changes nothing: the study takes seconds.
+    """
     from ..noise import PositionSensor
     from ..observers import ReducedOrder
     from ..observers.reduced_order import stiffness
     from ..sim import simulate
 
-    result = ExperimentResult(NAME, TITLE, list(seeds), {}, {})
+    result = ExperimentResult(NAME, TITLE, list(seeds), {}, {}, summary=SUMMARY)
     result.notes = __doc__.split("\n\n", 1)[1]
     missing = _requirements()
     if missing:
         result.findings.append(f"Skipped: this study {missing}.")
         return result
     sensor = PositionSensor(float(np.deg2rad(NOISE_STD_DEG)))
-    for robot in ROBOTS:
+    for k, robot in enumerate(ROBOTS):
+        progress(k / len(ROBOTS), robot.name)
         model, plant, trajectory, q0, controller, methods = setup(robot)
         start = q0 + np.deg2rad(INITIAL_ERROR_DEG)
         common = dict(dt=robot.dt, duration=2 * HALF_PERIOD_S + REST_S, q0=start, sensor=sensor, seeds=seeds, plant=plant)
@@ -167,8 +173,8 @@ def _figures():
         names = tuple(f"joint {j + 1}" for j in range(n))
         specs.append(FigureSpec(
             f"{robot}_velocity_error.png", f"{robot}: actual minus estimated velocity, observer and filtered difference",
-            lambda r, robot=robot, names=names: figures.estimate_error(
-                {"observer": r.traces[f"{robot}/observer"], "filtered difference": r.traces[f"{robot}/filtered-difference"]},
+            lambda r, robot=robot, names=names: figures.estimate_error(  # the observer last: drawn on top
+                {"filtered difference": r.traces[f"{robot}/filtered-difference"], "observer": r.traces[f"{robot}/observer"]},
                 joint_names=names, title=f"{robot}: actual - estimated velocity (MuJoCo plant)")))
         for method in ("observer", "filtered-difference"):
             specs.append(FigureSpec(
