@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 import rovo
 import rovo.tuning
-from rovo.analysis.stability import analyse
+from rovo.analysis.stability_study import analyse
 from rovo.cli import app
 from rovo.tuning.storage import check_storage
 

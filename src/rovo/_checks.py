@@ -39,21 +39,27 @@ def finite_array(value, name: str, *, last_dim: int | None = None, shape: tuple 
     return arr
 
 
-def positive_gain(value, name: str, n: int) -> np.ndarray:
-    """Return a per-joint gain as a float array broadcast to ``(..., n)``.
+def per_joint(value, name: str, n: int, *, allow_zero: bool = False, what: str = "") -> np.ndarray:
+    """Return a per-joint quantity as a float array broadcast to ``(..., n)``.
 
     A scalar is applied to every joint; a sequence must have ``n`` entries on
     its last axis (leading axes are a batch of gain sets). Every entry must be
-    finite and strictly positive.
+    finite and > 0 (>= 0 with ``allow_zero``); ``what`` names the quantity in
+    the message (default "positive" or ">= 0").
     """
     arr = finite_array(value, name)
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape[-1] != n:
         raise ValueError(f"{name} must have {n} entries (one per joint), got shape {arr.shape}")
-    if np.any(arr <= 0):
-        raise ValueError(f"{name} must be positive on every joint, got {arr.tolist()}")
+    if np.any(arr < 0) if allow_zero else np.any(arr <= 0):
+        raise ValueError(f"{name} must be {what or ('>= 0' if allow_zero else 'positive')} on every joint, got {arr.tolist()}")
     return arr
+
+
+def positive_gain(value, name: str, n: int) -> np.ndarray:
+    """A per-joint gain > 0 broadcast to ``(..., n)`` (:func:`per_joint`)."""
+    return per_joint(value, name, n)
 
 
 def positive_scalar(value, name: str) -> float:

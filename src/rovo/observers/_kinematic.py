@@ -16,7 +16,7 @@ from numbers import Real
 
 import numpy as np
 
-from .._checks import finite_array
+from .._checks import finite_array, per_joint
 
 
 def integer_parameter(value, name: str, low: int, high: int | None = None) -> int:
@@ -33,15 +33,8 @@ def integer_parameter(value, name: str, low: int, high: int | None = None) -> in
 
 
 def nonnegative_per_joint(value, name: str, n: int) -> np.ndarray:
-    """A per-joint quantity >= 0, broadcast to ``(..., n)`` like :func:`rovo._checks.positive_gain`."""
-    arr = finite_array(value, name)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape[-1] != n:
-        raise ValueError(f"{name} must have {n} entries (one per joint), got shape {arr.shape}")
-    if np.any(arr < 0):
-        raise ValueError(f"{name} must be >= 0 on every joint, got {arr.tolist()}")
-    return arr
+    """A per-joint quantity >= 0, broadcast to ``(..., n)`` (:func:`rovo._checks.per_joint`)."""
+    return per_joint(value, name, n, allow_zero=True)
 
 
 @lru_cache(maxsize=None)

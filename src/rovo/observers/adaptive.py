@@ -62,7 +62,7 @@ whose numbers match Table 4.1) or the raw measurement.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
@@ -74,10 +74,9 @@ from .filtered_difference import first_order_filter
 from .reduced_order import (
     DISCRETISATIONS,
     GAIN_K,
-    check_not_stiff,
+    ObserverRules,
     initial_velocity,
     observer_update,
-    resolve_discretisation,
     update_coefficients,
 )
 from .streaming import StreamingEstimator, check_finite_estimate
@@ -172,7 +171,7 @@ class ParameterAdaptation:
 
 
 @dataclass(frozen=True)
-class AdaptiveReducedOrder(ModelBasedEstimator):
+class AdaptiveReducedOrder(ObserverRules, ModelBasedEstimator):
     """Functional form of the adaptive observer (4.9)–(4.10), or of the observer-controller law (4.12).
 
     Parameters
@@ -195,6 +194,8 @@ class AdaptiveReducedOrder(ModelBasedEstimator):
     a0 : array_like, optional
         Initial parameter estimate (default 0).
     """
+
+    allow_stiff: ClassVar[bool] = False
 
     parameters = (GAIN_K, Parameter("gamma", "", "adaptation gain, one or one per unknown parameter",
                                     low=1e-3, high=1e3, per_joint=False))
@@ -225,18 +226,6 @@ class AdaptiveReducedOrder(ModelBasedEstimator):
     def model(self) -> ArmModel:
         return self.adaptation.model
 
-    def explicit_gains(self) -> dict[str, np.ndarray]:
-        """``K`` under Euler's rule (4.9); nothing otherwise."""
-        return {"K": self.K} if self.discretisation == "euler" else {}
-
-    def explicit_remedy(self, name: str) -> str:
-        return "use discretisation='zoh' or a smaller K or dt"
-
-    def check_dt(self, dt: float) -> None:
-        """As the reduced-order observer's: Euler's limit in ``K``, and no explicit rule on a stiff arm."""
-        super().check_dt(dt)
-        check_not_stiff(resolve_discretisation(self.discretisation, self._rate, dt), self._rate, dt, False)
-
     def init(self, q0, v0=None) -> AdaptiveState:
         q0 = np.asarray(q0, dtype=float)
         x0 = initial_velocity(q0, v0)
@@ -258,7 +247,7 @@ class AdaptiveReducedOrder(ModelBasedEstimator):
         estimated = ad.estimated_model(a1)
         psi = estimated.fdyn(q1, x1, tau_prev)
         dq = q - q1
-        rule = resolve_discretisation(self.discretisation, self._rate, dt)
+        rule = self.resolved(dt)
         x_hat = observer_update(estimated, self.K, rule, q1, x1, tau_prev, q, dt)
 
         y_obs = ad.unknown_regressor(q1, x1, psi)
@@ -328,7 +317,7 @@ class AdaptiveObserver(StreamingEstimator):
     def _coefficients(self, dt: float):
         if self._coef_dt is None or abs(dt - self._coef_dt) > 1e-9 * dt:
             self.estimator.check_dt(dt)
-            self._rule = resolve_discretisation(self.estimator.discretisation, self.estimator._rate, dt)
+            self._rule = self.estimator.resolved(dt)
             self._coef = list(zip(*(c.tolist() for c in update_coefficients(self.estimator.K, dt, self._rule))))
             self._coef_dt = dt
         return self._coef

@@ -95,7 +95,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from .._checks import choice, finite_array
+from .._checks import choice, finite_array, per_joint
 from .base import Estimate, Option, Parameter
 from .streaming import point
 from .reduced_order import (
@@ -130,15 +130,8 @@ def integral_weight(K, dt: float, rule: str):
 
 
 def nonnegative_gain(value, name: str, n: int) -> np.ndarray:
-    """A per-joint gain >= 0 broadcast to ``(..., n)``, or a ``ValueError`` naming ``name``."""
-    arr = finite_array(value, name)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape[-1] != n:
-        raise ValueError(f"{name} must have {n} entries (one per joint), got shape {arr.shape}")
-    if np.any(arr < 0):
-        raise ValueError(f"{name} must be >= 0 on every joint, got {arr.tolist()}")
-    return arr
+    """A per-joint gain >= 0 broadcast to ``(..., n)`` (:func:`rovo._checks.per_joint`)."""
+    return per_joint(value, name, n, allow_zero=True)
 
 
 class DisturbanceState(NamedTuple):

@@ -83,7 +83,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 from scipy.linalg import lapack
 
-from .._checks import finite_array
+from .._checks import finite_array, per_joint
 from ..models.base import ArmModel
 from .base import ModelBasedEstimator, Parameter
 from .reduced_order import initial_velocity
@@ -123,15 +123,8 @@ class EkfDisturbanceEstimate(NamedTuple):
 
 
 def positive_std(value, name: str, n: int) -> np.ndarray:
-    """A per-joint standard deviation > 0 broadcast to ``(..., n)``, or a ``ValueError`` naming ``name``."""
-    arr = finite_array(value, name)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape[-1] != n:
-        raise ValueError(f"{name} must have {n} entries (one per joint), got shape {arr.shape}")
-    if np.any(arr <= 0):
-        raise ValueError(f"{name} must be > 0 on every joint, got {arr.tolist()}")
-    return arr
+    """A per-joint standard deviation > 0 broadcast to ``(..., n)`` (:func:`rovo._checks.per_joint`)."""
+    return per_joint(value, name, n, what="> 0")
 
 
 def predicted_mean(x, a, dt: float, n: int) -> np.ndarray:

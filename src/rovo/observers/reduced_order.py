@@ -206,8 +206,33 @@ class ReducedOrderState(NamedTuple):
     q_prev: np.ndarray
 
 
+class ObserverRules:
+    """The update rules of the observers of the family (this one, the adaptive and the disturbance observer).
+
+    Needs ``K``, ``discretisation``, ``allow_stiff`` and the model's
+    friction rate ``_rate``; gives the rule used at a period and the checks
+    of :meth:`~rovo.observers.base.Estimator.check_dt`.
+    """
+
+    def resolved(self, dt: float) -> str:
+        """The update rule used at period ``dt`` (``"auto"`` resolved by the rule of the module docstring)."""
+        return resolve_discretisation(self.discretisation, self._rate, dt)
+
+    def explicit_gains(self) -> dict[str, np.ndarray]:
+        """``K`` under Euler's rule (3.4), which is explicit in it; nothing otherwise."""
+        return {"K": self.K} if self.discretisation == "euler" else {}
+
+    def explicit_remedy(self, name: str) -> str:
+        return "use discretisation='zoh' or a smaller K or dt"
+
+    def check_dt(self, dt: float) -> None:
+        """Refuse a period where Euler's rule diverges in ``K``, or where an explicit rule meets a stiff arm."""
+        super().check_dt(dt)
+        check_not_stiff(self.resolved(dt), self._rate, dt, self.allow_stiff)
+
+
 @dataclass(frozen=True)
-class ReducedOrder(ModelBasedEstimator):
+class ReducedOrder(ObserverRules, ModelBasedEstimator):
     """Functional form of the reduced-order observer (batched).
 
     Parameters
@@ -238,25 +263,10 @@ class ReducedOrder(ModelBasedEstimator):
         choice(self.discretisation, "discretisation", DISCRETISATIONS)
         object.__setattr__(self, "_rate", self.model.damping_rate)
 
-    def resolved(self, dt: float) -> str:
-        """The update rule used at period ``dt`` (``"auto"`` resolved by the rule of the module docstring)."""
-        return resolve_discretisation(self.discretisation, self._rate, dt)
 
     def init(self, q0, v0=None) -> ReducedOrderState:
         """State at the first sample: position ``q0``, estimate ``v0`` (default 0)."""
         return ReducedOrderState(initial_velocity(q0, v0), np.array(q0, dtype=float))
-
-    def explicit_gains(self) -> dict[str, np.ndarray]:
-        """``K`` under Euler's rule (3.4), which is explicit in it; nothing otherwise."""
-        return {"K": self.K} if self.discretisation == "euler" else {}
-
-    def explicit_remedy(self, name: str) -> str:
-        return "use discretisation='zoh' or a smaller K or dt"
-
-    def check_dt(self, dt: float) -> None:
-        """Refuse a period where Euler's rule diverges in ``K``, or where an explicit rule meets a stiff arm."""
-        super().check_dt(dt)
-        check_not_stiff(self.resolved(dt), self._rate, dt, self.allow_stiff)
 
     def step(self, state: ReducedOrderState, q, tau_prev, dt: float, f_ext=None):
         """One update (3.4a) or its ZOH form, (5.5) with ``f_ext``; returns ``(new_state, Estimate)``."""
@@ -387,6 +397,7 @@ __all__ = [
     "DISCRETISATION",
     "DISCRETISATIONS",
     "GAIN_K",
+    "ObserverRules",
     "ReducedOrder",
     "ReducedOrderObserver",
     "ReducedOrderState",
