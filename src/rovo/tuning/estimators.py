@@ -23,7 +23,7 @@ estimator is refused or diverges scores :data:`FAILED_SCORE`.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -112,12 +112,13 @@ def score_estimator(method: str, model, logs: Sequence[tuple[Log, np.ndarray]], 
 
 @dataclass
 class EstimatorTuning:
-    """The outcome: the best keywords, their tuning score, and the number of trials."""
+    """The outcome: the best keywords, their tuning score, the number of trials and every trial's (keywords, score) in order."""
 
     method: str
     keywords: dict
     score: float
     n_trials: int
+    trials: list = field(default_factory=list)
 
 
 def tune_estimator(
@@ -132,6 +133,7 @@ def tune_estimator(
     score: Callable = median_joint_rms,
     storage: str | None = None,
     study_name: str | None = None,
+    timeout: float | None = None,
 ) -> EstimatorTuning:
     """Tune the parameters of ``method`` on ``logs`` (pairs of a log and its true velocity).
 
@@ -156,6 +158,8 @@ def tune_estimator(
     storage, study_name : str, optional
         An Optuna storage URL (e.g. ``"sqlite:///tune.db"``) and study name;
         default an in-memory study.
+    timeout : float, optional
+        Stop starting new trials after this many seconds (at least one trial runs).
     """
     import optuna
 
@@ -166,7 +170,8 @@ def tune_estimator(
     dims = search_space(method, model, n, dt_min, per_joint=per_joint, fixed=fixed)
     if not dims:
         keywords = dict(fixed or {})
-        return EstimatorTuning(method, keywords, score_estimator(method, model, logs, keywords, score), 0)
+        value = score_estimator(method, model, logs, keywords, score)
+        return EstimatorTuning(method, keywords, value, 0, [(keywords, value)])
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=min(10, max(2, n_trials // 4)))
@@ -181,9 +186,10 @@ def tune_estimator(
                             else trial.suggest_float(d.label, d.low, d.high, log=d.log)) for d in dims}
         return score_estimator(method, model, logs, keywords_from(dims, values, n, fixed), score)
 
-    study.optimize(objective, n_trials=n_trials)
+    study.optimize(objective, n_trials=n_trials, timeout=timeout)
     best = keywords_from(dims, study.best_params, n, fixed)
-    return EstimatorTuning(method, best, float(study.best_value), len(study.trials))
+    trials = [(keywords_from(dims, tr.params, n, fixed), float(tr.value)) for tr in study.trials if tr.value is not None]
+    return EstimatorTuning(method, best, float(study.best_value), len(study.trials), trials)
 
 
 __all__ = ["FAILED_SCORE", "WARMUP_S", "Dimension", "EstimatorTuning", "keywords_from", "median_joint_rms",
