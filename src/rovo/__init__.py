@@ -18,6 +18,7 @@ from .observers import (
     ReducedOrderObserver,
 )
 from .sim import RK4Plant, Trace, simulate
+from .tuning.truth_free import select_estimator
 
 __version__ = "0.1.0"
 
@@ -33,6 +34,7 @@ __all__ = [
     "metrics",
     "models",
     "observers",
+    "select_estimator",
     "simulate",
     "trajectories",
 ]

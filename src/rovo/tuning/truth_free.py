@@ -1,0 +1,460 @@
+r"""Choosing, per joint, the velocity estimator and its parameters from a log alone (no velocity truth).
+
+:func:`select_estimator` tunes every registered estimator on the log and
+ranks them, joint by joint, against a **pseudo-truth built from the log
+itself**, then returns a :class:`Selection`: the choice per joint, every
+method's score, and a ready streaming estimator for the control loop.
+
+**The reference: a forward-looking local polynomial.** At each row *i* the
+reference velocity is the slope at :math:`t_i` of a least-squares polynomial
+of degree *p* fitted to the positions of the rows strictly *after* it, within
+a horizon *H* (:math:`t_i < t_k \le t_i + H`), on the logged timestamps
+(jitter and dropped samples need nothing special) and without the repeated
+(stale) rows. It is non-causal: it has no lag, and it averages far more
+samples than a causal estimator may (its horizon is not paid for in delay).
+
+Why only *future* samples, and not a centred (zero-phase) window? A causal
+estimate at row *i* depends on the noise of the rows up to *i*; a reference
+made from rows after *i* depends on none of them. The two errors are then
+independent, so the mean square of the difference splits exactly:
+
+.. math::
+
+    \mathrm{E}\,(\hat v - v_{ref})^2 = \mathrm{E}\,(\hat v - v)^2
+      + \underbrace{\sigma^2 \textstyle\sum_k w_k^2}_{\text{reference noise}}
+      + b^2,
+
+with :math:`w_k` the reference's weights on the positions (known: the fit is
+linear) and :math:`\sigma` the position noise measured on the log
+(:func:`rovo.encoder.position_noise`, quantisation included as
+:math:`s^2/12`). A centred window shares the noise of the past half with the
+estimate; that cross term rewards the estimators whose noise looks like the
+reference's and cannot be removed for a nonlinear estimator. The price of a
+one-sided fit is a larger variance than a centred one — but the variance is a
+known constant, the same for every estimator, so it changes no ranking and is
+subtracted from the reported error.
+
+**The horizon and the bias.** A degree-*p* slope has a bias
+:math:`b \propto q^{(p+1)} H^p`: too long a horizon on a fast motion would
+make every estimator look bad in proportion to how little it resembles the
+reference's bias (the trap of imitating the smoother). The bias is measured
+rather than assumed: for consecutive horizons :math:`H_k < H_{k+1} = rH_k`
+the two references share their noise, so the variance of their difference is
+known exactly (:math:`\sigma^2\sum_k (w_k - w'_k)^2`), and what the mean
+square of their difference has beyond it is the growth of the bias,
+:math:`b_{k+1}(1 - r^{-p})`. Per joint the horizon (and degree) with the
+smallest estimated noise plus squared bias is used, so a fast motion gets a
+short horizon by itself.
+
+**Scores.** Each method is tuned with
+:func:`~rovo.tuning.estimators.tune_estimator` against the reference
+(a reduced budget, one value of each parameter for every joint, objective
+the mean over joints of the log mean-square difference, rows after a 1 s
+warm-up and before the last horizon). Every trial's per-joint score is
+kept: a joint takes the trial best for it. The estimated RMS error of a
+method on a joint is :math:`\sqrt{\max(0,\ \overline{(\hat v - v_{ref})^2} -
+\sigma^2\overline{\sum w^2} - b^2)}`. The position-noise parameters of the
+Kalman filters and EKFs are held at the log's σ and encoder step; the rest
+are tuned.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..logs import Log
+from ..observers import REGISTRY, get
+from .estimators import FAILED_SCORE, WARMUP_S, tune_estimator
+
+__all__ = ["Reference", "JointChoice", "Selection", "forward_reference", "select_estimator", "DEFAULT_EXCLUDED"]
+
+#: Methods left out of ``auto`` by default: the adaptive observer learns the
+#: model's parameters (a scalar or per-parameter gain, not a joint's) and is
+#: an order of magnitude slower per sample.
+DEFAULT_EXCLUDED = ("adaptive",)
+
+#: Horizons tried for the reference (s), ratio about 1.4.
+HORIZONS = (0.016, 0.024, 0.034, 0.048, 0.068, 0.096, 0.136, 0.19, 0.27, 0.38)
+#: Degrees tried for the reference's polynomial.
+DEGREES = (2, 3)
+
+
+def _forward_weights(t: np.ndarray, usable: np.ndarray, horizon: float, degree: int, m: int):
+    """Weights ``(N, m)`` on rows ``i+1 .. i+m`` of the slope at ``t_i`` of the forward fit; rows without a fit get NaN."""
+    N = t.size
+    offsets = np.arange(1, m + 1)
+    idx = np.minimum(np.arange(N)[:, None] + offsets[None, :], N - 1)
+    tau = t[idx] - t[:, None]
+    mask = (np.arange(N)[:, None] + offsets[None, :] < N) & usable[idx] & (tau > 0) & (tau <= horizon)
+    x = np.where(mask, tau / horizon, 0.0)
+    X = x[..., None] ** np.arange(degree + 1)
+    X *= mask[..., None]
+    A = np.einsum("nmi,nmj->nij", X, X)
+    ok = mask.sum(axis=1) >= degree + 3
+    ok &= x.max(axis=1) >= 0.8  # the fit reaches most of its horizon (not cut by the log's end or a long gap)
+    w = np.full((N, m), np.nan)
+    if np.any(ok):
+        Ainv = np.linalg.inv(A[ok])
+        w[ok] = np.einsum("nj,nmj->nm", Ainv[:, 1, :], X[ok]) / horizon
+    return idx, w
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The truth-free reference velocity of a log (module docstring).
+
+    Attributes
+    ----------
+    v : ndarray, shape (N, n)
+        Reference velocity per row (rad/s), NaN where not defined.
+    rows : ndarray of bool, shape (N,)
+        Rows scored (after the warm-up, before the last horizon).
+    noise_ms, bias_ms : ndarray, shape (n,)
+        The reference's mean-square noise (from σ and its weights) and its
+        estimated squared bias over the scored rows ((rad/s)²).
+    horizon : ndarray, shape (n,)
+        Horizon used per joint (s).
+    degree : ndarray of int, shape (n,)
+        Degree of the polynomial per joint.
+    sigma : ndarray, shape (n,)
+        Position noise σ used, quantisation included (rad).
+    """
+
+    v: np.ndarray
+    rows: np.ndarray
+    noise_ms: np.ndarray
+    bias_ms: np.ndarray
+    horizon: np.ndarray
+    degree: np.ndarray
+    sigma: np.ndarray
+
+    @property
+    def error_rms(self) -> np.ndarray:
+        """The reference's own estimated RMS error per joint (rad/s)."""
+        return np.sqrt(self.noise_ms + self.bias_ms)
+
+    def mean_square(self, v_hat) -> np.ndarray:
+        """Per joint, the mean square of ``v_hat - v`` over the scored rows ((rad/s)²)."""
+        d = np.asarray(v_hat)[self.rows] - self.v[self.rows]
+        return np.mean(d**2, axis=0)
+
+    def error_estimate(self, mean_square) -> np.ndarray:
+        """The estimated RMS error (rad/s) of an estimate whose :meth:`mean_square` is ``mean_square``."""
+        return np.sqrt(np.maximum(np.asarray(mean_square) - self.noise_ms - self.bias_ms, 0.0))
+
+
+def _torque_integrals(t: np.ndarray, tau: np.ndarray):
+    """``V = ∫τ`` and ``T = ∫∫τ`` at the rows, the torque of row i-1 held over (t_{i-1}, t_i]."""
+    dt = np.diff(t)[:, None]
+    V = np.zeros_like(tau)
+    T = np.zeros_like(tau)
+    V[1:] = np.cumsum(tau[:-1] * dt, axis=0)
+    T[1:] = np.cumsum(V[:-1] * dt + tau[:-1] * dt**2 / 2, axis=0)
+    return V, T
+
+
+def forward_reference(log: Log, sigma, *, model=None, warmup: float = WARMUP_S, horizons=HORIZONS,
+                      degrees=DEGREES) -> Reference:
+    """The forward local-polynomial reference of ``log`` with position noise ``sigma`` (rad, per joint; module docstring).
+
+    Given ``model``, the part of the motion the applied torque drives through
+    the inertia, :math:`H^{-1}(q)\tau`, is taken out of the fit's bias (module docstring).
+    """
+    from ..timing import repeated_rows, tick_grid
+
+    t, q = log.t, log.q
+    N, n = q.shape
+    sigma = np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).copy()
+    P = tick_grid(t).period
+    usable = np.ones(N, dtype=bool)
+    usable[repeated_rows(q)] = False
+    horizons = [h for h in horizons if h >= 5 * P and h <= 0.1 * (t[-1] - t[0])] or [max(5 * P, min(horizons))]
+    m = int(math.ceil(max(horizons) / P * 1.1)) + 2
+    rows = (t >= t[0] + warmup) & (t <= t[-1] - 1.05 * max(horizons))
+    if rows.sum() < 50:
+        raise ValueError(f"the log is too short for a truth-free reference: {rows.sum()} rows after a {warmup:g} s "
+                         f"warm-up and before the last {max(horizons):g} s (give a longer log)")
+    if model is not None:
+        V, T = _torque_integrals(t, log.tau)
+        Hinv = np.linalg.inv(model.H(q))
+    best = None  # per joint: (estimated ms, v, noise_ms, bias_ms, horizon, degree)
+    for p in degrees:
+        prev = None
+        ratio_bias = None
+        cands = []
+        for h in horizons:
+            idx, w = _forward_weights(t, usable, h, p, m)
+            v = np.stack([np.einsum("nm,nm->n", w, q[idx, j]) for j in range(n)], axis=1)
+            if model is not None:  # the fit's error on the torque-driven motion, known exactly: remove it
+                bias_T = np.stack([np.einsum("nm,nm->n", w, T[idx, k]) for k in range(n)], axis=1) - V
+                v = v - np.einsum("nij,nj->ni", Hinv, bias_T)
+            good = rows & np.all(np.isfinite(w), axis=1)
+            w0 = np.nan_to_num(w)
+            noise = sigma**2 * np.mean(np.sum(w0[good] ** 2, axis=1))
+            growth = np.full(n, np.nan)
+            if prev is not None:
+                pv, pw, ph = prev
+                both = good & np.all(np.isfinite(pw), axis=1)
+                diff_noise = sigma**2 * np.mean(np.sum((w0[both] - np.nan_to_num(pw[both])) ** 2, axis=1))
+                excess = np.mean((v[both] - pv[both]) ** 2, axis=0) - diff_noise
+                growth = np.maximum(excess, 0.0) / (1.0 - (ph / h) ** p) ** 2  # b(h)^2 from b(h) - b(ph)
+            cands.append([h, v, noise, growth])
+            prev = (v, w, h)
+        # the first horizon's bias from the second's, scaled by (h1/h2)^p
+        if len(cands) > 1:
+            cands[0][3] = cands[1][3] * (cands[0][0] / cands[1][0]) ** (2 * p)
+        else:
+            cands[0][3] = np.zeros(n)
+        for h, v, noise, bias in cands:
+            total = noise + bias
+            if best is None:
+                best = [[total[j], v[:, j], noise[j], bias[j], h, p] for j in range(n)]
+                continue
+            for j in range(n):
+                if total[j] < best[j][0]:
+                    best[j] = [total[j], v[:, j], noise[j], bias[j], h, p]
+    v = np.stack([b[1] for b in best], axis=1)
+    rows = rows & np.all(np.isfinite(v), axis=1)
+    return Reference(v, rows, np.array([b[2] for b in best]), np.array([b[3] for b in best]),
+                     np.array([b[4] for b in best]), np.array([b[5] for b in best], dtype=int), sigma)
+
+
+@dataclass
+class JointChoice:
+    """What was chosen for one joint.
+
+    Attributes
+    ----------
+    joint : int
+        Index of the joint (0-based).
+    name : str
+        Its name.
+    method : str
+        The chosen registered estimator.
+    keywords : dict
+        Its parameters (the full keyword set of the trial best for this joint).
+    rms : float
+        Its estimated RMS error on the log (rad/s).
+    ranking : list of (str, float)
+        Every method with its estimated RMS error on this joint, best first.
+    """
+
+    joint: int
+    name: str
+    method: str
+    keywords: dict
+    rms: float
+    ranking: list
+
+
+@dataclass
+class Selection:
+    """The outcome of :func:`select_estimator`: a choice per joint, the scores, and the reference they rest on."""
+
+    model: object
+    n_dof: int
+    choices: list
+    reference: Reference
+    noise: object
+    tunings: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+    @property
+    def methods(self) -> list:
+        """The chosen method of every joint."""
+        return [c.method for c in self.choices]
+
+    @property
+    def rms(self) -> np.ndarray:
+        """The estimated RMS error of every joint's choice (rad/s)."""
+        return np.array([c.rms for c in self.choices])
+
+    def scores(self) -> dict:
+        """Per method, the estimated RMS error (rad/s) on each joint of its trial best for that joint."""
+        out = {}
+        for c in self.choices:
+            for name, value in c.ranking:
+                out.setdefault(name, np.full(self.n_dof, np.nan))[c.joint] = value
+        return out
+
+    def groups(self) -> list:
+        """``(method, keywords, joints)``: the full estimators to run (module :mod:`rovo.observers.per_joint`)."""
+        out = []
+        for c in self.choices:
+            spec = get(c.method)
+            if not spec.needs_model:  # joints independent: merge the per-joint parameters into vectors
+                shared = {k: v for k, v in c.keywords.items() if not _per_joint(spec, k)}
+                for g in out:
+                    if g[0] == c.method and all(_same(g[3].get(k), v) for k, v in shared.items()):
+                        g[2].append(c.joint)
+                        break
+                else:
+                    out.append([c.method, None, [c.joint], shared])
+            else:
+                for g in out:
+                    if g[0] == c.method and g[1] is not None and _same_keywords(g[1], c.keywords):
+                        g[2].append(c.joint)
+                        break
+                else:
+                    out.append([c.method, dict(c.keywords), [c.joint], None])
+        result = []
+        for method, keywords, joints, shared in out:
+            if keywords is None:  # merged model-free group
+                spec = get(method)
+                keywords = dict(shared)
+                for p in spec.parameters:
+                    if p.per_joint and p.name in self.choices[joints[0]].keywords:
+                        vec = [_entry(self.choices[joints[0]].keywords[p.name], joints[0])] * self.n_dof
+                        for j in joints:
+                            vec[j] = _entry(self.choices[j].keywords[p.name], j)
+                        keywords[p.name] = vec
+            result.append((method, keywords, tuple(joints)))
+        return result
+
+    def streaming(self, dt: float):
+        """A ready :class:`~rovo.observers.per_joint.PerJointEstimator` at nominal period ``dt`` (s)."""
+        from ..observers.per_joint import PerJointEstimator
+
+        parts = [(get(m).stream(self.model, dt=dt, n_dof=self.n_dof, **kw), joints) for m, kw, joints in self.groups()]
+        return PerJointEstimator(parts, dt)
+
+    def estimate(self, log: Log, v0=None) -> np.ndarray:
+        """The velocity estimate ``(N, n)`` of ``log``, each joint's column from its chosen estimator (offline)."""
+        from ..offline import estimate_velocities
+
+        v = np.empty((len(log), self.n_dof))
+        for method, kw, joints in self.groups():
+            v[:, list(joints)] = estimate_velocities(self.model, log, method, v0=v0, **kw)[:, list(joints)]
+        return v
+
+    def explain(self, joint_names=None) -> list:
+        """One line per joint: the choice, its estimated RMS error and the ranking of every method."""
+        lines = []
+        for c in self.choices:
+            ranked = ", ".join(f"{m} {1e3 * r:.2f}" for m, r in c.ranking)
+            lines.append(f"{c.name}: {ranked}  (mrad/s)")
+        return lines
+
+
+def _per_joint(spec, name: str) -> bool:
+    return any(p.name == name and p.per_joint for p in spec.parameters)
+
+
+def _entry(value, j: int) -> float:
+    return float(value[j]) if np.ndim(value) else float(value)
+
+
+def _same(a, b) -> bool:
+    return np.array_equal(np.asarray(a, dtype=object), np.asarray(b, dtype=object))
+
+
+def _same_keywords(a: dict, b: dict) -> bool:
+    return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+
+
+def noise_keywords(method: str, noise) -> dict:
+    """The position-noise parameters of ``method`` held at the log's σ and encoder step (module docstring)."""
+    step = np.nan_to_num(np.asarray(noise.step, dtype=float), nan=0.0)
+    sigma = np.asarray(noise.sigma, dtype=float)
+    sigma_total = np.asarray(noise.sigma_total, dtype=float)
+    floor = 1e-7
+    names = {p.name for p in get(method).parameters}
+    if {"sigma", "quantum"} <= names:  # Kalman filters: R = sigma^2 + quantum^2/12
+        return {"sigma": np.maximum(sigma, floor).tolist(), "quantum": step.tolist()}
+    if "sigma_q" in names:  # EKFs: the whole measurement error
+        return {"sigma_q": np.maximum(sigma_total, 1e-5).tolist()}
+    return {}
+
+
+def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, seconds_per_method: float | None = 60.0,
+                     seed: int = 0, warmup: float = WARMUP_S, joint_names=None, progress=None) -> Selection:
+    """Choose, per joint, an estimator and its parameters from ``log`` alone (module docstring).
+
+    Parameters
+    ----------
+    model : ArmModel or None
+        The arm's model (``None``: model-free methods only).
+    log : Log
+        The robot's log (positions and applied torques); repeated rows and
+        jitter may be left in.
+    methods : sequence of str, optional
+        Candidates (default every registered method but :data:`DEFAULT_EXCLUDED`,
+        and without a model only the model-free ones).
+    n_trials : int
+        Tuning trials per method.
+    seconds_per_method : float or None
+        Stop a method's tuning after this time (at least one trial runs).
+    seed : int
+        Seed of the tuner.
+    warmup : float
+        Seconds at the start left out of the scores.
+    joint_names : sequence of str, optional
+        Names for the report (default the model's, else ``q1..qn``).
+    progress : callable, optional
+        Called as ``progress(method, seconds)`` after each method.
+
+    Returns
+    -------
+    Selection
+    """
+    from ..encoder import position_noise
+    from ..timing import repeated_rows, tick_grid
+
+    if not isinstance(log, Log):
+        raise ValueError(f"log must be a rovo.logs.Log, got {type(log).__name__}")
+    n = log.n_dof
+    if model is not None and model.n_dof != n:
+        raise ValueError(f"the log has {n} joints but the model has {model.n_dof}")
+    start = time.perf_counter()
+    rep = repeated_rows(log.q)
+    clean_t, clean_q = np.delete(log.t, rep), np.delete(log.q, rep, axis=0)
+    noise = position_noise(clean_q, tick_grid(clean_t).ticks)
+    ref = forward_reference(log, noise.sigma_total, model=model, warmup=warmup)
+    if methods is None:
+        methods = [m for m in REGISTRY if m not in DEFAULT_EXCLUDED and (model is not None or not get(m).needs_model)]
+    for m in methods:
+        if get(m).needs_model and model is None:
+            raise ValueError(f"method {m!r} needs a model of the arm")
+    if joint_names is None:
+        joint_names = getattr(model, "joint_names", None) or [f"q{k}" for k in range(1, n + 1)]
+
+    per_method = {}  # method -> list of (keywords, per-joint mean square)
+    tunings = {}
+    for m in methods:
+        t0 = time.perf_counter()
+        records = []
+
+        def score(v_hat, v_ref, t, records=records):
+            ms = ref.mean_square(v_hat)
+            if not np.all(np.isfinite(ms)):
+                records.append(None)
+                return 0.999 * FAILED_SCORE  # not FAILED_SCORE: that marks the trials never scored
+            records.append(ms)
+            return float(np.mean(np.log(np.maximum(ms, 1e-30))))
+
+        tuning = tune_estimator(m, model, [(log, ref.v)], n_trials=n_trials, seed=seed,
+                                fixed=noise_keywords(m, noise), score=score, timeout=seconds_per_method)
+        scored = [tr for tr in tuning.trials if tr[1] != FAILED_SCORE]  # the trials that reached the score, in order
+        pairs = [(kw, ms) for (kw, _), ms in zip(scored, records) if ms is not None]
+        if pairs:
+            per_method[m] = pairs
+        tunings[m] = tuning
+        if progress is not None:
+            progress(m, time.perf_counter() - t0)
+    if not per_method:
+        raise ValueError("no estimator could be run on this log")
+
+    choices = []
+    for j in range(n):
+        ranking = []
+        for m, pairs in per_method.items():
+            k = int(np.argmin([ms[j] for _, ms in pairs]))
+            ranking.append((m, float(ref.error_estimate(pairs[k][1])[j]), pairs[k][1][j], pairs[k][0]))
+        ranking.sort(key=lambda r: r[2])
+        m, rms, _, kw = ranking[0]
+        choices.append(JointChoice(j, joint_names[j], m, dict(kw), rms, [(r[0], r[1]) for r in ranking]))
+    return Selection(model, n, choices, ref, noise, tunings, time.perf_counter() - start)
