@@ -202,7 +202,7 @@ def estimate(
     urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo\\[urdf])."),
     damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
     armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
-    method: str = typer.Option("observer", help="A registered estimator (see --list-methods)."),
+    method: str = typer.Option("observer", help="A registered estimator (see --list-methods), or auto: per joint, the estimator and parameters chosen from the log alone."),
     param: list[str] = typer.Option(None, "--param", help="NAME=VALUE[,VALUE...]: a parameter or option of the method (repeatable)."),
     K: str = typer.Option(None, "--K", help="Alias of --param K=...: observer gains, 1 or n values (1/s)."),
     K_f: str = typer.Option(None, "--Kf", help="Alias of --param K_f=...: filter gains, 1 or n values (1/s)."),
@@ -212,6 +212,9 @@ def estimate(
     topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
     joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read, in the model's order (default the URDF's joint names)."),
     repair: bool = typer.Option(False, "--repair", help="Drop repeated samples and snap the timestamps to the tick grid where the jitter is the logger's; the changes are reported."),
+    explain: bool = typer.Option(False, "--explain", help="--method auto: print, per joint, every method's truth-free estimated RMS error, best first."),
+    trials: int = typer.Option(15, "--trials", help="--method auto: tuning trials per method."),
+    candidates: str = typer.Option(None, "--candidates", help="--method auto: the methods to choose from, comma-separated (default every registered one but adaptive)."),
 ) -> None:
     """Estimate joint velocities from a logged run and write them as CSV."""
     from .logs import LogError, write_velocities
@@ -222,6 +225,13 @@ def estimate(
         return
     if log is None or output is None:
         fail("give a LOG file and -o OUTPUT.csv (or --list-methods)")
+    if method == "auto":
+        if param or K is not None or K_f is not None or discretisation is not None:
+            fail("--method auto chooses the parameters itself: give no --param, --K, --Kf or --discretisation")
+        return estimate_auto(log, output, load_model_file(model_file, model, urdf, damping, armature), topic, joints,
+                             repair, explain, trials, candidates)
+    if explain or candidates is not None:
+        fail("--explain and --candidates apply only with --method auto")
     try:
         keywords = estimator_keywords(method, param, {("K", "--K"): K, ("K_f", "--Kf"): K_f,
                                                       ("discretisation", "--discretisation"): discretisation})
@@ -237,6 +247,43 @@ def estimate(
     except (LogError, ValueError, FloatingPointError) as exc:
         fail(str(exc))
     console.print(f"wrote {len(data.t)} estimates to {output}", highlight=False)
+
+
+def estimate_auto(log: Path, output: Path, arm, topic, joints, repair: bool, explain: bool, trials: int,
+                  candidates: str | None = None) -> None:
+    """``rovo estimate --method auto``: the truth-free choice per joint (:mod:`rovo.tuning.truth_free`)."""
+    from .logs import LogError, write_velocities
+    from .tuning.truth_free import select_estimator
+
+    if trials < 1:
+        fail(f"--trials must be >= 1, got {trials}")
+    try:
+        data = read_input(log, arm, topic, joints)
+        if repair:
+            data = report_repair(data)
+        methods = None if candidates is None else [m.strip() for m in candidates.split(",") if m.strip()]
+        sel = select_estimator(arm, data, n_trials=trials, methods=methods)
+        v = sel.estimate(data)
+        write_velocities(output, data.t, v)
+    except (LogError, ValueError, FloatingPointError) as exc:
+        fail(str(exc))
+    for c in sel.choices:
+        params = ", ".join(f"{k}={_short(v[c.joint] if isinstance(v, list) and len(v) == arm.n_dof else v)}"
+                           for k, v in c.keywords.items())
+        console.print(f"{c.name}: {c.method} ({params}), estimated RMS error {1e3 * c.rms:.2f} mrad/s",
+                      highlight=False, markup=False)
+    if explain:
+        console.print("ranking per joint, estimated RMS error against the log's own forward reference:", highlight=False)
+        for line in sel.explain():
+            console.print(f"  {line}", highlight=False, markup=False)
+    console.print(f"wrote {len(data.t)} estimates to {output} (selection {sel.seconds:.1f} s)", highlight=False)
+
+
+def _short(value) -> str:
+    """A keyword's value for a report line: numbers to 4 significant digits."""
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_short(x) for x in value) + "]"
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
 @app.command("inspect")
