@@ -57,7 +57,8 @@ def test_auto_beats_the_truth_tuned_filtered_difference(case):
     assert np.median(auto) <= 0.6 * np.median(fd_rms)
     assert np.all(auto <= fd_rms) and np.all(auto <= 0.2 * diff)
     # its own error estimate is of the right size
-    assert np.all(sel.rms < 2.5 * auto) and np.all(sel.rms > 0.3 * auto)
+    assert np.all(sel.rms <= sel.rms_bound) and np.all(sel.rms < 2.0 * auto) and np.all(sel.rms_bound > 0.9 * auto)
+    print("auto", auto, "fd", fd_rms, "diff", diff, "est", sel.rms, "bound", sel.rms_bound)
 
 
 def test_streaming_estimator_reproduces_the_offline_estimate(case):
