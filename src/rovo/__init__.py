@@ -30,6 +30,9 @@ _NAMES = {
     "RK4Plant": "sim",
     "Trace": "sim",
     "simulate": "sim",
+    "select_estimator": "tuning.truth_free",
+    "estimate": "offline",
+    "read_log": "logs",
 }
 _SUBMODULES = ("control", "metrics", "models", "observers", "trajectories")
 
@@ -56,3 +59,6 @@ if TYPE_CHECKING:  # the eager imports, for type checkers and editors
     from .noise import PositionSensor  # noqa: F401
     from .observers import AdaptiveObserver, BackwardDifferenceEstimator, FilteredDifferenceEstimator, ReducedOrderObserver  # noqa: F401
     from .sim import RK4Plant, Trace, simulate  # noqa: F401
+    from .tuning.truth_free import select_estimator  # noqa: F401
+    from .offline import estimate  # noqa: F401
+    from .logs import read_log  # noqa: F401

@@ -29,6 +29,7 @@ array([[0., 0.],
 
 from __future__ import annotations
 
+from os import PathLike
 from typing import NamedTuple
 
 import numpy as np
@@ -38,7 +39,7 @@ from .models.base import ArmModel
 from .observers import REGISTRY, get
 from .observers.base import EXPLICIT_LIMIT
 
-__all__ = ["LogEstimate", "estimate_log", "estimate_velocities"]
+__all__ = ["LogEstimate", "estimate", "estimate_log", "estimate_velocities"]
 
 #: Rows converted to plain floats at a time (bounds the memory of a long log).
 CHUNK_ROWS = 4096
@@ -180,3 +181,36 @@ def estimate_velocities(model: ArmModel | None, log: Log, method: str, *, v0=Non
     >>> v_hat = estimate_velocities(model, log, "observer", K=[2.0, 1.5])  # doctest: +SKIP
     """
     return estimate_log(model, log, method, v0=v0, **params).v_hat
+
+
+def as_log(log, model=None) -> Log:
+    """A :class:`~rovo.logs.Log` from a log, a path (CSV or ROS bag, joints matched to ``model``) or arrays ``(t, q, tau)``."""
+    if isinstance(log, Log):
+        return log
+    if isinstance(log, (str, PathLike)):
+        if model is None:
+            raise ValueError("log: reading a file needs the model (its joints name the columns)")
+        from .readers import read_any
+
+        return read_any(log, model)
+    if isinstance(log, tuple) and len(log) == 3:
+        return Log(*(np.asarray(x, dtype=float) for x in log))
+    raise ValueError(f"log must be a rovo.logs.Log, a path or a tuple (t, q, tau), got {type(log).__name__}")
+
+
+def estimate(model, log, method: str = "observer", *, v0=None, **params) -> np.ndarray:
+    """The whole-log API: velocity estimates ``(N, n)`` (rad/s) at every row of ``log``.
+
+    ``log`` is a :class:`~rovo.logs.Log`, the path of a CSV log or ROS bag,
+    or arrays ``(t, q, tau)``; ``method`` and ``params`` as for
+    :func:`estimate_velocities` (``rovo estimate --list-methods``).
+
+    >>> import numpy as np, rovo
+    >>> model = rovo.models.load("puma560-2dof")
+    >>> t = np.arange(5) * 0.004
+    >>> q, tau = np.zeros((5, 2)), np.zeros((5, 2))
+    >>> v = rovo.estimate(model, (t, q, tau), method="observer", K=20)
+    >>> v.shape
+    (5, 2)
+    """
+    return estimate_velocities(model, as_log(log, model), method, v0=v0, **params)
