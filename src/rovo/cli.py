@@ -59,13 +59,17 @@ def list_experiments() -> None:
 def _print_result(result) -> None:
     from .report import table_cells
 
-    header, body = table_cells(result)
-    table = Table(title=result.title, title_justify="left", box=box.SIMPLE_HEAD)
-    for h in header:
-        table.add_column(h, justify="left" if h in ("method", "metric", "source") else "right")
-    for row in body:
-        table.add_row(*row)
-    console.print(table)
+    if result.tables:
+        tables = [(f"{result.title}: {t.title}", t.header, t.rows) for t in result.tables]
+    else:
+        tables = [(result.title, *table_cells(result))]
+    for title, header, body in tables:
+        table = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD)
+        for k, h in enumerate(header):
+            table.add_column(h, justify="left" if k == 0 or h in ("method", "metric", "source") else "right")
+        for row in body:
+            table.add_row(*row)
+        console.print(table)
     for finding in result.findings:
         console.print(f"  • {finding}", highlight=False)
 

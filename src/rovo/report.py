@@ -94,15 +94,25 @@ def write_experiment(result: ExperimentResult, folder: Path) -> list[tuple[str, 
     return written
 
 
+def _tables(res: ExperimentResult) -> list[tuple[str, list[str], list[list[str]], str]]:
+    """``(title, header, body, note)`` of every table of a result: its own tables, else the generic one."""
+    if res.tables:
+        return [(t.title, list(t.header), [list(r) for r in t.rows], t.note) for t in res.tables]
+    header, body = table_cells(res)
+    return [("", header, body, "")]
+
+
 def _markdown(results, figures) -> str:
     out = ["# rovo: reproduction of the thesis's studies", ""]
     for res in results:
-        header, body = table_cells(res)
         out += [f"## {res.title}", "", f"Experiment `{res.name}`, seeds {res.seeds} (medians over seeds).", ""]
         out += [f"- {f}" for f in res.findings] + [""]
-        out += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        out += ["| " + " | ".join(row) + " |" for row in body]
-        out += ["", res.notes.strip(), ""]
+        for title, header, body, note in _tables(res):
+            out += [f"### {title}", ""] if title else []
+            out += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+            out += ["| " + " | ".join(row) + " |" for row in body]
+            out += ["", note, ""] if note else [""]
+        out += [res.notes.strip(), ""]
         out += [f"![{cap}]({res.name}/{fn})\n\n*{cap}*\n" for fn, cap in figures[res.name]]
     return "\n".join(out)
 
@@ -116,12 +126,15 @@ def _html(results, figures, out_dir: Path) -> str:
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>rovo report</title><style>{style}</style></head><body>",
              "<h1>rovo: reproduction of the thesis's studies</h1>"]
     for res in results:
-        header, body = table_cells(res)
         parts.append(f"<h2>{html.escape(res.title)}</h2><p>Experiment <code>{res.name}</code>, seeds {res.seeds} (medians over seeds).</p>")
         parts.append("<ul>" + "".join(f"<li>{html.escape(f)}</li>" for f in res.findings) + "</ul>")
-        parts.append("<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>")
-        parts += ["<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in body]
-        parts.append(f"</table><pre>{html.escape(res.notes.strip())}</pre>")
+        for title, header, body, note in _tables(res):
+            if title:
+                parts.append(f"<h3>{html.escape(title)}</h3>")
+            parts.append("<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>")
+            parts += ["<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in body]
+            parts.append("</table>" + (f"<p>{html.escape(note)}</p>" if note else ""))
+        parts.append(f"<pre>{html.escape(res.notes.strip())}</pre>")
         for fn, cap in figures[res.name]:
             data = base64.b64encode((out_dir / res.name / fn).read_bytes()).decode()
             parts.append(f"<figure><img src='data:image/png;base64,{data}' alt='{html.escape(cap)}'><figcaption>{html.escape(cap)}</figcaption></figure>")

@@ -30,6 +30,16 @@ class FigureSpec:
     draw: Callable
 
 
+@dataclass(frozen=True)
+class Table:
+    """A table of an experiment's own layout (cells as text), shown in the report instead of the generic metric table."""
+
+    title: str
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+    note: str = ""
+
+
 @dataclass
 class ExperimentResult:
     """Outcome of one experiment over a batch of seeds.
@@ -51,6 +61,10 @@ class ExperimentResult:
     notes : str
         Set-up choices and known differences from the thesis (Markdown).
     figures : list of FigureSpec
+    tables : list of Table
+        Tables in the experiment's own layout; when there are any, the report
+        shows them instead of one row per method and metric (every metric is
+        still in ``metrics.json``).
     """
 
     name: str
@@ -62,6 +76,7 @@ class ExperimentResult:
     findings: list[str] = field(default_factory=list)
     notes: str = ""
     figures: Sequence[FigureSpec] = ()
+    tables: list[Table] = field(default_factory=list)
 
     def median(self, method: str, metric: str) -> np.ndarray:
         """Median over seeds of one metric, per joint."""
