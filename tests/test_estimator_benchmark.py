@@ -1,0 +1,116 @@
+"""The estimator benchmark's parts: the lag and artefact functions, motions, perturbed plants and logs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+from rovo.benchmark import add_logging_artefacts, lag  # noqa: E402
+from rovo.benchmark.arms import get_arm, perturb_plant  # noqa: E402
+from rovo.benchmark.conditions import CONDITIONS  # noqa: E402
+from rovo.benchmark.motions import benchmark_motion  # noqa: E402
+from rovo.benchmark.simulation import bench_log  # noqa: E402
+from rovo.logs import Log  # noqa: E402
+
+
+def _signal(t):
+    return np.sin(2 * np.pi * 0.7 * t) + 0.5 * np.sin(2 * np.pi * 1.9 * t + 1.0)
+
+
+# ----------------------------------------------------------------------------- lag
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.0073, -0.004, 0.0305])
+def test_lag_recovers_a_known_delay_through_noise(delay):
+    t = np.arange(0.0, 5.0, 0.001)
+    noise = 0.3 * np.random.default_rng(0).standard_normal(t.size)
+    assert abs(lag(t, _signal(t - delay), _signal(t)) - delay) < 5e-5  # noise-free: to the parabola, 1/20 sample
+    assert abs(lag(t, _signal(t - delay) + noise, _signal(t)) - delay) < 6e-4
+
+
+def test_lag_on_irregular_times_per_joint_and_of_a_still_joint():
+    t = np.sort(np.random.default_rng(1).uniform(0.0, 5.0, 3000))
+    truth = np.c_[_signal(t), _signal(t), np.zeros_like(t)]
+    est = np.c_[_signal(t - 0.01), _signal(t - 0.02), np.zeros_like(t)]
+    d = lag(t, est, truth)
+    np.testing.assert_allclose(d[:2], [0.01, 0.02], atol=5e-4)
+    assert np.isnan(d[2])
+    with pytest.raises(ValueError, match="twice max_lag"):
+        lag(t[:100], est[:100], truth[:100], max_lag=0.2)
+
+
+# ----------------------------------------------------------------------------- artefacts
+
+
+def _clean_log(N=20000, n=2):
+    rng = np.random.default_rng(5)
+    return Log(np.arange(N) * 0.001, rng.standard_normal((N, n)), rng.standard_normal((N, n)))
+
+
+def test_artefact_rates_are_as_requested_and_truth_aligns():
+    log = _clean_log()
+    out, kept = add_logging_artefacts(log, np.random.default_rng(3), jitter=0.05, repeat_rate=0.06, gap_rate=0.07)
+    steps = np.diff(kept)
+    assert set(np.unique(steps)) == {1, 2, 3}
+    assert abs(np.mean(steps > 1) - 0.07) < 0.01
+    repeated = np.all(out.q[1:] == out.q[:-1], axis=1)
+    assert abs(np.mean(repeated) - 0.06) < 0.01
+    np.testing.assert_array_equal(out.q[1:][~repeated], log.q[kept][1:][~repeated])
+    np.testing.assert_array_equal(out.tau, log.tau[kept])
+    err = out.t - log.t[kept]
+    assert np.all(np.diff(out.t) > 0) and np.max(np.abs(err)) <= 0.4 * 0.001 + 1e-15
+    assert abs(np.std(err) / 0.001 - 0.05) < 0.005
+
+
+def test_artefacts_off_and_seeded():
+    log = _clean_log(500)
+    out, kept = add_logging_artefacts(log, np.random.default_rng(0), jitter=0.0, repeat_rate=0.0, gap_rate=0.0)
+    np.testing.assert_array_equal(kept, np.arange(500))
+    np.testing.assert_array_equal(out.q, log.q)
+    a = add_logging_artefacts(log, np.random.default_rng(9))
+    b = add_logging_artefacts(log, np.random.default_rng(9))
+    np.testing.assert_array_equal(a[0].t, b[0].t)
+    with pytest.raises(ValueError, match="gap_ticks"):
+        add_logging_artefacts(log, np.random.default_rng(0), gap_ticks=(1,))
+
+
+# ----------------------------------------------------------------------------- motions, plants, logs
+
+
+def test_motion_is_consistent_and_inside_its_amplitude():
+    m = benchmark_motion([0.7, 1.0], 0.5, np.eye(2), seed=4, duration=5.0)
+    t = np.arange(0.0, 5.0, 1e-4)
+    ref = m(t)
+    np.testing.assert_allclose(np.gradient(ref.q, t, axis=0)[1:-1], ref.v[1:-1], atol=1e-5)
+    np.testing.assert_allclose(np.gradient(ref.v, t, axis=0)[1:-1], ref.a[1:-1], atol=5e-3)
+    assert np.all(np.abs(ref.q - m.center) <= 0.5 + 1e-12)
+    rests = (t > m.moves[0][1]) & (t < m.moves[1][0])
+    assert np.allclose(ref.v[rests], 0.0)  # the collision happens at rest
+    on = m.disturbance(t)
+    assert np.all(on[(t >= m.collision[0]) & (t < m.collision[1])] != 0) and np.all(on[t < m.collision[0]] == 0)
+
+
+def test_perturbed_plant_differs_reproducibly():
+    arm = get_arm("puma560-2dof")
+    q = np.array([0.7, 1.0])
+    plants = [arm.plant() for _ in range(3)]
+    perturb_plant(plants[1], np.random.default_rng(2))
+    perturb_plant(plants[2], np.random.default_rng(2))
+    np.testing.assert_allclose(plants[0].mass_matrix(q), arm.model().H(q), atol=1e-9)
+    assert not np.allclose(plants[1].mass_matrix(q), plants[0].mass_matrix(q), rtol=1e-3)
+    np.testing.assert_array_equal(plants[1].mass_matrix(q), plants[2].mass_matrix(q))
+
+
+def test_logs_share_runs_and_hide_the_collision():
+    exact = bench_log("puma560-2dof", CONDITIONS["exact"], 250.0, 1, duration=4.0)
+    art = bench_log("puma560-2dof", CONDITIONS["logging-artefacts"], 250.0, 1, duration=4.0)
+    wrong = bench_log("puma560-2dof", CONDITIONS["model-error"], 250.0, 1, duration=4.0)
+    assert art.log.t.size < exact.log.t.size and np.all(np.isin(art.t_true, exact.t_true))
+    # the logged torque of the exact condition is what the controller applied: no collision in it, while
+    # the model-error condition adds its offset
+    model = get_arm("puma560-2dof").model()
+    tau_max = np.asarray(model.tau_max)
+    offset = np.mean(wrong.log.tau - exact.log.tau, axis=0)
+    assert np.all(np.abs(np.abs(offset) / tau_max - 0.01) < 0.01)
