@@ -1,18 +1,25 @@
-"""The estimator benchmark's parts: the lag and artefact functions, motions, perturbed plants and logs."""
+"""The estimator benchmark: its lag and artefact functions, its logs, and the reduced study (rovo run estimators)."""
 
 from __future__ import annotations
+
+import json
+import time
 
 import numpy as np
 import pytest
 
 pytest.importorskip("mujoco")
+pytest.importorskip("optuna")
 
-from rovo.benchmark import add_logging_artefacts, lag  # noqa: E402
+from rovo.benchmark import QUICK, add_logging_artefacts, lag  # noqa: E402
 from rovo.benchmark.arms import get_arm, perturb_plant  # noqa: E402
 from rovo.benchmark.conditions import CONDITIONS  # noqa: E402
 from rovo.benchmark.motions import benchmark_motion  # noqa: E402
+from rovo.benchmark.protocol import README_ROW  # noqa: E402
 from rovo.benchmark.simulation import bench_log  # noqa: E402
+from rovo.experiments import REGISTRY as EXPERIMENTS  # noqa: E402
 from rovo.logs import Log  # noqa: E402
+from rovo.observers import REGISTRY  # noqa: E402
 
 
 def _signal(t):
@@ -114,3 +121,77 @@ def test_logs_share_runs_and_hide_the_collision():
     tau_max = np.asarray(model.tau_max)
     offset = np.mean(wrong.log.tau - exact.log.tau, axis=0)
     assert np.all(np.abs(np.abs(offset) / tau_max - 0.01) < 0.01)
+
+
+# ----------------------------------------------------------------------------- the reduced study
+
+
+@pytest.fixture(scope="module")
+def quick():
+    from rovo.experiments import estimators
+
+    warnings = []
+    cpu = time.process_time()
+    result = estimators.run([0], QUICK, warn=warnings.append)  # one process: its CPU time is the study's
+    return result, time.process_time() - cpu, warnings
+
+
+def _row(result, condition, method):
+    return result.metrics[f"puma560-2dof/{condition}/250Hz/{method}"]
+
+
+def test_quick_study_runs_within_a_minute(quick):
+    # CPU time, not wall time: on a shared machine the wall time measures the other users' load
+    assert QUICK.workers == 1
+    assert quick[1] < 60.0, f"the reduced benchmark took {quick[1]:.0f} s of CPU time"
+
+
+def test_every_registered_method_is_scored_or_its_skip_is_reported(quick):
+    result, _, warnings = quick
+    for name in REGISTRY:
+        scored = f"puma560-2dof/exact/250Hz/{name}" in result.metrics
+        reported = any(w.startswith(f"estimators: {name} not run on puma560-2dof") for w in warnings)
+        assert scored != reported, name
+
+
+def test_exact_model_a_model_based_method_beats_the_plain_difference(quick):
+    result = quick[0]
+    observer = _row(result, "exact", "observer")["rms_deg_s"]
+    difference = _row(result, "exact", "difference")["rms_deg_s"]
+    assert np.all(observer < 0.5 * difference)
+    # and the difference's lag is its half sample, the filtered difference's its filter's 1/K_f
+    assert np.all(np.abs(_row(result, "exact", "difference")["lag_ms"] - 2.0) < 1.0)
+
+
+def test_tuned_beats_untuned_on_the_tuning_log(quick):
+    result = quick[0]
+    for condition in QUICK.conditions:
+        tuned = _row(result, condition, "observer")["tuning_rms_deg_s"]
+        readme = _row(result, condition, README_ROW)["tuning_rms_deg_s"]
+        assert tuned <= readme, condition
+
+
+def test_tables_ratios_and_json(quick, tmp_path):
+    result = quick[0]
+    titles = [t.title for t in result.tables]
+    assert any(t.startswith("All scenarios") for t in titles)
+    assert sum(t.startswith("puma560-2dof, ") for t in titles) == len(QUICK.conditions)
+    for condition in QUICK.conditions:
+        rows = [v for k, v in result.metrics.items() if k.startswith(f"puma560-2dof/{condition}/")]
+        assert min(float(r["ratio_to_best"][0, 0]) for r in rows) == 1.0
+        assert all(r["rms_deg_s"].shape == (1, 2) and r["lag_ms"].shape == (1, 2) for r in rows)
+    payload = json.loads(json.dumps(result.to_json()))
+    assert payload["experiment"] == "estimators" and payload["seed"] == 0
+    assert len(payload["methods"]["puma560-2dof/exact/250Hz/observer"]["rms_deg_s"]) == 2
+    from rovo.report import write_run
+
+    report = write_run([result], tmp_path)
+    md = (tmp_path / "report.md").read_text()
+    assert "All scenarios" in md and "| observer |" in md
+    for name in ("noise_sweep.png", "model_error_sweep.png", "pareto.png", "ratios.png"):
+        assert (tmp_path / "estimators" / name).stat().st_size > 1000
+    assert report.exists()
+
+
+def test_registered_as_an_experiment():
+    assert "estimators" in EXPERIMENTS

@@ -12,5 +12,6 @@ experiment is :mod:`rovo.experiments.estimators`.
 
 from .artefacts import add_logging_artefacts
 from .metrics import lag, rms_per_joint
+from .protocol import FULL, QUICK, StudyConfig
 
-__all__ = ["add_logging_artefacts", "lag", "rms_per_joint"]
+__all__ = ["FULL", "QUICK", "StudyConfig", "add_logging_artefacts", "lag", "rms_per_joint"]

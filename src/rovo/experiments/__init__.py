@@ -7,10 +7,10 @@ Each module has ``NAME``, ``TITLE`` and ``run(seeds) -> ExperimentResult``;
 from __future__ import annotations
 
 from . import adaptive, adaptive_noise, force, hardware_gains, pd_step, servo, step_size, tracking
-from . import fair_comparison, urdf_validation
+from . import estimators, fair_comparison, urdf_validation
 from .result import ExperimentResult, FigureSpec, ThesisValue
 
-REGISTRY = {m.NAME: m for m in (pd_step, tracking, step_size, hardware_gains, adaptive, adaptive_noise, servo, force, urdf_validation, fair_comparison)}
+REGISTRY = {m.NAME: m for m in (pd_step, tracking, step_size, hardware_gains, adaptive, adaptive_noise, servo, force, urdf_validation, fair_comparison, estimators)}
 
 
 def get(name: str):
