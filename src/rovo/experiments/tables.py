@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..table import Table
+
 #: Column headings of the metrics, with their units.
 METRIC_LABELS = {
     "pos_err_mean_deg": "mean |q − q_d| (deg)",
@@ -45,21 +47,6 @@ METRIC_LABELS = {
     "objective": "objective",
     "feasible": "feasible",
 }
-
-
-@dataclass(frozen=True)
-class Table:
-    """A table of text cells: a title, the column headings, the rows and a note printed under it."""
-
-    title: str
-    header: tuple[str, ...]
-    rows: tuple[tuple[str, ...], ...]
-    note: str = ""
-
-    def __post_init__(self):
-        bad = [row for row in self.rows if len(row) != len(self.header)]
-        if bad:
-            raise ValueError(f"rows must have {len(self.header)} cells like the header, got {bad[0]!r}")
 
 
 def label(metric: str) -> str:
