@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-from ..experiments.tables import Table, all_metrics_table, cell, summary_metrics, tables_of
+from ..experiments.tables import Table, all_metrics_table, summary_metrics, tables_of
 
 TITLE = "rovo: reproduction of the thesis's studies"
 
@@ -80,9 +80,9 @@ def _summary_leaves_out_metrics(result) -> bool:
 
 def time_section(run_time: RunTime, titles: Mapping[str, str]) -> Section:
     """The run's time per experiment, slowest first."""
-    rows = tuple((name, titles.get(name, ""), cell([s], 3)) for name, s in sorted(run_time.seconds.items(), key=lambda kv: -kv[1]))
+    rows = tuple((name, titles.get(name, ""), f"{s:.1f}") for name, s in sorted(run_time.seconds.items(), key=lambda kv: -kv[1]))
     total = sum(run_time.seconds.values())
-    table = Table("Seconds per experiment", ("experiment", "title", "seconds"), rows + (("total", "", cell([total], 3)),),
+    table = Table("Seconds per experiment", ("experiment", "title", "seconds"), rows + (("total", "", f"{total:.1f}"),),
                   "Each experiment's time includes writing its traces and figures.")
     processes = "one process" if run_time.jobs == 1 else f"{run_time.jobs} processes"
     return Section("run-time", "Run time", f"Wall time {run_time.wall_s:.0f} s on {processes}.", tables=(table,))
