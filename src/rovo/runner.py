@@ -69,7 +69,7 @@ def run_experiments(names: Sequence[str], seeds: Sequence[int], *, quick: bool =
         raise ValueError(f"jobs must be >= 1, got {jobs}")
     progress = progress or Progress("quiet")
     if len(names) > 1:
-        progress.start(OVERALL, measured=True)
+        progress.start(OVERALL, f"0 of {len(names)} done")
     if jobs == 1 or len(names) == 1:
         out = [_run_here(name, k, len(names), seeds, quick, folder, progress) for k, name in enumerate(names)]
     else:
