@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 import rovo
 import rovo.tuning
 from rovo.analysis.stability_study import analyse
+from rovo.experiments.tunable import get_problem
 from rovo.cli import app
 from rovo.tuning.storage import check_storage
 
@@ -77,7 +78,7 @@ def test_a_storage_inside_the_out_folder_is_refused(tmp_path, must_not_run, one_
 
 def test_the_library_checks_the_storage_too():
     pytest.importorskip("optuna")
-    problem = rovo.tuning.get_problem("pd-step", "filtered-pd")
+    problem = get_problem("pd-step", "filtered-pd")
     with pytest.raises(ValueError, match="must be a database URL"):
         rovo.tuning.tune(problem, n_trials=1, seeds=[0], storage="just-a-file.db", study_name="s")
     assert check_storage(None) is None and check_storage("sqlite://") is None

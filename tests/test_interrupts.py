@@ -135,7 +135,12 @@ def _signal_at(args, cwd, target, signum, moment, delay):
     if proc.poll() is None:
         proc.send_signal(signum)
     _, err = proc.communicate(timeout=180)
-    return proc.returncode, err.decode()
+    return proc.returncode, _without_progress(err.decode())
+
+
+def _without_progress(err: str) -> str:
+    """stderr less the plain progress lines (``[   1.2 s] ...``), which a piped command prints as it works."""
+    return "".join(line for line in err.splitlines(keepends=True) if not line.startswith("["))
 
 
 def _run_folder_complete(folder: Path, experiment: str = "tracking") -> bool:
@@ -242,7 +247,7 @@ def test_ctrl_c_in_long_commands_is_one_line_and_130(tmp_path):
         running = proc.poll() is None
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
-        return running, proc.returncode, err.decode()
+        return running, proc.returncode, _without_progress(err.decode())
 
     with ThreadPoolExecutor(len(LONG_COMMANDS)) as pool:
         for args, outcome in zip(LONG_COMMANDS, pool.map(interrupt, LONG_COMMANDS)):

@@ -24,7 +24,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from . import experiments, strict_json
+from . import strict_json
 from .atomic import OutputError, atomic_directory, check_not_input, check_output_path, write_text
 
 # plain (Click) help: brackets stay literal ("rovo[urdf]", which Rich markup would eat), and the help starts in a
@@ -426,7 +426,7 @@ def estimate(
     log: Path = typer.Argument(None, help="CSV log t,q1..qn,tau1..taun (s, rad, N m), or a ROS bag of JointState (.bag, .db3, .mcap or a ROS 2 bag folder)."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
     model_file: Path = typer.Option(None, "--model-file", help="An identified model: the model.json of rovo identify --out (instead of --model/--urdf)."),
-    urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo\\[urdf])."),
+    urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo[urdf])."),
     damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
     armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
     method: str = typer.Option("observer", help="A registered estimator (see --list-methods), or auto: per joint, the estimator and parameters chosen from the log alone."),
@@ -546,7 +546,7 @@ def inspect_command(
         else:
             names = names or log_joint_names(log, topic=topic)
             data = read_any(log, names, topic=topic)
-        with errors.status("inspecting", spinner="dots") if not as_json else _nullcontext():
+        with errors.status("inspecting", spinner="dots") if not as_json else contextlib.nullcontext():
             found = inspect_log(data, arm, name=str(log), joint_names=names)
         fixed = repair_log(data) if repair else None
         if output is not None:
@@ -713,6 +713,8 @@ def stability(
               "beta": "--beta", "empirical": "--empirical"}  # the study's messages name these options
     gains = {option: parse_floats(text, option) for option, text in (("--K", K), ("--Kp", K_p), ("--Kd", K_d), ("--gamma", gamma))}
     non_negative(seed, "--seed")
+    if gamma is not None and theorem not in (4, 5):
+        fail(f"--gamma applies to theorems 4 and 5 only (theorem {theorem} has no adaptation)")
     try:
         arm = models.load(model)
         inputs = check_inputs(arm, theorem, gains["--K"], gains["--Kp"], gains["--Kd"], vmax=vmax, gamma=gains["--gamma"],
@@ -963,7 +965,7 @@ def _synthesize_excitation(arm, out: Path, as_json: bool, *, n_logs, duration, r
                 "seed": 0 if seed is None else seed}
     non_negative(seed, "--seed")
     try:
-        with errors.status("simulating excitation logs", spinner="dots") if not as_json else _nullcontext():
+        with errors.status("simulating excitation logs", spinner="dots") if not as_json else contextlib.nullcontext():
             with atomic_directory(out) as build:
                 theta = [truth[n] for n in arm.param_names]
                 paths = [out / p.name for p in write_synthetic_logs(build, arm, theta=theta, **settings)]

@@ -119,7 +119,7 @@ class ExperimentResult:
             "experiment": self.name,
             "seeds": list(self.seeds),
             "methods": {
-                method: {k: [_json_number(x) for x in self.finite_median(method, k)] for k in metrics}
+                method: {k: finite(self.finite_median(method, k)) for k in metrics}
                 for method, metrics in self.metrics.items()
             },
         }

@@ -9,11 +9,11 @@ taken about zero (a mean left in the residual is model error too),
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
+from .. import strict_json
 from ..logs import write_atomic
 from ..models.friction_offset import FrictionOffset
 from ..models.identified import FORMAT, nominal_source
@@ -67,5 +67,5 @@ def model_document(result: IdentificationResult) -> dict:
 def write_model_file(result: IdentificationResult, folder) -> Path:
     """Write ``FOLDER/model.json`` for ``result``, atomically; returns its path."""
     path = Path(folder) / "model.json"
-    write_atomic(path, json.dumps(model_document(result), indent=1) + "\n")
+    write_atomic(path, strict_json.dumps(model_document(result), indent=1) + "\n")
     return path
