@@ -195,3 +195,11 @@ def test_tables_ratios_and_json(quick, tmp_path):
 
 def test_registered_as_an_experiment():
     assert "estimators" in EXPERIMENTS
+
+
+@pytest.mark.parametrize("module", ["rovo.benchmark.tables", "rovo.benchmark.figures", "rovo.experiments.estimators"])
+def test_every_module_imports_first(module):
+    import subprocess
+    import sys
+
+    subprocess.run([sys.executable, "-c", f"import {module}"], check=True)

@@ -14,8 +14,10 @@ __all__ = ["pareto_front", "pareto_figure", "ratio_figure", "sweep_figure"]
 
 
 def _colors(names):
+    """Distinct colours: tab20's ten dark hues first, then their light partners."""
     cmap = plt.get_cmap("tab20")
-    return {n: cmap(k % 20) for k, n in enumerate(names)}
+    order = list(range(0, 20, 2)) + list(range(1, 20, 2))
+    return {n: cmap(order[k % 20]) for k, n in enumerate(names)}
 
 
 def sweep_figure(levels: dict, *, xlabel: str, title: str, log_x: bool):
@@ -55,7 +57,8 @@ def pareto_front(points: dict) -> list[str]:
 def pareto_figure(main: dict, arms, rates, condition: str = "exact"):
     """Per arm: |lag| (ms) against median-joint RMS (deg/s) of every method at each rate; the Pareto front joined."""
     arms = [a for a in arms if any((a, condition, r) in main for r in rates)]
-    fig, axes = plt.subplots(1, max(1, len(arms)), figsize=(4.2 * max(1, len(arms)), 4.2), squeeze=False)
+    width = 4.2 * max(1, len(arms)) + 2.2  # the panels and a column for the legend
+    fig, axes = plt.subplots(1, max(1, len(arms)), figsize=(width, 4.2), squeeze=False)
     names = method_order(main.values())
     colors = _colors(names)
     markers = ["o", "s", "^", "D"]
@@ -78,8 +81,12 @@ def pareto_figure(main: dict, arms, rates, condition: str = "exact"):
         ax.set_xlabel("|lag| (ms)")
         ax.grid(True, which="both", alpha=0.3)
     axes[0][0].set_ylabel("median-joint RMS error (deg/s)")
-    axes[0][-1].legend(fontsize=6, loc="best")
-    fig.tight_layout()
+    labelled = {}
+    for ax in axes[0]:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            labelled.setdefault(label, handle)
+    fig.tight_layout(rect=(0, 0, 1 - 2.2 / width, 1))
+    fig.legend(labelled.values(), labelled.keys(), fontsize=7, loc="center right")
     return fig
 
 

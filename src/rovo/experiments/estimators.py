@@ -46,7 +46,6 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..benchmark.protocol import FULL, README_ROW, StudyConfig, makespan, plan_arm, plan_tasks, projected_cpu, run_tasks
-from ..benchmark.tables import DEG, arm_tables, cost_table, geometric_mean, method_order, rate_label, ratios, summary_table, window_table
 from .result import ExperimentResult, FigureSpec
 
 NAME = "estimators"
@@ -60,6 +59,8 @@ def _key(kind: str, arm: str, cond: str, rate: float, row: str) -> str:
 
 
 def _metrics(kind, sc, costs) -> dict:
+    from ..benchmark.tables import DEG, ratios  # here, not above: rovo.benchmark.tables imports rovo.experiments
+
     out = {}
     ra = ratios(sc)
     for name, row in sc.rows.items():
@@ -90,6 +91,8 @@ def run(seeds: Sequence[int] = (0,), config: StudyConfig = FULL, progress=None, 
     ``progress(task)`` is called after each task; ``warn(text)`` with the methods
     left out and why (default: printed to stderr).
     """
+    from ..benchmark.tables import arm_tables, cost_table, summary_table, window_table
+
     warn = warn or (lambda text: print(text, file=sys.stderr))
     seed = int(seeds[0])
     start = time.perf_counter()
@@ -136,6 +139,8 @@ def run(seeds: Sequence[int] = (0,), config: StudyConfig = FULL, progress=None, 
 
 
 def _findings(cfg, main, sweeps, done, elapsed, planning, projected) -> list[str]:
+    from ..benchmark.tables import geometric_mean, method_order, rate_label, ratios
+
     out = []
     for cond in cfg.conditions:
         per = [ratios(sc) for k, sc in main.items() if k[1] == cond]
@@ -202,6 +207,7 @@ def _model_based() -> set[str]:
 
 def _figures(cfg, main, sweeps):
     from ..benchmark import figures
+    from ..benchmark.tables import rate_label
 
     specs = []
     if sweeps["noise-sweep"]:
