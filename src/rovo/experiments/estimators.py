@@ -61,6 +61,8 @@ def _key(kind: str, arm: str, cond: str, rate: float, row: str) -> str:
 
 
 def _metrics(kind, sc, costs) -> dict:
+    from ..benchmark.tables import DEG, ratios  # here, not above: rovo.benchmark.tables imports rovo.experiments
+
     out = {}
     ra = ratios(sc)
     for name, row in sc.rows.items():
@@ -148,6 +150,8 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
 
 
 def _findings(cfg, main, sweeps, done, elapsed, planning, projected) -> list[str]:
+    from ..benchmark.tables import geometric_mean, method_order, rate_label, ratios
+
     out = []
     for cond in cfg.conditions:
         per = [ratios(sc) for k, sc in main.items() if k[1] == cond]
@@ -214,6 +218,7 @@ def _model_based() -> set[str]:
 
 def _figures(cfg, main, sweeps):
     from ..benchmark import figures
+    from ..benchmark.tables import rate_label
 
     specs = []
     if sweeps["noise-sweep"]:
