@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..logs import Log
+from ..metrics import rms
 from ..observers import get
 from ..observers.base import EXPLICIT_LIMIT
 
@@ -43,10 +44,8 @@ WARMUP_S = 1.0
 
 
 def rms_per_joint(v_hat: np.ndarray, v_true: np.ndarray, t: np.ndarray, warmup: float = WARMUP_S) -> np.ndarray:
-    """RMS of ``v_hat - v_true`` per joint over the rows after ``t[0] + warmup`` (rad/s), shape ``(n,)``."""
-    keep = t >= t[0] + warmup
-    err = np.asarray(v_hat)[keep] - np.asarray(v_true)[keep]
-    return np.sqrt(np.mean(err**2, axis=0))
+    """RMS of ``v_hat - v_true`` per joint over the rows after ``t[0] + warmup`` (rad/s), shape ``(n,)``: :func:`rovo.metrics.rms`."""
+    return rms(np.asarray(v_hat) - np.asarray(v_true), t, t[0] + warmup)
 
 
 def median_joint_rms(v_hat, v_true, t) -> float:
