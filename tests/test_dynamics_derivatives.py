@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import rovo
-from rovo.models import LinearServo
+from rovo.models import FrictionOffset, LinearServo
 from rovo.models.base import ArmModel
 
 STEP = 1e-6
@@ -44,6 +44,10 @@ MODELS = {
     "servo": LinearServo,
     "ur5-coulomb": lambda: urdf("ur5", coulomb=[2.0] * 6),
     "panda": lambda: urdf("panda"),
+    # what identification adds: Coulomb friction (slow smoothing, so that the slope matters) and offsets
+    "puma560-2dof-friction-offset": lambda: FrictionOffset(rovo.models.load("puma560-2dof"), coulomb=[5.0, 2.0],
+                                                           offset=[1.5, -0.7], coulomb_velocity=0.8),
+    "ur5-coulomb-offset": lambda: FrictionOffset(urdf("ur5", coulomb=[2.0] * 6), offset=[0.3, -0.2, 0.1, 0.0, 0.1, -0.1]),
 }
 
 

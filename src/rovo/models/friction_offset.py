@@ -230,6 +230,41 @@ class FrictionOffset(ArmModel):
     def inverse_dynamics(self, q, v, a):
         return self.nominal.inverse_dynamics(q, v, a) + self.added_torque(v)
 
+    def _coulomb_slope(self, v) -> np.ndarray:
+        r""":math:`\partial f_c\tanh(\dot q/v_s)/\partial\dot q = (f_c/v_s)(1 - \tanh^2(\dot q/v_s))` per joint."""
+        v = np.asarray(v, dtype=float)
+        return self._fc / self.coulomb_velocity * (1.0 - np.tanh(v / self.coulomb_velocity) ** 2)
+
+    def _through_friction(self, jacobians):
+        r"""The nominal Jacobians at :math:`\tau - f_c\tanh(\dot q/v_s) - \tau_0`, the chain rule applied to ``dv``.
+
+        :math:`\ddot q = A(q, \dot q, \tau - c(\dot q))` gives
+        :math:`\partial\ddot q/\partial\dot q = A_v - A_\tau\,\mathrm{diag}(c'(\dot q))`;
+        the offset moves the point only.
+        """
+        dq, dv, dtau, v = jacobians
+        if self._has_coulomb:
+            dv = dv - dtau * self._coulomb_slope(v)[..., None, :]
+        return dq, dv, dtau
+
+    def fdyn_derivatives(self, q, v, tau):
+        """Jacobians of :meth:`fdyn` (the nominal model's, through the added friction)."""
+        shifted = np.asarray(tau, dtype=float) - self.added_torque(v)
+        return self._through_friction((*self.nominal.fdyn_derivatives(q, v, shifted), v))
+
+    def fdyn_damped_derivatives(self, q, v, tau, e):
+        """Jacobians of :meth:`fdyn_damped` (the nominal model's, through the added friction)."""
+        shifted = np.asarray(tau, dtype=float) - self.added_torque(v)
+        return self._through_friction((*self.nominal.fdyn_damped_derivatives(q, v, shifted, e), v))
+
+    def fdyn_damped_derivatives_point(self, q, v, tau, e):
+        """One sample of :meth:`fdyn_damped_derivatives` with the damped acceleration, ``(a, dq, dv, dtau)``."""
+        if self._tau0_point is None:
+            return super().fdyn_damped_derivatives_point(q, v, tau, e)
+        shifted = [t - a for t, a in zip(tau, self._added_point(v))]
+        a, dq, dv, dtau = self.nominal.fdyn_damped_derivatives_point(q, v, shifted, e)
+        return (a, *self._through_friction((dq, dv, dtau, v)))
+
     @property
     def friction_is_linear(self) -> bool:
         return self.nominal.friction_is_linear and not self._has_coulomb
@@ -237,9 +272,7 @@ class FrictionOffset(ArmModel):
     def friction_slope(self, v):
         v = np.asarray(v, dtype=float)
         out = self.nominal.friction_slope(v)
-        if self._has_coulomb:
-            out = out + self._fc / self.coulomb_velocity * (1.0 - np.tanh(v / self.coulomb_velocity) ** 2)
-        return out
+        return out + self._coulomb_slope(v) if self._has_coulomb else out
 
     def friction_slope_point(self, v):
         if self._fc_point is None:
