@@ -236,8 +236,9 @@ def simulate(
             records.record(i, estimate, f_ext, q=q, v=v, q_meas=q_n, v_hat=estimate.v_hat, tau=tau)
             f_prev = f_ext
             q, v = plant.advance(q, v, tau, dt)
+    signals, extras = records.batch_major()
     return Trace(t, q_ref=desired.q, v_ref=desired.v, a_ref=desired.a, dt=dt, diverged=diverged,
-                 extras=records.extras, **records.signals)
+                 extras=extras, **signals)
 
 
 def _initial_state(n: int, B: int, q0, v0, v_hat0):
@@ -265,17 +266,22 @@ def _held_torque(tau, diverged, allow_divergence: bool, t: float) -> np.ndarray:
 
 
 class _Records:
-    """What :func:`simulate` records per sample: the signals of a :class:`Trace` and its ``extras``."""
+    """What :func:`simulate` records per sample: the signals of a :class:`Trace` and its ``extras``.
+
+    Stored time-major, ``(N, B, ...)``, so that a sample's write is one
+    contiguous block however large the batch; :meth:`batch_major` gives the
+    ``(B, N, ...)`` arrays of a :class:`Trace`.
+    """
 
     def __init__(self, B: int, N: int, n: int):
-        self.shape = (B, N)
-        self.signals = {k: np.empty((B, N, n)) for k in ("q", "v", "q_meas", "v_hat", "tau")}
+        self.shape = (N, B)
+        self.signals = {k: np.empty((N, B, n)) for k in ("q", "v", "q_meas", "v_hat", "tau")}
         self.extras: dict[str, np.ndarray] = {}
 
     def record(self, i: int, estimate, f_ext, **signals) -> None:
         """Sample ``i``: the signals, the estimate's fields other than ``v_hat``, and the contact force if any."""
         for k, x in signals.items():
-            self.signals[k][:, i] = x
+            self.signals[k][i] = x
         for k, x in estimate._asdict().items():
             if k != "v_hat":
                 self._extra(k, i, x)
@@ -283,4 +289,12 @@ class _Records:
             self._extra("f_ext", i, f_ext)
 
     def _extra(self, key: str, i: int, x) -> None:
-        self.extras.setdefault(key, np.empty(self.shape + np.shape(x)[1:]))[:, i] = x
+        self.extras.setdefault(key, np.empty(self.shape + np.shape(x)[1:]))[i] = x
+
+    @staticmethod
+    def _batch_major(records: dict) -> dict:
+        return {k: np.ascontiguousarray(np.swapaxes(x, 0, 1)) for k, x in records.items()}
+
+    def batch_major(self) -> tuple[dict, dict]:
+        """The signals and the extras as ``(B, N, ...)`` arrays."""
+        return self._batch_major(self.signals), self._batch_major(self.extras)
