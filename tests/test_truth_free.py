@@ -47,6 +47,20 @@ def test_reference_error_is_what_it_claims(case):
     assert np.all(true_rms < plain_rms)
 
 
+def test_a_wrong_model_does_not_spoil_the_reference(case):
+    """A negative damping (as identification can return) makes the torque-driven motion grow without bound:
+    the reference falls back, per joint, on the plain fit, which it finds better by its own error estimate."""
+    model, logs, sel = case
+    log, v = logs[0]
+    ref = sel.reference
+    wrong = model.with_theta(np.where(np.isin(model.param_names, ["f1", "f2"]), -30.0, model.theta))
+    assert np.all(np.diag(np.atleast_2d(wrong.F)) < 0)
+    bad = forward_reference(log, ref.sigma, model=wrong)
+    plain = forward_reference(log, ref.sigma)
+    np.testing.assert_allclose(bad.v[bad.rows], plain.v[plain.rows])
+    assert np.all(np.isfinite(bad.error_rms)) and np.all(bad.error_rms == plain.error_rms)
+
+
 def test_auto_beats_the_truth_tuned_filtered_difference(case):
     model, logs, sel = case
     (test_log, v_test), (tune_log, v_tune) = logs[1], logs[2]

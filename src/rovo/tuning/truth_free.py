@@ -186,12 +186,51 @@ def _torque_motion(model, t: np.ndarray, q: np.ndarray, tau: np.ndarray):
     return x, u
 
 
+def _candidates(t, q, usable, rows, sigma, horizons, p: int, m: int, motion) -> list:
+    """``[horizon, v, noise_ms, bias_ms]`` of the degree-``p`` fits at every horizon (module docstring).
+
+    ``motion``: ``(x, u)`` of :func:`_torque_motion` to take the fit's error
+    on the torque-driven motion out, or ``None``.
+    """
+    n = q.shape[1]
+    prev = None
+    cands = []
+    for h in horizons:
+        idx, w = _forward_weights(t, usable, h, p, m)
+        v = np.stack([np.einsum("nm,nm->n", w, q[idx, j]) for j in range(n)], axis=1)
+        if motion is not None:  # the fit's error on the torque-driven motion, known exactly: remove it
+            X, U = motion
+            v = v - (np.stack([np.einsum("nm,nm->n", w, X[idx, k]) for k in range(n)], axis=1) - U)
+        good = rows & np.all(np.isfinite(w), axis=1)
+        w0 = np.nan_to_num(w)
+        noise = sigma**2 * np.mean(np.sum(w0[good] ** 2, axis=1))
+        growth = np.full(n, np.nan)
+        if prev is not None:
+            pv, pw, ph = prev
+            both = good & np.all(np.isfinite(pw), axis=1)
+            diff_noise = sigma**2 * np.mean(np.sum((w0[both] - np.nan_to_num(pw[both])) ** 2, axis=1))
+            excess = np.mean((v[both] - pv[both]) ** 2, axis=0) - diff_noise
+            growth = np.maximum(excess, 0.0) / (1.0 - (ph / h) ** p) ** 2  # b(h)^2 from b(h) - b(ph)
+        cands.append([h, v, noise, growth])
+        prev = (v, w, h)
+    # the first horizon's bias from the second's, scaled by (h1/h2)^p
+    if len(cands) > 1:
+        cands[0][3] = cands[1][3] * (cands[0][0] / cands[1][0]) ** (2 * p)
+    else:
+        cands[0][3] = np.zeros(n)
+    return cands
+
+
 def forward_reference(log: Log, sigma, *, model=None, warmup: float = WARMUP_S, horizons=HORIZONS,
                       degrees=DEGREES) -> Reference:
     """The forward local-polynomial reference of ``log`` with position noise ``sigma`` (rad, per joint; module docstring).
 
     Given ``model``, the fit's error on the motion the applied torque drives
-    through the inertia and the viscous friction is taken out (module docstring).
+    through the inertia and the viscous friction is taken out (module
+    docstring) where that lowers the reference's estimated error: per joint
+    the fit with the smallest estimated noise plus squared bias is kept, with
+    the correction or without it (a wrong model, e.g. an identified negative
+    damping whose torque-driven motion grows without bound, is not used).
     """
     from ..timing import repeated_rows, tick_grid
 
@@ -207,43 +246,24 @@ def forward_reference(log: Log, sigma, *, model=None, warmup: float = WARMUP_S, 
     if rows.sum() < 50:
         raise ValueError(f"the log is too short for a truth-free reference: {rows.sum()} rows after a {warmup:g} s "
                          f"warm-up and before the last {max(horizons):g} s (give a longer log)")
+    families = [None]  # the plain fit, and given a model the fit with the torque-driven motion taken out
     if model is not None:
-        X, U = _torque_motion(model, t, q, log.tau)
+        with np.errstate(all="ignore"):
+            motion = _torque_motion(model, t, q, log.tau)
+        if np.all(np.isfinite(motion[0])) and np.all(np.isfinite(motion[1])):
+            families.append(motion)
     best = None  # per joint: (estimated ms, v, noise_ms, bias_ms, horizon, degree)
-    for p in degrees:
-        prev = None
-        ratio_bias = None
-        cands = []
-        for h in horizons:
-            idx, w = _forward_weights(t, usable, h, p, m)
-            v = np.stack([np.einsum("nm,nm->n", w, q[idx, j]) for j in range(n)], axis=1)
-            if model is not None:  # the fit's error on the torque-driven motion, known exactly: remove it
-                v = v - (np.stack([np.einsum("nm,nm->n", w, X[idx, k]) for k in range(n)], axis=1) - U)
-            good = rows & np.all(np.isfinite(w), axis=1)
-            w0 = np.nan_to_num(w)
-            noise = sigma**2 * np.mean(np.sum(w0[good] ** 2, axis=1))
-            growth = np.full(n, np.nan)
-            if prev is not None:
-                pv, pw, ph = prev
-                both = good & np.all(np.isfinite(pw), axis=1)
-                diff_noise = sigma**2 * np.mean(np.sum((w0[both] - np.nan_to_num(pw[both])) ** 2, axis=1))
-                excess = np.mean((v[both] - pv[both]) ** 2, axis=0) - diff_noise
-                growth = np.maximum(excess, 0.0) / (1.0 - (ph / h) ** p) ** 2  # b(h)^2 from b(h) - b(ph)
-            cands.append([h, v, noise, growth])
-            prev = (v, w, h)
-        # the first horizon's bias from the second's, scaled by (h1/h2)^p
-        if len(cands) > 1:
-            cands[0][3] = cands[1][3] * (cands[0][0] / cands[1][0]) ** (2 * p)
-        else:
-            cands[0][3] = np.zeros(n)
-        for h, v, noise, bias in cands:
-            total = noise + bias
-            if best is None:
-                best = [[total[j], v[:, j], noise[j], bias[j], h, p] for j in range(n)]
-                continue
-            for j in range(n):
-                if total[j] < best[j][0]:
-                    best[j] = [total[j], v[:, j], noise[j], bias[j], h, p]
+    for motion in families:
+        for p in degrees:
+            cands = _candidates(t, q, usable, rows, sigma, horizons, p, m, motion)
+            for h, v, noise, bias in cands:
+                total = noise + bias
+                if best is None:
+                    best = [[total[j], v[:, j], noise[j], bias[j], h, p] for j in range(n)]
+                    continue
+                for j in range(n):
+                    if total[j] < best[j][0]:
+                        best[j] = [total[j], v[:, j], noise[j], bias[j], h, p]
     v = np.stack([b[1] for b in best], axis=1)
     rows = rows & np.all(np.isfinite(v), axis=1)
     return Reference(v, rows, np.array([b[2] for b in best]), np.array([b[3] for b in best]),
