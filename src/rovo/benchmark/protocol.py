@@ -52,7 +52,7 @@ from .metrics import lag, rms_per_joint
 from .simulation import BenchLog, bench_log
 
 __all__ = ["FULL", "QUICK", "BASELINE", "README_ROW", "MethodScore", "Scenario", "StudyConfig", "Task", "ArmPlan", "check_method",
-           "first_trial", "makespan", "plan_arm", "plan_tasks", "projected_cpu", "run_task", "run_tasks", "score", "update_costs"]
+           "first_trial", "makespan", "plan_arm", "plan_tasks", "projected_cpu", "run_task", "run_tasks", "score", "tune_and_score", "update_costs"]
 
 #: The method every cost is divided by.
 BASELINE = "difference"
@@ -254,8 +254,9 @@ def update_costs(methods, model, bench: BenchLog, n_updates: int = 200, repeats:
     return best
 
 
-def _tune_and_score(name: str, model, tune: BenchLog, test: BenchLog, n_trials: int, seed: int,
-                    max_lag: float) -> MethodScore:
+def tune_and_score(name: str, model, tune: BenchLog, test: BenchLog, n_trials: int, seed: int,
+                   max_lag: float = 0.2) -> MethodScore:
+    """Tune ``name`` on ``tune``'s truth (``model`` for the model-based methods), then score it on ``test`` (steps 2-3)."""
     from ..observers import get
     from ..offline import estimate_velocities
     from ..tuning.estimators import FAILED_SCORE, tune_estimator
@@ -300,7 +301,7 @@ def _scenario(kind: str, arm_name: str, condition: Condition, key: str, rate: fl
     logs = [bench_log(arm_name, condition, rate, s, duration=cfg.duration, plant_seed=seed) for s in (tune_seed, test_seed)]
     out = Scenario(kind, arm_name, key, rate, level, saturated=max(b.saturated for b in logs))
     for name in methods:
-        out.rows[name] = _tune_and_score(name, model, logs[0], logs[1], n_trials, seed, cfg.max_lag)
+        out.rows[name] = tune_and_score(name, model, logs[0], logs[1], n_trials, seed, cfg.max_lag)
     from ..observers import REGISTRY
 
     if "observer" in REGISTRY and "observer" in methods:

@@ -81,14 +81,17 @@ class BenchLog:
 
 
 def simulate_loop(arm_name: str, condition: Condition, rate: float, seed: int, duration: float,
-                  plant_seed: int) -> BenchLog:
-    """Simulate one closed-loop run (module docstring) without logging artefacts."""
+                  plant_seed: int, collision_accel: float = 5.0) -> BenchLog:
+    """Simulate one closed-loop run (module docstring) without logging artefacts.
+
+    ``collision_accel`` sizes the collision (:func:`~rovo.benchmark.motions.benchmark_motion`; 0: free motion).
+    """
     arm = get_arm(arm_name)
     model = arm.model()
     n = arm.n_dof
     tau_max = np.asarray(model.tau_max, dtype=float)
     motion = benchmark_motion(arm.center, arm.amplitude, model.H(np.asarray(arm.center)), seed=seed,
-                              duration=duration)
+                              duration=duration, collision_accel=collision_accel)
     plant = arm.plant()
     error = condition.model_error
     if error is not None and error.scale > 0:
@@ -131,18 +134,21 @@ def simulate_loop(arm_name: str, condition: Condition, rate: float, seed: int, d
 
 
 @functools.lru_cache(maxsize=64)
-def _cached_loop(arm_name, physical: Condition, rate, seed, duration, plant_seed) -> BenchLog:
-    return simulate_loop(arm_name, physical, rate, seed, duration, plant_seed)
+def _cached_loop(arm_name, physical: Condition, rate, seed, duration, plant_seed, collision_accel) -> BenchLog:
+    return simulate_loop(arm_name, physical, rate, seed, duration, plant_seed, collision_accel)
 
 
 def bench_log(arm_name: str, condition: Condition, rate: float, seed: int, *, duration: float = 5.0,
-              plant_seed: int = 0) -> BenchLog:
+              plant_seed: int = 0, collision_accel: float = 5.0) -> BenchLog:
     """The log of ``condition`` for the motion and noise of ``seed`` (cached; module docstring).
 
     ``plant_seed`` draws the perturbation of the model-error condition: the
     tuning and the test log of a study share it (one robot, two runs).
+    ``collision_accel`` = 0 gives a log without the collision (an excitation
+    run in free space, as identification wants one).
     """
-    run = _cached_loop(arm_name, condition.physical, float(rate), int(seed), float(duration), int(plant_seed))
+    run = _cached_loop(arm_name, condition.physical, float(rate), int(seed), float(duration), int(plant_seed),
+                       float(collision_accel))
     art = condition.artefacts
     if art is None:
         return run
