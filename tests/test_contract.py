@@ -93,6 +93,38 @@ def test_offline_estimate_is_the_streaming_loop_and_tracks_the_truth(name, model
     assert np.all(rms <= 1.1 * crude), (rms, crude)
 
 
+@pytest.mark.parametrize("name", list(REGISTRY))
+def test_the_initial_velocity_is_used_exactly_where_declared(name, model, run):
+    """``accepts_v0``: the estimates after the first sample depend on ``v0`` if and only if the estimator says so."""
+    spec = get(name)
+    log, _ = run
+
+    def updates(v0):
+        stream = spec.stream(model, dt=0.004, **typical(spec))
+        first = stream.reset(log.q[0], v0)
+        return first, np.array([stream.update(log.q[i], log.tau[i - 1], dt=log.t[i] - log.t[i - 1]) for i in (1, 2, 3)])
+
+    (first, moved), (_, still) = updates([0.5, -0.3]), updates([0.0, 0.0])
+    np.testing.assert_array_equal(first, [0.5, -0.3])  # every estimator reports v0 at the first sample
+    if spec.accepts_v0:
+        assert np.max(np.abs(moved - still)) > 1e-6
+    else:
+        np.testing.assert_array_equal(moved, still)
+
+
+@pytest.mark.parametrize("name", [n for n, s in REGISTRY.items() if s.parameter_estimate])
+def test_a_declared_parameter_estimate_has_one_column_per_unknown_parameter(name, model, run):
+    from rovo.offline import estimate_log
+
+    spec = get(name)
+    log, _ = run
+    extras = estimate_log(model, log, name, **typical(spec)).extras
+    estimate = extras[spec.parameter_estimate]
+    assert estimate.shape == (len(log.t), len(model.unknown))
+    np.testing.assert_array_equal(estimate[0], 0.0)  # the default initial estimate
+    assert np.ptp(estimate[:, 0]) > 0  # it adapts
+
+
 BAD_UPDATES = [
     (dict(q="12"), "q must be"),
     (dict(q={0: 1.0, 1: 2.0}), "q must be"),

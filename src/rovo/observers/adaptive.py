@@ -196,6 +196,7 @@ class AdaptiveReducedOrder(ObserverRules, ModelBasedEstimator):
     """
 
     allow_stiff: ClassVar[bool] = False
+    parameter_estimate: ClassVar[str] = "a_hat"
 
     parameters = (GAIN_K, Parameter("gamma", "", "adaptation gain, one or one per unknown parameter",
                                     low=1e-3, high=1e3, per_joint=False))
@@ -406,6 +407,9 @@ class SlotineLiAdaptation(ModelBasedEstimator):
     from the position the law uses (``filtered_position``: :math:`q_f`, the
     thesis's variant; else the measurement).
     """
+
+    accepts_v0: ClassVar[bool] = False  # the velocity is the filter's difference from the first sample on
+    parameter_estimate: ClassVar[str] = "a_hat"
 
     parameters = (Parameter("K_f", "1/s", "position-filter gain per joint", low=0.5, high=1000.0),
                   Parameter("gamma", "", "adaptation gain", low=1e-3, high=1e3, per_joint=False))

@@ -23,6 +23,7 @@ class BackwardDifference(Estimator):
 
     needs_model = False
     needs_torque = False
+    accepts_v0 = False
 
     n_dof: int
 

@@ -17,7 +17,8 @@ return a named tuple whose first field is ``v_hat`` and whose other fields
 simulator records per sample.
 
 Class attributes declare what an estimator needs — ``needs_model``,
-``needs_torque``, ``accepts_f_ext`` — and which parameters it has
+``needs_torque``, ``accepts_f_ext``, ``accepts_v0`` —, what it reports beside
+the velocity (``parameter_estimate``) and which parameters it has
 (:class:`Parameter`: name, unit, default, tuning range) and which options
 (:class:`Option`: a choice among named rules). The registry
 (:mod:`rovo.observers.registry`), the offline estimator, the command line and
@@ -134,6 +135,13 @@ class Estimator(ABC):
     needs_torque: ClassVar[bool] = True
     #: The estimator takes a measured contact force in ``step(..., f_ext=...)``.
     accepts_f_ext: ClassVar[bool] = False
+    #: The estimator starts from the velocity guess ``v0`` of :meth:`init`. ``False`` for an estimate
+    #: that is a function of the positions alone (a backward difference, a polynomial fit), for which
+    #: ``v0`` is only what is reported at the first sample.
+    accepts_v0: ClassVar[bool] = True
+    #: The field of the estimator's :class:`Estimate` that holds an estimate of the model's
+    #: ``unknown`` parameters, in that order (the adaptive observer's ``"a_hat"``); ``None`` if none.
+    parameter_estimate: ClassVar[str | None] = None
     #: Tunable parameters, keywords of the constructor.
     parameters: ClassVar[tuple[Parameter, ...]] = ()
     #: Named choices, keywords of the constructor.

@@ -64,6 +64,16 @@ class EstimatorSpec:
     def accepts_f_ext(self) -> bool:
         return self.functional.accepts_f_ext
 
+    @property
+    def accepts_v0(self) -> bool:
+        """True if the estimator starts from an initial velocity ``v0`` (:attr:`Estimator.accepts_v0`)."""
+        return self.functional.accepts_v0
+
+    @property
+    def parameter_estimate(self) -> str | None:
+        """The field of its estimate holding the model's ``unknown`` parameters, or ``None``."""
+        return self.functional.parameter_estimate
+
     def keywords(self) -> tuple[str, ...]:
         """Every keyword the estimator takes: its parameters, then its options."""
         return tuple(p.name for p in self.parameters) + tuple(o.name for o in self.options)
@@ -73,7 +83,7 @@ class EstimatorSpec:
         given = {k: v for k, v in given.items() if v is not None}
         for p in self.parameters:
             if p.required and p.name not in given:
-                raise ValueError(f"method {self.name!r} needs {p.name} ({p.doc}, {p.unit})")
+                raise ValueError(f"method {self.name!r} needs {p.name} ({p.doc}{', ' + p.unit if p.unit else ''})")
         for key in given:
             if key not in self.keywords():
                 raise ValueError(self._not_taken(key))

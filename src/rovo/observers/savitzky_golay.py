@@ -106,6 +106,7 @@ class SavitzkyGolay(Estimator):
 
     needs_model = False
     needs_torque = False
+    accepts_v0 = False
     parameters = (
         Parameter("window", "samples", "number of past samples fitted (the newest included)",
                   default=31, low=5, high=201, per_joint=False, log_scale=False, integer=True),
