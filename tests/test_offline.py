@@ -223,6 +223,35 @@ def test_velocities_round_trip(model, log, tmp_path):
     np.testing.assert_array_equal(v, v_hat)
 
 
+def test_extra_columns_follow_the_velocities_and_read_back_by_name(tmp_path):
+    import csv
+
+    t, v = np.array([0.0, 0.004, 0.008]), np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+    path = tmp_path / "v.csv"
+    write_velocities(path, t, v, extra={"theta_a9": [1.0, 1.1, 1.2], "theta_payload.m": np.array([0.0, 0.5, 0.25])})
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert list(rows[0]) == ["t", "v1", "v2", "theta_a9", "theta_payload.m"]
+    assert [float(r["theta_payload.m"]) for r in rows] == [0.0, 0.5, 0.25]
+    t_read, v_read = read_velocities(path, 2)  # the extra columns are not joints
+    np.testing.assert_array_equal(t_read, t)
+    np.testing.assert_array_equal(v_read, v)
+
+
+@pytest.mark.parametrize("extra, words", [
+    ({"v3": [0.0, 1.0]}, "not t or v<k>"),
+    ({"t": [0.0, 1.0]}, "not t or v<k>"),
+    ({"a,b": [0.0, 1.0]}, "without commas"),
+    ({"": [0.0, 1.0]}, "non-empty"),
+    ({"theta": [0.0, np.inf]}, "theta must be finite"),
+    ({"theta": [0.0, 1.0, 2.0]}, r"theta must have shape \(2, n\)"),
+])
+def test_bad_extra_columns_write_nothing(tmp_path, extra, words):
+    with pytest.raises(ValueError, match=words):
+        write_velocities(tmp_path / "v.csv", [0.0, 1.0], [[1.0], [2.0]], extra=extra)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_written_file_has_ordinary_permissions(tmp_path):
     path = tmp_path / "v.csv"
     write_velocities(path, [0.0, 1.0], [[1.0], [2.0]])

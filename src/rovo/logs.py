@@ -324,8 +324,8 @@ def _check_columns(t, x, name: str) -> tuple[np.ndarray, np.ndarray]:
     return t, x
 
 
-def write_velocities(path, t, v) -> None:
-    """Write velocity estimates as CSV ``t,v1..vn``, atomically.
+def write_velocities(path, t, v, extra=None) -> None:
+    """Write velocity estimates as CSV ``t,v1..vn`` (then any extra columns), atomically.
 
     Parameters
     ----------
@@ -335,11 +335,16 @@ def write_velocities(path, t, v) -> None:
         Times (s), one per row.
     v : array_like, shape (N, n)
         Velocities (rad/s).
+    extra : mapping of str to array_like, shape (N,), optional
+        Further columns after ``v1..vn``, by header name (an estimator's
+        parameter estimate, say); :func:`read_velocities` ignores them.
 
     Raises
     ------
     ValueError
-        If the shapes disagree or a value is not finite (nothing is written).
+        If the shapes disagree, a value is not finite, or an extra column's
+        name is empty, holds a comma, a quote or white space, or is ``t`` or
+        ``v<k>`` (nothing is written).
     LogError
         If the file cannot be written; the previous file, if any, is left as
         it was and no temporary file remains.
@@ -351,8 +356,16 @@ def write_velocities(path, t, v) -> None:
     """
     t, v = _check_columns(t, v, "v")
     n = v.shape[1]
-    header = ",".join(["t"] + [f"v{k}" for k in range(1, n + 1)]) + "\n"
-    write_atomic(path, header + format_rows(t, v))
+    names = ["t"] + [f"v{k}" for k in range(1, n + 1)]
+    columns = [v]
+    for name, values in (extra or {}).items():
+        if not isinstance(name, str) or not name or re.search(r'[\s,"]', name) or name == "t" or re.fullmatch(r"v\d+", name):
+            raise ValueError(f"extra column names must be non-empty, without commas, quotes or spaces, and not t "
+                             f"or v<k>; got {name!r}")
+        _, values = _check_columns(t, np.asarray(values, dtype=float).reshape(-1, 1), name)
+        names.append(name)
+        columns.append(values)
+    write_atomic(path, ",".join(names) + "\n" + format_rows(t, np.hstack(columns)))
 
 
 def write_log(path, log: Log) -> None:
