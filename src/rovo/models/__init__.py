@@ -7,7 +7,7 @@
 Any other arm: ``from_urdf(path)`` (or ``load("arm.urdf")``), a Pinocchio model
 of a URDF file (:mod:`rovo.models.urdf`, the ``urdf`` extra). An identified
 model (``rovo identify --out DIR``): ``load_identified("DIR/model.json")``
-(:mod:`rovo.models.identified`).
+(:mod:`rovo.models.identified`). A payload: ``add_payload(model, mass, com)``.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from .catalogue import REGISTRY, from_urdf, load
 from .friction_offset import FrictionOffset, with_friction_offset
 from .identified import load_identified
 from .parameterisation import LinearParameterisation
+from .payload import add_payload
 from .planar_two_link import PlanarTwoLink
 from .puma560_2dof import Puma560TwoDofParams, puma560_2dof
 from .puma560_3dof import Puma560ThreeDof, Puma560ThreeDofParams
@@ -36,6 +37,7 @@ __all__ = [
     "Puma560TwoDofParams",
     "ServoParams",
     "TwoLinkPointMassParams",
+    "add_payload",
     "from_urdf",
     "load",
     "load_identified",

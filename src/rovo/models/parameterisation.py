@@ -32,12 +32,17 @@ class LinearParameterisation:
     unknown : tuple of str
         Names of the parameters an adaptive law treats as unknown; the rest
         are known.
+    payload_mass : str, optional
+        Name of the parameter that is a point mass (kg) at a point the
+        model fixes, so that a payload there adds its mass to it
+        (:func:`rovo.models.add_payload`); ``None`` if there is none.
     """
 
     names: tuple[str, ...]
     theta: np.ndarray
     matrix: np.ndarray
     unknown: tuple[str, ...] = ()
+    payload_mass: str | None = None
 
     def __post_init__(self):
         theta = np.asarray(self.theta, dtype=float)
@@ -49,6 +54,8 @@ class LinearParameterisation:
         missing = set(self.unknown) - set(self.names)
         if missing:
             raise ValueError(f"unknown names {sorted(missing)} are not parameters {self.names}")
+        if self.payload_mass is not None and self.payload_mass not in self.names:
+            raise ValueError(f"payload_mass {self.payload_mass!r} is not a parameter {self.names}")
         object.__setattr__(self, "theta", theta)
         object.__setattr__(self, "matrix", matrix)
 

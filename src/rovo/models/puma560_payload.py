@@ -20,6 +20,12 @@ split gives the printed :math:`Y_k` (2 x 8) and :math:`Y_u` (2 x 1). The
 printed :math:`Y_k` has :math:`c_2` in row 1, column 5, where :math:`a_5`
 multiplies :math:`c_1`. With :math:`a_9 = 1.25` kg the model agrees with 3.5.1
 to about 2 %.
+
+:math:`a_9` multiplies :math:`p_1 \dots p_5`, the coefficients of a point mass
+at the last link's centre of mass (:math:`p_1 \approx l^2 + r^2`,
+:math:`p_2 \approx lr`, :math:`p_3 = r^2`, :math:`p_4 \approx gl`,
+:math:`p_5 = gr` with :math:`l \approx r \approx 0.43` m), so a payload held
+there adds its mass to :math:`a_9` (:func:`rovo.models.add_payload`).
 """
 
 from __future__ import annotations
@@ -65,5 +71,5 @@ def puma560_payload(params: Puma560PayloadParams = Puma560PayloadParams()) -> Pl
     for row, (col, payload) in enumerate([(0, p.p1), (1, p.p2), (2, p.p3), (6, p.p3), (3, 0.0), (7, 0.0), (4, p.p4), (5, p.p5)]):
         matrix[row, col] = 1.0
         matrix[row, 8] = payload
-    param = LinearParameterisation(names, theta, matrix, unknown=("a9",))
+    param = LinearParameterisation(names, theta, matrix, unknown=("a9",), payload_mass="a9")
     return PlanarTwoLink("puma560-2dof-payload", param, p.tau_max, q_reference=np.deg2rad(p.q_reference_deg))
