@@ -82,7 +82,7 @@ J_{1:3}\dot q`.
 """
 
 from .inertia import INERTIAL_NAMES, payload_parameters
-from .loading import from_urdf
+from .loading import from_urdf, moving_joint_names
 from .model import UrdfModel
 from .robots import EXAMPLE_ROBOTS, example_robot, example_robot_data_dir  # noqa: F401  (EXAMPLE_ROBOTS: public, not in __all__)
 
@@ -92,5 +92,6 @@ __all__ = [
     "example_robot",
     "example_robot_data_dir",
     "from_urdf",
+    "moving_joint_names",
     "payload_parameters",
 ]

@@ -121,6 +121,26 @@ def from_urdf(
     return arm
 
 
+def moving_joint_names(path) -> tuple[str, ...]:
+    """The moving joints of a URDF file in the order of ``q``, before any is locked.
+
+    The joints of :func:`from_urdf` without ``locked_joints`` (the
+    ``<mimic>`` pairs, which are always locked, left out), read without
+    building or checking the model's dynamics: the column order of a log
+    that holds every joint of an arm loaded with some joints locked.
+
+    Raises
+    ------
+    ValueError
+        For a missing or invalid file, or one that Pinocchio cannot read
+        (the message names ``path``).
+    ImportError
+        If Pinocchio is not installed.
+    """
+    _import_pinocchio()
+    return tuple(pinocchio_model(_describe(path, None), path).names[1:])
+
+
 #: H is taken as singular where its smallest eigenvalue is below this fraction of its largest.
 SINGULAR_RATIO = 1e-12
 
