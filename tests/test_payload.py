@@ -84,7 +84,7 @@ def test_a_payload_on_a_urdf_arm_is_pinocchios_link_inertia_plus_the_payload(nam
     ("puma560-2dof-payload", (0.0,), "mass must be finite and > 0"),
     ("puma560-2dof-payload", (float("nan"),), "mass must be finite and > 0"),
     ("puma560-2dof-payload", ("heavy",), "mass must be a number"),
-    ("puma560-2dof-payload", (1.0, (0.0, 0.1, 0.0)), "com: model 'puma560-2dof-payload' fixes where its payload sits"),
+    ("puma560-2dof-payload", (1.0, (0.0, 0.1, 0.0)), "model 'puma560-2dof-payload' fixes where its payload sits"),
     ("puma560-2dof-payload", (1.0, (0.0, 0.1)), "com must be three finite numbers"),
     ("puma560-2dof", (1.0,), "model 'puma560-2dof' has no place for a payload"),
     ("servo", (1.0,), "model 'servo' has no place for a payload"),

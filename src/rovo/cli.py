@@ -12,6 +12,7 @@ import contextlib
 import functools
 import inspect
 import json
+import math
 import re
 import shutil
 import sys
@@ -329,29 +330,54 @@ def run(
         console.print(f"report: {report}", highlight=False)
 
 
-def load_arm(model: str | None, urdf: Path | None, damping: str | None, armature: str | None):
-    """The arm of a command taking ``--model NAME`` or ``--urdf PATH`` (with ``--damping``, ``--armature``)."""
+def load_arm(model: str | None, urdf: Path | None, damping: str | None, armature: str | None,
+             locked_joints: list[str] | None = None):
+    """The arm of a command taking ``--model NAME`` or ``--urdf PATH`` (with ``--damping``, ``--armature``, ``--locked-joints``)."""
     from . import models
 
     if (model is None) == (urdf is None):
         fail("give exactly one of --model NAME and --urdf PATH")
     if urdf is None and (damping is not None or armature is not None):
         fail("--damping and --armature apply only with --urdf")
+    if urdf is None and locked_joints is not None:
+        fail("--locked-joints applies only with --urdf PATH")
     one_or_all = lambda values: values[0] if values is not None and len(values) == 1 else values  # noqa: E731
     try:
         if model is not None:
             return models.load(model)
         options = {"damping": one_or_all(parse_floats(damping, "--damping")),
-                   "armature": one_or_all(parse_floats(armature, "--armature"))}
+                   "armature": one_or_all(parse_floats(armature, "--armature")), "locked_joints": locked_joints}
         arm = models.from_urdf(urdf, **{k: v for k, v in options.items() if v is not None})
         warn_without_armature(armature, model, urdf)
         return arm
     except (ValueError, ImportError) as exc:
-        fail(str(exc))
+        fail(in_option_terms(str(exc), {"locked_joints": "--locked-joints"}))
 
 
-def read_input(path: Path, arm, topic: str | None, joints: str | None):
-    """A log of any kind (CSV, ROS bag) for ``arm``; ``--joints`` names the joints of a bag in the model's order."""
+def parse_names(text: str | None, option: str) -> list[str] | None:
+    """``"a, b"`` -> ``["a", "b"]``; an error naming ``option`` for an empty or repeated name."""
+    if text is None:
+        return None
+    names = [name.strip() for name in text.split(",")]
+    if not all(names):
+        fail(f"{option} must be names, comma-separated, got {text!r}")
+    repeated = sorted({name for name in names if names.count(name) > 1})
+    if repeated:
+        fail(f"{option} names {', '.join(repeated)} more than once")
+    return names
+
+
+def read_input(path: Path, arm, topic: str | None, joints: str | None, all_joints: tuple[str, ...] | None = None):
+    """A log of any kind (CSV, ROS bag) for ``arm``; ``--joints`` names the joints of a bag in the model's order.
+
+    ``all_joints`` are the URDF's moving joints when ``--locked-joints``
+    removed some from ``arm``: a CSV log may then hold the remaining joints'
+    columns or all of them, in that order, and the locked joints' columns
+    are dropped (a warning says if they are far from where the model locks
+    them). A bag's joints are matched by name, so its locked joints are
+    ignored.
+    """
+    from .bags import is_bag
     from .readers import read_any
 
     target = arm
@@ -359,7 +385,40 @@ def read_input(path: Path, arm, topic: str | None, joints: str | None):
         target = [j.strip() for j in joints.split(",")]
         if len(target) != arm.n_dof:
             fail(f"--joints must name {arm.n_dof} joints (the model's), got {len(target)}: {joints!r}")
-    return read_any(path, target, topic=topic)
+    if all_joints is None or is_bag(path):
+        return read_any(path, target, topic=topic)
+    return read_with_locked_columns(path, arm, all_joints)
+
+
+#: Largest distance of a locked joint's logged position from where the model locks it (rad, or m) without a warning.
+LOCKED_TOLERANCE = 1e-2
+
+
+def read_with_locked_columns(path: Path, arm, all_joints: tuple[str, ...]):
+    """A CSV log of ``arm`` (some of whose joints are locked) with its remaining joints' columns or all of them."""
+    from .logs import Log, LogError, read_log
+    from .readers import log_joint_names
+
+    count = len(log_joint_names(path))
+    if count == arm.n_dof:
+        return read_log(path, count)
+    if count != len(all_joints):
+        raise LogError(f"{path}: the log has {count} joint{'s' if count > 1 else ''} (q1..q{count}), but with "
+                       f"--locked-joints the arm has {arm.n_dof} ({', '.join(arm.joint_names)}) and the URDF "
+                       f"{len(all_joints)}: a log holds either, in that order")
+    full = read_log(path, count)
+    far = []
+    for k, name in enumerate(all_joints):
+        if name not in arm.joint_names:
+            where = arm.locked_joints[name]
+            off = float(abs(full.q[:, k] - where).max())
+            if off > LOCKED_TOLERANCE:
+                far.append(f"{name} (column q{k + 1}) is up to {off:.3g} away from where the model locks it, {where:.6g}")
+    if far:
+        sys.stderr.write(f"warning: --locked-joints: in the log, {'; '.join(far)} (rad, or m for a prismatic joint); "
+                         "the model's kinematics are then not the arm's\n")
+    keep = [all_joints.index(name) for name in arm.joint_names]
+    return Log(full.t, full.q[:, keep], full.tau[:, keep])
 
 
 def report_repair(data):
@@ -372,12 +431,13 @@ def report_repair(data):
     return result.log
 
 
-def load_model_file(path: Path, model: str | None, urdf: Path | None, damping: str | None, armature: str | None):
+def load_model_file(path: Path, model: str | None, urdf: Path | None, damping: str | None, armature: str | None,
+                    locked_joints: list[str] | None = None):
     """The identified arm of ``--model-file`` (alone), else the arm of ``--model``/``--urdf``."""
     if path is None:
-        return load_arm(model, urdf, damping, armature)
-    if model is not None or urdf is not None or damping is not None or armature is not None:
-        fail("--model-file gives the whole arm; give no --model, --urdf, --damping or --armature with it")
+        return load_arm(model, urdf, damping, armature, locked_joints)
+    if model is not None or urdf is not None or damping is not None or armature is not None or locked_joints is not None:
+        fail("--model-file gives the whole arm; give no --model, --urdf, --damping, --armature or --locked-joints with it")
     from .models import load_identified
 
     try:
@@ -415,7 +475,10 @@ def print_methods() -> None:
     for name, spec in REGISTRY.items():
         needs = ", ".join(k for k, v in (("model", spec.needs_model), ("torque", spec.needs_torque),
                                          ("contact force", spec.accepts_f_ext)) if v) or "positions only"
-        console.print(f"[bold]{name}[/bold]  {spec.summary}  (uses {needs})", highlight=False)
+        notes = "".join(["" if spec.accepts_v0 else "; takes no --v0",
+                         "; writes its estimate of the model's unknown parameters as theta_NAME columns"
+                         if spec.parameter_estimate else ""])
+        console.print(f"[bold]{name}[/bold]  {spec.summary}  (uses {needs}{notes})", highlight=False)
         for line in spec.describe():
             console.print(f"    {line}", highlight=False, markup=False)
 
@@ -442,21 +505,29 @@ def estimate(
     explain: bool = typer.Option(False, "--explain", help="--method auto: print, per joint, every method's truth-free estimated RMS error, best first."),
     trials: int = typer.Option(15, "--trials", help="--method auto: tuning trials per method."),
     candidates: str = typer.Option(None, "--candidates", help="--method auto: the methods to choose from, comma-separated (default every registered one but adaptive)."),
+    v0: str = typer.Option(None, "--v0", help="Initial velocity estimate, 1 or n values (rad/s; default 0), for the methods that start from one (see --list-methods)."),
+    payload: str = typer.Option(None, "--payload", help="MASS[,CX,CY,CZ]: a point payload added to the model (kg; with --urdf at CX,CY,CZ m in the payload link's frame, default its origin). --urdf arms and puma560-2dof-payload."),
+    locked_joints: str = typer.Option(None, "--locked-joints", help="--urdf: joints made fixed (at 0, or mid-range where 0 is outside their limits), comma-separated; --damping, --armature and --v0 then take values for the other joints. A CSV log holds the other joints' columns, or every joint's (the locked ones are dropped)."),
 ) -> None:
     """Estimate joint velocities from a logged run and write them as CSV."""
     from .logs import LogError, write_velocities
-    from .offline import estimate_velocities
+    from .observers import get
+    from .offline import estimate_log
 
     if list_methods:
         print_methods()
         return
     if log is None or output is None:
         fail("give a LOG file and -o OUTPUT.csv (or --list-methods)")
+    locked = parse_names(locked_joints, "--locked-joints")
     if method == "auto":
         if param or K is not None or K_f is not None or discretisation is not None:
             fail("--method auto chooses the parameters itself: give no --param, --K, --Kf or --discretisation")
-        return estimate_auto(log, output, load_model_file(model_file, model, urdf, damping, armature), topic, joints,
-                             repair, explain, trials, candidates)
+        if v0 is not None:
+            fail("--v0 applies to a named --method, not to auto (its choice may be an estimator that takes no initial velocity)")
+        all_joints = urdf_joints(urdf, locked)
+        arm = with_payload_option(load_model_file(model_file, model, urdf, damping, armature, locked), payload)
+        return estimate_auto(log, output, arm, topic, joints, repair, explain, trials, candidates, all_joints)
     if explain or candidates is not None:
         fail("--explain and --candidates apply only with --method auto")
     try:
@@ -464,20 +535,96 @@ def estimate(
                                                       ("discretisation", "--discretisation"): discretisation})
     except ValueError as exc:
         fail(str(exc))
-    arm = load_model_file(model_file, model, urdf, damping, armature)
+    spec = get(method)
+    if v0 is not None and not spec.accepts_v0:
+        fail(f"--v0: method {method!r} takes no initial velocity (its estimate is a function of the positions alone); give no --v0")
     try:
-        data = read_input(log, arm, topic, joints)
+        spec.check_keywords(keywords)
+    except ValueError as exc:  # a required parameter without an alias option is named as --param NAME
+        fail(in_option_terms(str(exc), {**{p.name: f"--param {p.name}" for p in spec.parameters}, **ESTIMATE_OPTIONS}))
+    all_joints = urdf_joints(urdf, locked)
+    arm = with_payload_option(load_model_file(model_file, model, urdf, damping, armature, locked), payload, spec)
+    start = parse_v0(v0, arm.n_dof)
+    try:
+        data = read_input(log, arm, topic, joints, all_joints)
         if repair:
             data = report_repair(data)
-        v = estimate_velocities(arm, data, method, **keywords)
-        write_velocities(output, data.t, v)
+        result = estimate_log(arm, data, method, v0=start, **keywords)
+        columns = parameter_columns(spec, arm, result.extras)
+        write_velocities(output, data.t, result.v_hat, extra=columns)
     except (LogError, ValueError, FloatingPointError) as exc:
         fail(in_option_terms(str(exc), ESTIMATE_OPTIONS))
-    console.print(f"wrote {len(data.t)} estimates to {output}", highlight=False)
+    also = f", with the parameter estimates {', '.join(columns)}" if columns else ""
+    console.print(f"wrote {len(data.t)} estimates to {output}{also}", highlight=False)
+
+
+def parse_v0(text: str | None, n: int) -> list[float] | None:
+    """``--v0``: 1 value (every joint) or ``n``, finite (rad/s)."""
+    values = parse_floats(text, "--v0")
+    if values is None:
+        return None
+    if not all(map(math.isfinite, values)):
+        fail(f"--v0 must be finite numbers (rad/s), got {text!r}")
+    if len(values) not in (1, n):
+        fail(f"--v0 must have 1 or {n} values (one per joint), got {len(values)}: {text!r}")
+    return values * n if len(values) == 1 else values
+
+
+def with_payload_option(arm, text: str | None, spec=None):
+    """``arm`` with the payload of ``--payload MASS[,CX,CY,CZ]`` (:func:`rovo.models.add_payload`).
+
+    Refused where the estimator of ``spec`` estimates model parameters
+    that the payload sets (on ``puma560-2dof-payload`` the adaptive
+    observer estimates the payload mass ``a9`` itself).
+    """
+    from .models import add_payload
+
+    values = parse_floats(text, "--payload")
+    if values is None:
+        return arm
+    if len(values) not in (1, 4):
+        fail(f"--payload must be MASS or MASS,CX,CY,CZ (kg, then m), got {text!r}")
+    try:
+        loaded = add_payload(arm, values[0], values[1:] or None)
+    except ValueError as exc:
+        fail(f"--payload: {exc}")
+    if spec is not None and spec.parameter_estimate:
+        index = [arm.param_names.index(name) for name in arm.unknown]
+        set_ = [name for name, k in zip(arm.unknown, index) if loaded.theta[k] != arm.theta[k]]
+        if set_:
+            fail(f"--payload sets {', '.join(set_)} of {arm.name!r}, which --method {spec.name} estimates itself "
+                 "(from 0): give no --payload with it")
+    return loaded
+
+
+def urdf_joints(urdf: Path | None, locked: list[str] | None) -> tuple[str, ...] | None:
+    """With ``--locked-joints``, the URDF's moving joints before locking (the columns of a log of every joint).
+
+    Refuses a list that locks every joint.
+    """
+    if urdf is None or locked is None:
+        return None
+    from .models.urdf import moving_joint_names
+
+    try:
+        names = moving_joint_names(urdf)
+    except (ValueError, ImportError) as exc:
+        fail(str(exc))
+    if set(names) <= set(locked):
+        fail(f"--locked-joints locks every moving joint of {urdf} ({', '.join(names)}): leave at least one")
+    return names
+
+
+def parameter_columns(spec, arm, extras: dict) -> dict:
+    """The output columns ``theta_<name>`` of an estimator that estimates the model's unknown parameters (else none)."""
+    if not spec.parameter_estimate:
+        return {}
+    estimate = extras[spec.parameter_estimate]
+    return {f"theta_{name}": estimate[:, k] for k, name in enumerate(arm.unknown)}
 
 
 def estimate_auto(log: Path, output: Path, arm, topic, joints, repair: bool, explain: bool, trials: int,
-                  candidates: str | None = None) -> None:
+                  candidates: str | None = None, all_joints: tuple[str, ...] | None = None) -> None:
     """``rovo estimate --method auto``: the truth-free choice per joint (:mod:`rovo.tuning.truth_free`)."""
     from .logs import LogError, write_velocities
     from .tuning.truth_free import select_estimator
@@ -485,7 +632,7 @@ def estimate_auto(log: Path, output: Path, arm, topic, joints, repair: bool, exp
     if trials < 1:
         fail(f"--trials must be >= 1, got {trials}")
     try:
-        data = read_input(log, arm, topic, joints)
+        data = read_input(log, arm, topic, joints, all_joints)
         if repair:
             data = report_repair(data)
         methods = None if candidates is None else [m.strip() for m in candidates.split(",") if m.strip()]

@@ -68,8 +68,8 @@ def add_payload(model: ArmModel, mass: float, com=None) -> ArmModel:
         raise ValueError(f"model {model.name!r} has no place for a payload: payloads go on URDF arms (their "
                          "payload_link) and on models with a payload-mass parameter (puma560-2dof-payload)")
     if com is not None:
-        raise ValueError(f"com: model {model.name!r} fixes where its payload sits (its parameter {name} is a "
-                         "point mass at a point of the model); give the mass alone")
+        raise ValueError(f"model {model.name!r} fixes where its payload sits (its parameter {name} is a point "
+                         "mass at a point of the model): give the mass alone, no com")
     theta = np.array(model.theta, dtype=float)
     theta[..., model.param_names.index(name)] += mass
     return model.with_theta(theta)
