@@ -525,8 +525,7 @@ def estimate(
             fail("--method auto chooses the parameters itself: give no --param, --K, --Kf or --discretisation")
         if v0 is not None:
             fail("--v0 applies to a named --method, not to auto (its choice may be an estimator that takes no initial velocity)")
-        all_joints = urdf_joints(urdf, locked)
-        arm = with_payload_option(load_model_file(model_file, model, urdf, damping, armature, locked), payload)
+        arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload)
         return estimate_auto(log, output, arm, topic, joints, repair, explain, trials, candidates, all_joints)
     if explain or candidates is not None:
         fail("--explain and --candidates apply only with --method auto")
@@ -542,8 +541,7 @@ def estimate(
         spec.check_keywords(keywords)
     except ValueError as exc:  # a required parameter without an alias option is named as --param NAME
         fail(in_option_terms(str(exc), {**{p.name: f"--param {p.name}" for p in spec.parameters}, **ESTIMATE_OPTIONS}))
-    all_joints = urdf_joints(urdf, locked)
-    arm = with_payload_option(load_model_file(model_file, model, urdf, damping, armature, locked), payload, spec)
+    arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload, spec)
     start = parse_v0(v0, arm.n_dof)
     try:
         data = read_input(log, arm, topic, joints, all_joints)
@@ -556,6 +554,13 @@ def estimate(
         fail(in_option_terms(str(exc), ESTIMATE_OPTIONS))
     also = f", with the parameter estimates {', '.join(columns)}" if columns else ""
     console.print(f"wrote {len(data.t)} estimates to {output}{also}", highlight=False)
+
+
+def estimate_arm(model_file, model, urdf, damping, armature, locked: list[str] | None, payload: str | None, spec=None):
+    """The arm of ``rovo estimate`` with its locked joints and payload, and the URDF's joints before locking (or ``None``)."""
+    all_joints = urdf_joints(urdf, locked)
+    arm = load_model_file(model_file, model, urdf, damping, armature, locked)
+    return with_payload_option(arm, payload, spec), all_joints
 
 
 def parse_v0(text: str | None, n: int) -> list[float] | None:
