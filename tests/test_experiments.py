@@ -77,6 +77,10 @@ def test_hardware_gains_stay_below_one_degree():
 
 def test_registry_and_json_shape(tracking_result):
     assert list(REGISTRY) == ["pd-step", "tracking", "step-size", "hardware-gains", "adaptive", "adaptive-noise", "servo", "force", "urdf-validation", "fair-comparison", "estimators"]
+    # rovo run all: every study but the estimator benchmark, which runs by its name
+    from rovo.experiments import ALL
+
+    assert ALL == tuple(name for name in REGISTRY if name != "estimators")
     with pytest.raises(ValueError, match="experiment must be one of"):
         get("nope")
     payload = tracking_result.to_json(1)

@@ -215,7 +215,7 @@ def list_experiments() -> None:
     table.add_column("experiment", style="bold", no_wrap=True)
     table.add_column("what it runs")
     for name, module in experiments.REGISTRY.items():
-        table.add_row(name, module.TITLE)
+        table.add_row(name, module.TITLE + ("" if name in experiments.ALL else " (not in 'all': run it by name)"))
     console.print(table, highlight=False)
 
 
@@ -294,7 +294,7 @@ def run(
     seed_list = parse_seeds(seeds) if seeds is not None else [0 if seed is None else seed]
     if jobs is not None and jobs < 1:
         fail(f"--jobs must be >= 1, got {jobs}")
-    names = list(experiments.REGISTRY) if name == "all" else [name]
+    names = list(experiments.ALL) if name == "all" else [name]
     try:
         for n in names:
             experiments.get(n)

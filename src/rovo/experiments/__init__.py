@@ -8,7 +8,10 @@ in the order ``rovo run all`` reports them.
 how in its ``run``; the studies that take seconds ignore it), and
 ``progress(fraction, detail)`` is told how far the study has got
 (:mod:`rovo.progress`). Slow studies also give ``EXPECTED_S``, their rough
-run time, so that :mod:`rovo.runner` starts them first.
+run time, so that :mod:`rovo.runner` starts them first. A study with
+``IN_ALL = False`` (the estimator benchmark, which alone takes longer than
+the main job's budget) runs only by its name; ``ALL`` lists the others, what
+``rovo run all`` runs.
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from . import estimators, fair_comparison, urdf_validation
 from .result import ExperimentResult, FigureSpec, ThesisValue
 
 REGISTRY = {m.NAME: m for m in (pd_step, tracking, step_size, hardware_gains, adaptive, adaptive_noise, servo, force, urdf_validation, fair_comparison, estimators)}
+#: What ``rovo run all`` runs, in report order.
+ALL = tuple(name for name, module in REGISTRY.items() if getattr(module, "IN_ALL", True))
 
 
 def get(name: str):
@@ -27,4 +32,4 @@ def get(name: str):
     return REGISTRY[name]
 
 
-__all__ = ["REGISTRY", "ExperimentResult", "FigureSpec", "ThesisValue", "get"]
+__all__ = ["ALL", "REGISTRY", "ExperimentResult", "FigureSpec", "ThesisValue", "get"]

@@ -88,6 +88,8 @@ def _metrics(kind, sc, costs) -> dict:
 
 
 EXPECTED_S = 1200  # rough run time on two cores: in processes the longest start first
+#: ``rovo run all`` leaves it out: alone it takes several times the main job's budget (``rovo run estimators``).
+IN_ALL = False
 
 
 def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent,
