@@ -48,3 +48,4 @@ def test_objectives_figure_draws_no_bar_for_a_diverged_run():
     assert legend == ["thesis's gains", "tuned gains", "chatter limit broken"]
     assert [h.get_hatch() for h in fig.legends[0].legend_handles] == [None, None, "//"]
     plt.close(fig)
+

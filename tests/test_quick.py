@@ -13,16 +13,16 @@ def test_fair_comparison_plan(quick, monkeypatch):
     """The quick plan tunes only the fast experiments, with fewer trials (the tuning itself is stubbed)."""
     calls = []
 
-    def fake_tune(problem, *, n_trials, seeds, **kwargs):
-        calls.append((problem.experiment, n_trials, len(seeds)))
-        return type("T", (), {"best_gains": problem.thesis_gains})()
-
-    def fake_evaluate(problem, gains, seeds):
+    def fake_evaluation(problem):
         return type("E", (), {"trace": None, "objective": 0.5, "chatter_nm": np.zeros(len(problem.tau_max)),
                               "feasible": lambda self, limit: True})()
 
+    def fake_tune(problem, *, n_trials, seeds, evaluations, **kwargs):
+        calls.append((problem.experiment, n_trials, len(seeds)))
+        evaluations[0] = (problem.thesis_gains, fake_evaluation(problem))  # the enqueued thesis gains, also the best
+        return type("T", (), {"best_gains": problem.thesis_gains, "best_number": 0})()
+
     monkeypatch.setattr(fair_comparison, "tune", fake_tune)
-    monkeypatch.setattr(fair_comparison, "evaluate", fake_evaluate)
     result = fair_comparison.run([0], quick=quick)
     experiments = {e for e, _, _ in calls}
     if quick:

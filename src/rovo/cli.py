@@ -300,7 +300,7 @@ def run(
             experiments.get(n)
     except ValueError as exc:
         fail(str(exc))
-    jobs = min(jobs or available_cores(), len(names))
+    jobs = jobs or available_cores()  # experiments at once (at most len(names)); a PARALLEL one may use them all
     folder = None
     if out is not None or not as_json:
         label = f"seed{seed_list[0]}" if len(seed_list) == 1 else f"seeds{seeds.replace(',', '_')}"
@@ -310,7 +310,8 @@ def run(
     with Progress(choose_mode(quiet)) as progress, \
             (atomic_directory(folder) if folder is not None else contextlib.nullcontext()) as build:
         what = f"{len(names)} experiment{'s' if len(names) > 1 else ''}"
-        progress.note(f"running {what} on {jobs} process{'es' if jobs > 1 else ''}" + (" (quick)" if quick else ""))
+        at_once = min(jobs, len(names))
+        progress.note(f"running {what} on {at_once} process{'es' if at_once > 1 else ''}" + (" (quick)" if quick else ""))
         finished = run_experiments(names, seed_list, quick=quick, jobs=jobs, folder=build, progress=progress)
         results = [f.result for f in finished]
         if folder is not None:

@@ -44,12 +44,17 @@ def available_cores() -> int:
 
 
 def run_one(name: str, seeds: Sequence[int], quick: bool, folder: Path | None,
-            progress: ProgressCallback = silent) -> Finished:
-    """Run experiment ``name`` and, if ``folder`` is given, write ``folder/name``; the time includes the writing."""
+            progress: ProgressCallback = silent, jobs: int = 1) -> Finished:
+    """Run experiment ``name`` and, if ``folder`` is given, write ``folder/name``; the time includes the writing.
+
+    An experiment with ``PARALLEL = True`` is handed ``jobs``, the processes it may use for its own parts.
+    """
     from . import experiments
 
     start = time.perf_counter()
-    result = experiments.get(name).run(list(seeds), quick=quick, progress=progress)
+    module = experiments.get(name)
+    extra = {"jobs": jobs} if getattr(module, "PARALLEL", False) else {}
+    result = module.run(list(seeds), quick=quick, progress=progress, **extra)
     figures = []
     if folder is not None:
         from .report import write_experiment
@@ -71,9 +76,9 @@ def run_experiments(names: Sequence[str], seeds: Sequence[int], *, quick: bool =
     if len(names) > 1:
         progress.start(OVERALL, f"0 of {len(names)} done")
     if jobs == 1 or len(names) == 1:
-        out = [_run_here(name, k, len(names), seeds, quick, folder, progress) for k, name in enumerate(names)]
+        out = [_run_here(name, k, len(names), seeds, quick, folder, progress, jobs) for k, name in enumerate(names)]
     else:
-        out = _run_in_pool(names, seeds, quick, min(jobs, len(names)), folder, progress)
+        out = _run_in_pool(names, seeds, quick, min(jobs, len(names)), folder, progress, jobs)
     if len(names) > 1:
         progress.finish(OVERALL)
     return out
@@ -90,9 +95,9 @@ def _finished(progress: Progress, name: str, done: int, total: int) -> None:
         progress.update(OVERALL, done / total, f"{done} of {total} done")
 
 
-def _run_here(name, k, n, seeds, quick, folder, progress: Progress) -> Finished:
+def _run_here(name, k, n, seeds, quick, folder, progress: Progress, jobs: int) -> Finished:
     progress.start(name)
-    done = run_one(name, seeds, quick, folder, progress.callback(name))
+    done = run_one(name, seeds, quick, folder, progress.callback(name), jobs)
     _finished(progress, name, k + 1, n)
     return done
 
@@ -107,9 +112,10 @@ def _init_worker(queue) -> None:
     _queue = queue
 
 
-def _run_in_worker(name: str, seeds, quick: bool, folder) -> Finished:
+def _run_in_worker(name: str, seeds, quick: bool, folder, jobs: int) -> Finished:
     _queue.put(("start", name, None, None))
-    return run_one(name, seeds, quick, folder, lambda fraction, detail="": _queue.put(("update", name, fraction, detail)))
+    return run_one(name, seeds, quick, folder, lambda fraction, detail="": _queue.put(("update", name, fraction, detail)),
+                   jobs)
 
 
 def _relay(queue, progress: Progress) -> None:
@@ -130,7 +136,7 @@ def _expected_seconds(name: str) -> float:
     return float(getattr(experiments.get(name), "EXPECTED_S", 0.0))
 
 
-def _run_in_pool(names, seeds, quick, jobs, folder, progress: Progress) -> list[Finished]:
+def _run_in_pool(names, seeds, quick, jobs, folder, progress: Progress, parallel_jobs: int) -> list[Finished]:
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
@@ -144,7 +150,7 @@ def _run_in_pool(names, seeds, quick, jobs, folder, progress: Progress) -> list[
         out: dict[str, Finished] = {}
         try:
             with ProcessPoolExecutor(jobs, mp_context=context, initializer=_init_worker, initargs=(queue,)) as pool:
-                pending = {pool.submit(_run_in_worker, name, list(seeds), quick, folder): name
+                pending = {pool.submit(_run_in_worker, name, list(seeds), quick, folder, parallel_jobs): name
                            for name in sorted(names, key=_expected_seconds, reverse=True)}
                 try:
                     while pending:

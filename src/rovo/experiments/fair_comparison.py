@@ -37,45 +37,42 @@ PLAN = {
     "adaptive": (("observer", "observer-published", "slotine-li", "slotine-li-raw-position"), 20, 4),
     "force": (("observer", "hogan"), 8, 2),
 }
+#: Rough CPU cost of one trial of each experiment relative to tracking's, to start the longest tunings first.
+EXPENSE = {"tracking": 1.0, "pd-step": 0.6, "adaptive": 2.3, "force": 11.0}
+#: run() takes ``jobs``: the runner hands it the processes it may use.
+PARALLEL = True
 # run(quick=True): the two fast experiments only, with these trials per method and seeds per trial
 QUICK_EXPERIMENTS, QUICK_TRIALS, QUICK_SEEDS = ("tracking", "pd-step"), 3, 1
 
 
-def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
+def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent,
+        jobs: int = 1) -> ExperimentResult:
     """Tune and score every method; ``seeds[0]`` offsets the study's seeds and seeds the sampler.
 
     ``quick`` tunes the methods of ``QUICK_EXPERIMENTS`` alone, with
     ``QUICK_TRIALS`` trials per method on ``QUICK_SEEDS`` seeds instead of
-    the budgets of ``PLAN``.
+    the budgets of ``PLAN``. ``jobs`` > 1 tunes that many methods at once in
+    worker processes (each tuning is seeded, so the result is the same); the
+    quick run stays in this process, where starting workers would cost more
+    than its few trials.
     """
     plan = {experiment: (methods, QUICK_TRIALS, QUICK_SEEDS) for experiment, (methods, _, _) in PLAN.items()
             if experiment in QUICK_EXPERIMENTS} if quick else PLAN
-    total = sum(len(methods) * n_trials for methods, n_trials, _ in plan.values())
-    done = 0
+    work = [(experiment, method, n_trials, [seeds[0] + k for k in range(n_seeds)], seeds[0])
+            for experiment, (methods, n_trials, n_seeds) in plan.items() for method in methods]
+    scored = _tune_all(work, 1 if quick else jobs, progress)
     traces, table, rows = {}, {}, {}
-    for experiment, (methods, n_trials, n_seeds) in plan.items():
-        study_seeds = [seeds[0] + k for k in range(n_seeds)]
-        for method in methods:
-            problem = get_problem(experiment, method)
-
-            def trial_done(study, trial, before=done, label=f"tuning {experiment}/{method}", n=n_trials):
-                progress((before + trial.number + 1) / total, f"{label}, trial {trial.number + 1} of {n}")
-
-            progress(done / total, f"tuning {experiment}/{method}")
-            tuned = tune(problem, n_trials=n_trials, seeds=study_seeds, storage=None,
-                         study_name=f"{experiment}-{method}", sampler_seed=seeds[0], callback=trial_done)
-            done += n_trials
-            progress(done / total, f"scoring {experiment}/{method} with the thesis's and the tuned gains")
-            for label, gains in (("thesis", problem.thesis_gains), ("tuned", tuned.best_gains)):
-                ev = evaluate(problem, gains, study_seeds)
-                name = f"{experiment}/{method}/{label}"
-                traces[name] = ev.trace
-                table[name] = {
-                    "objective": np.full((n_seeds, 1), ev.objective),
-                    "chatter_nm": np.broadcast_to(ev.chatter_nm, (n_seeds, len(ev.chatter_nm))),
-                    "feasible": np.full((n_seeds, 1), float(ev.feasible(problem.chatter_limit))),
-                }
-                rows[name] = (ev, gains)
+    for (experiment, method, _, study_seeds, _), runs in zip(work, scored):
+        for label, (gains, ev) in runs.items():
+            name = f"{experiment}/{method}/{label}"
+            traces[name] = ev.trace
+            n_seeds = len(study_seeds)
+            table[name] = {
+                "objective": np.full((n_seeds, 1), ev.objective),
+                "chatter_nm": np.broadcast_to(ev.chatter_nm, (n_seeds, len(ev.chatter_nm))),
+                "feasible": np.full((n_seeds, 1), float(ev.feasible(get_problem(experiment, method).chatter_limit))),
+            }
+            rows[name] = (ev, gains)
     result = ExperimentResult(NAME, TITLE, [seeds[0]], traces, table)
     result.findings += _findings(table)
     result.findings += [
@@ -90,6 +87,59 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     result.figures = [FigureSpec("objectives.png", "Objective with the thesis's and with tuned gains (hatched: chatter limit broken)",
                                  objectives_figure)]
     return result
+
+
+def tune_and_score(experiment: str, method: str, n_trials: int, study_seeds: list, sampler_seed: int,
+                   progress: ProgressCallback | None = None) -> dict:
+    """Tune one method; ``{"thesis": (gains, Evaluation), "tuned": (gains, Evaluation)}``.
+
+    Both are the study's own runs (the thesis's gains are its enqueued first
+    trial), not simulated again; the thesis's gains are simulated apart only
+    if the first trial did not take them (a gain outside its search range).
+    """
+    problem = get_problem(experiment, method)
+    runs: dict = {}
+
+    def trial_done(study, trial):
+        progress((trial.number + 1) / n_trials, f"tuning {experiment}/{method}, trial {trial.number + 1} of {n_trials}")
+
+    tuned = tune(problem, n_trials=n_trials, seeds=study_seeds, storage=None, study_name=f"{experiment}-{method}",
+                 sampler_seed=sampler_seed, callback=trial_done if progress else None, evaluations=runs)
+    first = runs.get(0)
+    same = first is not None and all(np.allclose(first[0][g], v, rtol=1e-12) for g, v in problem.thesis_gains.items())
+    thesis = first if same else (problem.thesis_gains, evaluate(problem, problem.thesis_gains, study_seeds))
+    return {"thesis": thesis, "tuned": runs[tuned.best_number]}
+
+
+def _tune_all(work: list, jobs: int, progress: ProgressCallback) -> list:
+    """:func:`tune_and_score` of every ``(experiment, method, n_trials, seeds, sampler seed)``, ``jobs`` at a time."""
+    total = sum(n_trials for _, _, n_trials, _, _ in work)
+    if jobs <= 1 or len(work) <= 1:
+        out, done = [], 0
+        for experiment, method, n_trials, study_seeds, sampler_seed in work:
+            def report(fraction, detail, before=done, n=n_trials):
+                progress((before + fraction * n) / total, detail)
+
+            report(0.0, f"tuning {experiment}/{method}")
+            out.append(tune_and_score(experiment, method, n_trials, study_seeds, sampler_seed, report))
+            done += n_trials
+        return out
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    results, done = {}, 0
+    # the largest budgets first, so that the last to finish is a short one
+    order = sorted(range(len(work)), key=lambda k: -work[k][2] * EXPENSE.get(work[k][0], 1.0))
+    with ProcessPoolExecutor(min(jobs, len(work)), mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = {pool.submit(tune_and_score, *work[k]): k for k in order}
+        progress(0.0, f"tuning {len(work)} methods in {min(jobs, len(work))} processes")
+        for future in as_completed(futures):
+            k = futures[future]
+            results[k] = future.result()
+            done += work[k][2]
+            progress(done / total, f"tuned {work[k][0]}/{work[k][1]} ({len(results)} of {len(work)} methods)")
+    return [results[k] for k in range(len(work))]
+
 
 
 def _methods(table) -> dict[str, list[str]]:

@@ -63,6 +63,7 @@ class TuneResult:
     seeds: list
     study_name: str
     history: list = field(default_factory=list)  # (trial number, value, feasible)
+    best_number: int | None = None  # the chosen trial's number in the study
 
     def to_json(self) -> dict:
         return {
@@ -81,6 +82,7 @@ def tune(
     study_name: str,
     sampler_seed: int | None = 0,
     callback: Callable | None = None,
+    evaluations: dict | None = None,
 ) -> TuneResult:
     """Run ``n_trials`` trials of ``problem`` in the study ``study_name`` at ``storage``.
 
@@ -101,6 +103,10 @@ def tune(
         workers should have).
     callback : callable, optional
         Called as ``callback(study, trial)`` after each trial (progress).
+    evaluations : dict, optional
+        Filled with ``trial number -> (gains, Evaluation)`` of the trials this
+        call runs, traces included, so that a caller can use a trial's run
+        (the thesis's gains are trial 0 of a new study) without simulating it again.
 
     Raises
     ------
@@ -127,7 +133,10 @@ def tune(
 
     def objective(trial):
         params = {name: trial.suggest_float(name, lo, hi, log=True) for name, (lo, hi) in bounds.items()}
-        ev = evaluate(problem, problem.gains_from(params), seeds)
+        gains = problem.gains_from(params)
+        ev = evaluate(problem, gains, seeds)
+        if evaluations is not None:
+            evaluations[trial.number] = (gains, ev)
         finite = np.where(np.isfinite(ev.chatter_nm), ev.chatter_nm, 1e9)
         trial.set_user_attr("constraint", (finite - limit).tolist())
         for j, excess in enumerate(finite - limit, start=1):
@@ -144,7 +153,7 @@ def tune(
     history = [(t.number, t.value, all(c <= 0 for c in t.user_attrs["constraint"])) for t in done]
     return TuneResult(
         problem.experiment, problem.method, dict(best.params), problem.gains_from(best.params), float(best.value),
-        list(best.user_attrs["chatter_nm"]), bool(feasible), len(done), seeds, study_name, history,
+        list(best.user_attrs["chatter_nm"]), bool(feasible), len(done), seeds, study_name, history, best.number,
     )
 
 
