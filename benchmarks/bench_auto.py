@@ -32,6 +32,7 @@ selection is judged by, and the chosen parameters beside the truth-tuned ones.
 
     PYTHONPATH=src python3 benchmarks/bench_auto.py                      # PUMA, UR5, Panda; both conditions
     PYTHONPATH=src python3 benchmarks/bench_auto.py --arms ur5 --conditions real-log --trials 10
+    PYTHONPATH=src python3 benchmarks/bench_auto.py --floor                   # the exact-model floor of step 3
 """
 
 from __future__ import annotations
@@ -49,7 +50,8 @@ from rovo.benchmark.protocol import MethodScore, score, tune_and_score
 from rovo.benchmark.simulation import bench_log
 from rovo.benchmark.arms import get_arm
 
-CONDITION_RATES = {"real-log": 250.0, "quantised-16bit": 1000.0}
+#: The rate of each condition (Hz): the 16-bit encoder at 1 kHz, the others at 250 Hz.
+CONDITION_RATES = {"quantised-16bit": 1000.0}
 MODEL_BASED = ("observer", "observer-dob", "ekf", "ekf-disturbance")
 
 
@@ -133,21 +135,33 @@ def main():
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--arms", default="puma560-2dof,ur5,panda")
-    ap.add_argument("--conditions", default="real-log,quantised-16bit")
+    ap.add_argument("--conditions", default="real-log,quantised-16bit",
+                    help="real-log, or conditions of the benchmark (exact, model-error, logging-artefacts, ...)")
     ap.add_argument("--duration", type=float, default=5.0, help="length of each log (s), the benchmark's 5 s")
     ap.add_argument("--trials", type=int, default=20, help="truth-tuning trials per method (the benchmark's 20)")
     ap.add_argument("--auto-trials", type=int, default=15, help="--method auto's trials per method (its default)")
     ap.add_argument("--excitation", type=float, default=30.0,
                     help="length of the identification's excitation log (s): the same robot, no collision")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--floor", action="store_true",
+                    help="only the floor of identify-then-estimate: the model-based methods, truth-tuned, on the same "
+                         "motions and noise with the exact model (the benchmark's logging-artefacts condition)")
     args = ap.parse_args()
     tune_seed, test_seed = 10 * args.seed + 1, 10 * args.seed + 2  # the benchmark's seeds of a study seed
     for arm_name in args.arms.split(","):
         arm = get_arm(arm_name)
         model = arm.model()
         names = getattr(model, "joint_names", None) or [f"q{k}" for k in range(1, arm.n_dof + 1)]
+        if args.floor:
+            exact = get_condition("logging-artefacts")
+            tune, test = (bench_log(arm_name, exact, 250.0, s, duration=args.duration, plant_seed=args.seed)
+                          for s in (tune_seed, test_seed))
+            print(f"\n{arm_name}, {exact.label}, 250 Hz: model-based methods, truth-tuned, median-joint RMS (mrad/s)")
+            for m in MODEL_BASED:
+                print(f"  {m:18s} {mrad(tune_and_score(m, model, tune, test, args.trials, args.seed).median_rms)}")
+            continue
         for key in args.conditions.split(","):
-            cond, rate = condition(key), CONDITION_RATES[key]
+            cond, rate = condition(key), CONDITION_RATES.get(key, 250.0)
             tune, test = (bench_log(arm_name, cond, rate, s, duration=args.duration, plant_seed=args.seed)
                           for s in (tune_seed, test_seed))
             sel, auto, seconds = auto_row(model, tune, test, args.auto_trials, args.seed)
