@@ -65,6 +65,10 @@ def test_a_urdf_model_keeps_its_own_coulomb_parameters_and_gains_offsets():
     np.testing.assert_allclose(model.coulomb, [0.0, 3.0])
     with pytest.raises(ValueError, match="Coulomb parameters of its own"):
         FrictionOffset(arm, coulomb=[1.0, 1.0])
+    # the nominal model's attributes pass through, but not its constructors of changed models
+    assert model.payload_link == arm.payload_link
+    with pytest.raises(AttributeError, match="has no with_payload.*without the Coulomb friction and offsets"):
+        model.with_payload(1.0, (0.0, 0.0, 0.0))
 
 
 def test_identification_recovers_coulomb_friction_and_offsets(puma):

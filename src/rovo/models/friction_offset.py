@@ -303,9 +303,13 @@ class FrictionOffset(ArmModel):
         return self.nominal.jacobian(q)
 
     def __getattr__(self, name):
-        # the nominal model's other attributes (joint names, kinematics, URDF texts, ...)
+        # the nominal model's other attributes (joint names, kinematics, URDF texts, ...), but not its
+        # constructors of changed models (with_payload, ...): they would drop the friction and offsets
         if name.startswith("__") or name == "nominal":
             raise AttributeError(name)
+        if name.startswith("with_"):
+            raise AttributeError(f"{type(self).__name__} has no {name}: the nominal model's would return a model "
+                                 "without the Coulomb friction and offsets")
         return getattr(self.nominal, name)
 
     # -- regressor (Property 5) -----------------------------------------------------
