@@ -33,6 +33,27 @@ def test_a_diverged_estimate_is_clipped_and_marked():
     plt.close(fig)
 
 
+def test_one_legend_above_the_panels_where_the_labels_agree():
+    t = np.arange(0.0, 1.0, 0.01)
+    panels = [("a (deg)", [(t, t, "observer", "b-"), (t, -t, "baseline", "r-")]),
+              ("b (deg)", [(t, 2 * t, "observer", "b-"), (t, -2 * t, "baseline", "r-")])]
+    fig = figures.panel_figure("title", panels)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    assert all(ax.get_legend() is None for ax in fig.axes)
+    (legend,) = fig.legends
+    box = legend.get_window_extent(renderer)
+    assert box.y0 >= max(ax.get_window_extent(renderer).y1 for ax in fig.axes)  # off the data
+    assert box.y1 <= fig._suptitle.get_window_extent(renderer).y0 + 1  # under the title
+    for ax in fig.axes:  # the proposed method on top
+        assert max(ax.get_lines(), key=lambda line: line.get_zorder()).get_label() == "observer"
+    plt.close(fig)
+    panels[1][1][0] = (t, 2 * t, "observer", "k-")  # one label, two styles: a legend per panel
+    fig = figures.panel_figure("title", panels)
+    assert not fig.legends and all(ax.get_legend() is not None for ax in fig.axes)
+    plt.close(fig)
+
+
 def test_long_y_labels_stay_in_their_panels():
     fig = figures.estimate_error({"observer": trace(0.01)}, joint_names=("joint one", "joint two"), title="t")
     fig.canvas.draw()
@@ -55,7 +76,8 @@ def test_urdf_velocity_error_draws_the_observer_on_top():
     fig = spec.draw(result)
     assert len(fig.axes) == 6
     for ax in fig.axes:
-        assert ax.get_lines()[-1].get_label() == "observer"
+        top = max(ax.get_lines(), key=lambda line: line.get_zorder())
+        assert top.get_label() == "observer" and top.get_zorder() > min(line.get_zorder() for line in ax.get_lines())
     plt.close(fig)
 
 
@@ -74,4 +96,6 @@ def test_force_path_has_a_title_and_its_legend_below_the_axes():
     renderer = fig.canvas.get_renderer()
     assert ax.get_title()
     assert ax.get_legend().get_window_extent(renderer).y1 < ax.get_window_extent(renderer).y0
+    paths = {line.get_label(): line.get_zorder() for line in ax.get_lines()}
+    assert paths["observer"] > paths["hogan"]
     plt.close(fig)

@@ -26,25 +26,57 @@ def _wrap(label: str, width: int = 24) -> str:
     return f"{head}:\n{tail}" if sep else textwrap.fill(label, width)
 
 
+#: The label of the proposed method: its curves are drawn above the others'.
+PROPOSED = "observer"
+
+
+def zorder(label: str) -> float:
+    """The drawing order of a curve: the proposed method (:data:`PROPOSED`) on top of the others."""
+    return 2.5 if label == PROPOSED else 2.0
+
+
+def _shared_legend(panels) -> bool:
+    """Whether one legend serves every panel: no label stands for two different styles."""
+    styles: dict[str, str] = {}
+    return all(styles.setdefault(label, style) == style for _, curves in panels for _, _, label, style in curves if label)
+
+
 def panel_figure(title: str, panels: list[tuple[str, list[tuple]]]):
     """A column of panels sharing the time axis.
 
     ``panels`` is a list of ``(ylabel, curves)`` with each curve
     ``(t, y, label, style)``; two or more panels are lettered (a), (b), ... as in the thesis.
+    Where every label keeps one style across the panels, one legend above
+    the panels names them all (off the data; none for a single label, which
+    the title names); otherwise each panel has its own. The proposed
+    method's curves are drawn on top (:func:`zorder`).
     """
     fig, axes = plt.subplots(len(panels), 1, figsize=(7.0, 1.9 * len(panels) + 0.6), sharex=True, squeeze=False)
+    shared = _shared_legend(panels)
+    handles: dict[str, object] = {}
     for k, (ax, (ylabel, curves)) in enumerate(zip(axes[:, 0], panels)):
         for t, y, label, style in curves:
-            ax.plot(t, y, style, label=label, linewidth=1.0)
+            line, = ax.plot(t, y, style, label=label, linewidth=1.0, zorder=zorder(label))
+            if label:
+                handles.setdefault(label, line)
         ax.set_ylabel(_wrap(ylabel))
         if len(panels) > 1:  # letters only where there is more than one panel
             ax.text(0.01, 0.85, f"({chr(97 + k)})", transform=ax.transAxes)
         ax.grid(True, alpha=0.3)
-        if any(c[2] for c in curves):
+        if not shared and any(c[2] for c in curves):
             ax.legend(loc="best", fontsize=8)
     axes[-1, 0].set_xlabel("time (s)")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    if not (shared and len(handles) > 1):  # a legend of one label would only repeat the title
+        fig.suptitle(title, fontsize=10)
+        fig.tight_layout()
+        return fig
+    # the title, then one row of legend per four labels, then the panels (in inches from the top)
+    height, ncol = fig.get_figheight(), min(len(handles), 4)
+    rows = -(-len(handles) // ncol)
+    fig.tight_layout(rect=(0, 0, 1, 1 - (0.36 + 0.2 * rows) / height))  # before the title: it would make room again
+    fig.suptitle(title, fontsize=10, y=1 - 0.08 / height, va="top")
+    fig.legend(list(handles.values()), list(handles), loc="upper center", bbox_to_anchor=(0.5, 1 - 0.3 / height),
+               ncol=ncol, fontsize=8, frameon=False)
     return fig
 
 
@@ -70,7 +102,7 @@ def joint_response(trace: Trace, joint: int, title: str, *, tracking: bool, seed
         ]
     else:
         panels = [
-            ("position (deg)", [(t, q_d, "set point", "k--"), (t, q, "actual", "b-")]),
+            ("position (deg)", [(t, q_d, "set point", "k--"), (t, q, "actual", "k-")]),
             ("velocity (deg/s)", [(t, v, "actual", "k-"), (t, v_hat, "estimate", "r-")]),
             ("torque (N m)", [(t, tau, "", "b-")]),
             ("error v - v_hat (deg/s)", [(t, v - v_hat, "", "r-")]),

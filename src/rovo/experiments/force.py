@@ -41,7 +41,7 @@ from ..observers import FilteredDifference, ReducedOrder
 from ..progress import ProgressCallback, silent
 from ..sim import Trace, simulate
 from ..trajectories import TruncatedEllipse
-from .figures import panel_figure
+from .figures import panel_figure, zorder
 from .methods import simulate_methods
 from .result import ExperimentResult, FigureSpec, ThesisValue, nan_where_diverged
 
@@ -185,17 +185,17 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
 
 
 def _path_figure(result, model, wall):
-    fig, ax = plt.subplots(figsize=(5.5, 6))
+    fig, ax = plt.subplots(figsize=(4.4, 6.2))  # the path is about three times as tall as it is wide
     ref = result.traces["observer"].q_ref
     ax.plot(ref[:, 0], ref[:, 1], "k--", label="virtual")
     for m, s in (("observer", "b-"), ("hogan", "r-")):
         pose = model.forward_kinematics(result.traces[m].q[0])
-        ax.plot(pose[:, 0], pose[:, 1], s, lw=1, label=m)
+        ax.plot(pose[:, 0], pose[:, 1], s, lw=1, label=m, zorder=zorder(m))
     ax.axvline(wall.position, color="gray", lw=2, label="wall")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_aspect("equal")
-    ax.set_title("Tool path against the virtual trajectory and the wall", fontsize=10)
+    ax.set_title("Tool path, virtual trajectory and wall", fontsize=10)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=4, fontsize=8, frameon=False)  # below, off the path
     fig.tight_layout()
     return fig

@@ -173,8 +173,8 @@ def _figures():
         names = tuple(f"joint {j + 1}" for j in range(n))
         specs.append(FigureSpec(
             f"{robot}_velocity_error.png", f"{robot}: actual minus estimated velocity, observer and filtered difference",
-            lambda r, robot=robot, names=names: figures.estimate_error(  # the observer last: drawn on top
-                {"filtered difference": r.traces[f"{robot}/filtered-difference"], "observer": r.traces[f"{robot}/observer"]},
+            lambda r, robot=robot, names=names: figures.estimate_error(  # the observer blue, as elsewhere, and on top
+                {"observer": r.traces[f"{robot}/observer"], "filtered difference": r.traces[f"{robot}/filtered-difference"]},
                 joint_names=names, title=f"{robot}: actual - estimated velocity (MuJoCo plant)")))
         for method in ("observer", "filtered-difference"):
             specs.append(FigureSpec(
