@@ -33,6 +33,26 @@ def test_a_diverged_estimate_is_clipped_and_marked():
     plt.close(fig)
 
 
+def test_a_diverged_estimate_is_marked_where_it_diverged_not_where_it_leaves_the_axis():
+    t = np.arange(0.0, 2.0, 0.01)
+    good = 1.25 * (1 - np.exp(-t))
+    drift = np.where(t < 1.5, -3.0 * t, 1.6e5)  # leaves the axis at once, diverges at 1.5 s
+    fig = figures.parameter_estimate({"observer": trace(a_hat=good), "published": trace(a_hat=drift, diverged=True)},
+                                     0, 1.25, "a9 (kg)")
+    ax = fig.axes[0]
+    lo, hi = ax.get_ylim()
+    assert lo > -1.0 and hi < 2.0
+    (cross,) = [line for line in ax.get_lines() if line.get_marker() == "x"]
+    assert cross.get_xdata()[0] == t[t >= 1.5][0] and cross.get_ydata()[0] == lo  # at the edge, at the time it diverged
+    (edge,) = [line for line in ax.get_lines() if line.get_marker() == "v"]
+    assert edge.get_xdata()[0] < 0.2  # where it left the axis
+    (note,) = ax.texts
+    assert "diverged at t = 1.50 s" in note.get_text() and "kg" in note.get_text()
+    observer = next(line for line in ax.get_lines() if line.get_label() == "observer")
+    assert observer.get_zorder() == max(line.get_zorder() for line in ax.get_lines() if line.get_marker() in ("None", ""))
+    plt.close(fig)
+
+
 def test_one_legend_above_the_panels_where_the_labels_agree():
     t = np.arange(0.0, 1.0, 0.01)
     panels = [("a (deg)", [(t, t, "observer", "b-"), (t, -t, "baseline", "r-")]),

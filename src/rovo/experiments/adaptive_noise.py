@@ -136,7 +136,9 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
                    lambda r: sweep_figure(r, "pos_err_max_deg", "max position error (deg)")),
         FigureSpec("a9_time_sigma0.0818_gamma5.png", "a9(t) for seed 0 at sigma = 0.0818 deg, gamma = 5",
                    lambda r: figures.parameter_estimate(
-                       {law: r.traces[method_name(law, 0.0818, 5.0)] for law in LAWS}, 0, A9_TRUE_KG, "a9 estimate (kg)")),
+                       # the recommended law first: blue, as in the sweep's figures
+                       {law: r.traces[method_name(law, 0.0818, 5.0)] for law in reversed(LAWS)}, 0, A9_TRUE_KG,
+                       "a9 estimate (kg)")),
     ]
     return result
 

@@ -6,6 +6,7 @@ Plotting is kept apart from the numerics: these functions only read a
 
 from __future__ import annotations
 
+import re
 import textwrap
 
 import matplotlib
@@ -166,13 +167,38 @@ def torques(traces: dict[str, Trace], title: str, seed_index: int = 0):
     return panel_figure(title, panels)
 
 
-def parameter_estimate(traces: dict[str, Trace], index: int, true_value: float, ylabel: str, seed_index: int = 0):
+def divergence_index(trace: Trace, seed_index: int, estimate: np.ndarray, lo: float, hi: float) -> int:
+    """The sample at which a diverged run's record stops meaning anything.
+
+    The first sample where its state (position, velocity or estimate) is not
+    finite, or where ``estimate`` is not finite or runs away (further than
+    ten times the span ``hi - lo`` beyond it); the last sample if neither
+    happens (the torque alone went non-finite).
+    """
+    b, span = seed_index, hi - lo
+    bad = ~np.isfinite(estimate) | (estimate < lo - 10 * span) | (estimate > hi + 10 * span)
+    for key in ("q", "v", "v_hat"):
+        bad |= ~np.all(np.isfinite(getattr(trace, key)[b]), axis=-1)
+    return int(np.argmax(bad)) if bad.any() else len(estimate) - 1
+
+
+def _unit(label: str) -> str:
+    """The unit in a label's closing brackets (``"a9 (kg)"`` -> ``" kg"``), else ``""``."""
+    found = re.search(r"\(([^()]*)\)\s*$", label)
+    return f" {found.group(1)}" if found else ""
+
+
+def parameter_estimate(traces: dict[str, Trace], index: int, true_value: float, ylabel: str, seed_index: int = 0,
+                       title: str | None = None):
     """One entry of the parameter estimate against time for each method, with its true value (Fig. 4.6).
 
-    The axis spans the runs that did not diverge (and the true value); a run
-    that diverged is drawn until it leaves the axis, marked there with an
-    ×, and labelled "diverged" in the legend, so that it does not flatten
-    the other curves.
+    The axis spans the runs that did not diverge (and the true value), so
+    that a run that diverged does not flatten the others: such a run is
+    drawn until it diverges (:func:`divergence_index`), clipped where it
+    leaves the axis (a triangle on the edge marks where), and ends in an ×
+    annotated with the time it diverged and its last value. The legend
+    stands beside the axes, off the curves; the proposed method is drawn on
+    top (:func:`zorder`).
     """
     styles = ("b-", "r-", "g-", "m-", "c-")
     first = next(iter(traces.values()))
@@ -182,20 +208,40 @@ def parameter_estimate(traces: dict[str, Trace], index: int, true_value: float, 
     hi = max([true_value, *(np.max(a) for a in kept)])
     pad = 0.1 * (hi - lo) or 0.1 * abs(true_value) or 1.0
     lo, hi = lo - pad, hi + pad
-    fig = panel_figure(ylabel, [(ylabel, [(first.t, np.full_like(first.t, true_value), "true", "k--")])])
-    ax = fig.axes[0]
+    fig, ax = plt.subplots(figsize=(9.0, 3.6), layout="constrained")
+    ax.plot(first.t, np.full_like(first.t, true_value), "k--", label="true", linewidth=1.0)
+    unit = _unit(ylabel)
     for (label, (tr, a)), style in zip(estimates.items(), styles):
         outside = ~np.isfinite(a) | (a < lo) | (a > hi)
         if not (tr.diverged[seed_index] or outside.any()):
-            ax.plot(tr.t, a, style, label=label, linewidth=1.0)
+            ax.plot(tr.t, a, style, label=label, linewidth=1.0, zorder=zorder(label))
             continue
-        leave = int(np.argmax(outside)) if outside.any() else len(a)
-        line, = ax.plot(tr.t[:leave], a[:leave], style, label=f"{label} (diverged)", linewidth=1.0)
-        if leave < len(a):
-            edge = hi if not np.isfinite(a[leave]) or a[leave] > hi else lo
-            ax.plot([tr.t[leave]], [edge], "x", color=line.get_color(), ms=9, mew=2, clip_on=False)
+        end = divergence_index(tr, seed_index, a, lo, hi) if tr.diverged[seed_index] else len(a)
+        shown = a[:end]
+        line, = ax.plot(tr.t[:end], shown, style, linewidth=1.0, zorder=zorder(label),
+                        label=f"{label} (diverged)" if tr.diverged[seed_index] else f"{label} (clipped)")
+        color = line.get_color()
+        off = ~np.isfinite(shown) | (shown < lo) | (shown > hi)
+        if off.any():  # where it leaves the axis
+            k = int(np.argmax(off))
+            below = np.isfinite(shown[k]) and shown[k] < lo
+            ax.plot([tr.t[k]], [lo if below else hi], "v" if below else "^", color=color, ms=7, clip_on=False, zorder=4)
+        if tr.diverged[seed_index]:
+            last = a[end - 1] if end > 0 else np.nan
+            y = float(np.clip(last, lo, hi)) if np.isfinite(last) else hi
+            ax.plot([tr.t[end]], [y], "x", color=color, ms=9, mew=2, clip_on=False, zorder=4)
+            text = f"diverged at t = {tr.t[end]:.2f} s"
+            if np.isfinite(last) and not lo <= last <= hi:
+                text += f" (last {last:.3g}{unit})"
+            right = tr.t[end] > 0.5 * (tr.t[0] + tr.t[-1])
+            ax.annotate(text, (tr.t[end], y), xytext=(-8 if right else 8, 8 if y < 0.5 * (lo + hi) else -8),
+                        textcoords="offset points", ha="right" if right else "left",
+                        va="bottom" if y < 0.5 * (lo + hi) else "top", fontsize=8, color=color,
+                        bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=1))
     ax.set_ylim(lo, hi)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(_wrap(ylabel))
+    ax.grid(True, alpha=0.3)
     ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)  # beside the axes, off the curves
-    fig.set_size_inches(9.0, 3.4)
-    fig.tight_layout()
+    fig.suptitle(title or f"{ylabel.rsplit(' (', 1)[0]} against time", fontsize=10)
     return fig
