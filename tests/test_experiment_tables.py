@@ -24,6 +24,19 @@ def test_sweep_tables_are_compact():
 def test_sweep_figure_has_a_panel_per_gamma():
     fig = adaptive_noise.sweep_figure(fabricated_sweep(), "a9_final_kg", "final a9 (kg)", truth=1.25)
     assert [ax.get_title() for ax in fig.axes] == [f"γ = {g:g}" for g in adaptive_noise.GAMMAS]
+    for ax in fig.axes:  # the diverged points: an x at the top of the axes, not at a value they do not have
+        crosses = [line for line in ax.get_lines() if line.get_marker() == "x"]
+        assert [line.get_xdata()[0] for line in crosses] == [s for s in adaptive_noise.SIGMAS_DEG if s >= 0.0818]
+        assert all(line.get_ydata()[0] == 0.95 and line.get_transform() != ax.transData for line in crosses)
+    plt.close(fig)
+
+
+def test_sweep_figure_marks_a_median_its_axis_crops():
+    result = fabricated_sweep()
+    result.metrics[adaptive_noise.method_name("recommended", 0.04, 5.0)]["a9_final_kg"][:] = -3.0
+    fig = adaptive_noise.sweep_figure(result, "a9_final_kg", "final a9 (kg)", truth=1.25, ylim=(-1.0, 5.0))
+    (edge,) = [line for line in fig.axes[1].get_lines() if line.get_marker() == "v"]
+    assert edge.get_xdata()[0] == 0.04 and edge.get_ydata()[0] == -1.0
     plt.close(fig)
 
 

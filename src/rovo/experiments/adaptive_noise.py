@@ -212,10 +212,13 @@ def sweep_figure(result, metric: str, ylabel: str, truth: float | None = None, y
     """Median and quartiles of ``metric`` (worse joint) against σ, one panel per γ.
 
     Points where the loop diverged on more than half of the seeds are left
-    out and marked with an ×; ``ylim`` crops the axis.
+    out and marked with an × in the law's colour along the top of the axes
+    (not at a value, which they have none of); ``ylim`` crops the axis, and
+    a median it crops is marked with a triangle on the edge it leaves by.
     """
     sigmas = swept_sigmas(result)
     fig, axes = plt.subplots(1, len(GAMMAS), figsize=(11, 3.6), sharey=True)
+    cropped = []
     for ax, g in zip(axes, GAMMAS):
         for law, style in zip(LAWS, ("r", "b")):
             stats = []
@@ -224,10 +227,11 @@ def sweep_figure(result, metric: str, ylabel: str, truth: float | None = None, y
                 ok = np.isfinite(v)
                 stats.append(np.percentile(v[ok], [25, 50, 75]) if ok.mean() >= 0.5 else [np.nan] * 3)
                 if ok.mean() < 0.5:
-                    ax.plot([s], [truth if truth is not None else 0.0], style + "x", ms=10)
+                    ax.plot([s], [0.95], style + "x", ms=10, mew=2, transform=ax.get_xaxis_transform(), clip_on=False)
             lo, med, hi = np.array(stats).T
-            ax.plot(sigmas, med, style + "o-", label=law)
+            ax.plot(sigmas, med, style + "o-", label=law, zorder=2.5 if law == "recommended" else 2.0)
             ax.fill_between(sigmas, lo, hi, color=style, alpha=0.2)
+            cropped.append((ax, style, sigmas, med))
         if truth is not None:
             ax.axhline(truth, color="k", ls="--", lw=0.8)
         if ylim is not None:
@@ -235,7 +239,13 @@ def sweep_figure(result, metric: str, ylabel: str, truth: float | None = None, y
         ax.set_title(f"γ = {g:g}")
         ax.set_xlabel("noise σ (deg)")
         ax.grid(True, alpha=0.3)
+    bottom, top = axes[0].get_ylim()
+    for ax, style, xs, med in cropped:
+        for x, m in zip(xs, med):
+            if np.isfinite(m) and not bottom <= m <= top:
+                ax.plot([x], [bottom if m < bottom else top], style + ("v" if m < bottom else "^"), ms=9, clip_on=False)
     axes[0].set_ylabel(ylabel)
-    axes[0].legend(title="× : diverged on most seeds", fontsize=8)
+    axes[0].legend(title="× diverged on most seeds\n▲▼ off the axis" if ylim is not None else "× diverged on most seeds",
+                   fontsize=8, title_fontsize=8, loc="center left")
     fig.tight_layout()
     return fig
