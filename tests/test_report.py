@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import re
 
 import html5lib
 import pytest
@@ -82,6 +83,26 @@ def test_prose_is_html_not_raw_markup(page):
         assert raw not in text, raw
     servo = next(s for s in page.findall(".//section") if s.get("id") == "servo")
     assert len(servo.findall("./p")) >= 3 and servo.findall(".//code")  # paragraphs and code spans
+
+
+def test_no_undefined_number_is_printed(page):
+    text = " ".join("".join(page.itertext()).split())
+    assert not re.search(r"\b(nan|inf)\b", text, re.IGNORECASE), re.search(r".{40}\b(nan|inf)\b.{40}", text, re.IGNORECASE)
+
+
+def test_a_method_that_diverged_on_every_seed_gets_no_numbers():
+    import numpy as np
+
+    from rovo.experiments import adaptive
+
+    ok = {"a9_final_kg": np.array([[1.2], [1.3]]), "pos_err_max_deg": np.array([[0.3, 0.4], [0.5, 0.6]])}
+    lost = {k: np.full_like(v, np.nan) for k, v in ok.items()}
+    result = ExperimentResult("adaptive", "t", [0, 1], {}, {"observer": ok, "observer-published": lost, "half": ok},
+                              diverged={"observer": 0, "observer-published": 2, "half": 1})
+    found = adaptive.findings(result)
+    assert found[0] == "observer: max position error after 1 s 0.40°, 0.50°; final â9 1.25 kg (true 1.25)."
+    assert found[1] == "observer-published: the loop diverged on every seed (2 of 2)."
+    assert found[2].endswith("; the loop diverged on 1 of 2 seeds.")
 
 
 def test_sweep_is_compact_tables_and_figures(page):

@@ -122,20 +122,35 @@ def method_metrics(trace: Trace) -> dict[str, np.ndarray]:
     return adaptive_metrics(trace, load(MODEL))
 
 
+def findings(result: ExperimentResult) -> list[str]:
+    """Per method: the largest position error after 1 s and the final â9, medians over the seeds that did not diverge.
+
+    A method whose loop diverged on some seeds says on how many; one that
+    diverged on every seed says that alone, having no number to give.
+    """
+    out = []
+    for name, table in result.metrics.items():
+        n_div, n = result.diverged_seeds(name), len(result.seeds)
+        if n_div == n:  # no number to give
+            out.append(f"{name}: the loop diverged on every seed ({n} of {n})." if n > 1
+                       else f"{name}: the loop diverged (seed {result.seeds[0]}).")
+            continue
+        a9 = np.nanmedian(table["a9_final_kg"])
+        err = np.nanmedian(table["pos_err_max_deg"], axis=0)
+        out.append(
+            f"{name}: max position error after 1 s {err[0]:.2f}°, {err[1]:.2f}°; final â9 {a9:.2f} kg (true 1.25)"
+            + (f"; the loop diverged on {n_div} of {n} seeds" if n_div else "")
+            + "."
+        )
+    return out
+
+
 def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent) -> ExperimentResult:
     """Run the four methods over ``seeds`` (``quick`` changes nothing: the study takes seconds)."""
     traces = simulate_methods(GAINS, simulate_method, seeds, progress)
     result = ExperimentResult(NAME, TITLE, list(seeds), traces, {k: method_metrics(tr) for k, tr in traces.items()}, THESIS,
                               summary=SUMMARY)
-    for name, tr in traces.items():
-        n_div = int(tr.diverged.sum())
-        a9 = np.nanmedian(result.metrics[name]["a9_final_kg"]) if n_div < len(seeds) else np.nan
-        err = np.nanmedian(result.metrics[name]["pos_err_max_deg"], axis=0) if n_div < len(seeds) else [np.nan] * 2
-        result.findings.append(
-            f"{name}: max position error after 1 s {err[0]:.2f}°, {err[1]:.2f}°; final â9 {a9:.2f} kg (true 1.25)"
-            + (f"; the loop diverged on {n_div} of {len(seeds)} seeds" if n_div else "")
-            + "."
-        )
+    result.findings += findings(result)
     result.notes = __doc__.split("\n\n", 1)[1]
     result.figures = figures.numbered_joint_responses(
         4, 1, [("observer", "Adaptive observer-controller"), ("slotine-li", "Slotine-Li")], tracking=True) + [
