@@ -79,7 +79,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     result = ExperimentResult(NAME, TITLE, [seeds[0]], traces, table)
     result.findings += _findings(table)
     result.findings += [
-        f"{name}: " + "; ".join(f"{g} = " + ", ".join(f"{v:.3g}" for v in vals) for g, vals in gains.items())
+        f"{name}: " + "; ".join(f"{g} = " + ", ".join(_gain_text(v) for v in vals) for g, vals in gains.items())
         for name, (ev, gains) in rows.items() if name.endswith("/tuned")
     ]
     if quick:
@@ -90,6 +90,11 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     result.figures = [FigureSpec("objectives.png", "Objective with the thesis's and with tuned gains (hatched: chatter limit broken)",
                                  objectives_figure)]
     return result
+
+
+def _gain_text(value: float) -> str:
+    """A gain to three significant digits without an exponent where it has four digits or fewer (1000, not 1e+03)."""
+    return f"{value:.0f}" if 100 <= abs(value) < 10_000 else f"{value:.3g}"
 
 
 def _methods(table) -> dict[str, list[str]]:
