@@ -6,7 +6,6 @@ import numpy as np
 
 from rovo.experiments import adaptive_noise, fair_comparison
 from rovo.experiments.result import ExperimentResult
-from rovo.tuning.study import DIVERGED_OBJECTIVE
 
 N_SEEDS = 4
 
@@ -40,7 +39,8 @@ def fabricated_comparison() -> dict:
                 diverged = method == "observer-published"
                 feasible = gains == "tuned" and k == 0
                 table[f"{experiment}/{method}/{gains}"] = {
-                    "objective": np.full((n_seeds, 1), DIVERGED_OBJECTIVE if diverged else 0.1 * (k + 1)),
+                    "objective": np.full((n_seeds, 1), np.nan if diverged else 0.1 * (k + 1)),
+                    "diverged": np.full((n_seeds, 1), float(diverged)),
                     "chatter_nm": np.full((n_seeds, n_joints), np.inf if diverged else 1.0 if feasible else 9.0),
                     "feasible": np.full((n_seeds, 1), float(feasible)),
                 }

@@ -49,6 +49,20 @@ def test_gains_table_marks_broken_limits_and_divergence():
     assert rows[("tracking", "observer")][2] == "mean |q − q_d| (deg)" and rows[("pd-step", "observer-pd")][2] == "2 % settling (s)"
 
 
+def test_a_diverged_run_has_no_objective_in_the_findings_or_the_tables():
+    from rovo.experiments.tables import all_metrics_table
+
+    table = fabricated_comparison()
+    table["adaptive/observer/thesis"]["objective"][:] = float("nan")  # the observer compared in the findings
+    (adaptive,) = [f for f in fair_comparison._findings(table) if f.startswith("adaptive")]
+    assert adaptive.startswith("adaptive: thesis gains: observer diverged vs slotine-li 0.3 (chatter limit broken)")
+    result = ExperimentResult("fair-comparison", "t", [0], {}, table)
+    rows = {row[0]: row for row in all_metrics_table(result).rows}
+    header = all_metrics_table(result).header
+    diverged = rows["adaptive/observer-published/thesis"]
+    assert diverged[header.index("objective")] == "—" and diverged[header.index("diverged")] == "1"
+
+
 def test_objectives_figure_draws_no_bar_for_a_diverged_run():
     fig = fair_comparison.objectives_figure(ExperimentResult("fair-comparison", "t", [0], {}, fabricated_comparison()))
     panels = [ax for ax in fig.axes if ax.get_visible()]
@@ -56,6 +70,7 @@ def test_objectives_figure_draws_no_bar_for_a_diverged_run():
     adaptive = panels[2]
     assert max(bar.get_height() for bar in adaptive.patches) < 1.0
     assert sum(t.get_text() == "diverged" for t in adaptive.texts) == 2
+    assert sum(line.get_marker() == "x" for line in adaptive.get_lines()) == 2  # where the bars would stand
     assert all(ax.get_ylabel() for ax in panels)
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert legend == ["thesis's gains", "tuned gains", "chatter limit broken"]

@@ -18,7 +18,7 @@ def test_fair_comparison_plan(quick, monkeypatch):
         return type("T", (), {"best_gains": problem.thesis_gains})()
 
     def fake_evaluate(problem, gains, seeds):
-        return type("E", (), {"trace": None, "objective": 0.5, "chatter_nm": np.zeros(len(problem.tau_max)),
+        return type("E", (), {"trace": None, "objective": 0.5, "diverged": 0, "chatter_nm": np.zeros(len(problem.tau_max)),
                               "feasible": lambda self, limit: True})()
 
     monkeypatch.setattr(fair_comparison, "tune", fake_tune)

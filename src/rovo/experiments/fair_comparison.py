@@ -7,7 +7,8 @@ chatter limit 0.04 τ_max on every joint and seed as a constraint, the
 thesis's gains as the first trial), and both gain sets are scored on the same
 seeds the study used. ``objective`` is the tuning objective (mean position
 error for tracking and adaptive, settling time for pd-step, mean force error
-for force); ``feasible`` is 1 where the chatter limit holds on every seed.
+for force), undefined where the loop diverged on some seed (``diverged`` is
+then 1); ``feasible`` is 1 where the chatter limit holds on every seed.
 The budgets are small (tens of trials) so that the study runs in minutes:
 tuned values are upper bounds on what each method can reach.
 """
@@ -21,7 +22,6 @@ import numpy as np
 
 from ..progress import ProgressCallback, silent
 from ..tuning import evaluate, tune
-from ..tuning.study import DIVERGED_OBJECTIVE
 from .result import ExperimentResult, FigureSpec
 from .tables import Table, cell
 from .tables import label as metric_label
@@ -70,8 +70,9 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
                 ev = evaluate(problem, gains, study_seeds)
                 name = f"{experiment}/{method}/{label}"
                 traces[name] = ev.trace
-                table[name] = {
-                    "objective": np.full((n_seeds, 1), ev.objective),
+                table[name] = {  # a diverged run has no objective (not the tuner's 1e6 placeholder)
+                    "objective": np.full((n_seeds, 1), np.nan if ev.diverged else ev.objective),
+                    "diverged": np.full((n_seeds, 1), float(ev.diverged)),
                     "chatter_nm": np.broadcast_to(ev.chatter_nm, (n_seeds, len(ev.chatter_nm))),
                     "feasible": np.full((n_seeds, 1), float(ev.feasible(problem.chatter_limit))),
                 }
@@ -112,6 +113,10 @@ def _value(table, experiment, method, label):
     return float(row["objective"][0, 0]), bool(row["feasible"][0, 0])
 
 
+def _finding_text(value: float, feasible: bool) -> str:
+    return "diverged" if _diverged(value) else f"{value:.4g}" + ("" if feasible else " (chatter limit broken)")
+
+
 def _findings(table) -> list[str]:
     out = []
     for experiment, methods in _methods(table).items():
@@ -119,8 +124,7 @@ def _findings(table) -> list[str]:
         parts = []
         for label in ("thesis", "tuned"):
             (vo, fo), (vb, fb) = _value(table, experiment, observer, label), _value(table, experiment, baseline, label)
-            flag = lambda f: "" if f else " (chatter limit broken)"  # noqa: E731
-            parts.append(f"{label} gains: {observer} {vo:.4g}{flag(fo)} vs {baseline} {vb:.4g}{flag(fb)}")
+            parts.append(f"{label} gains: {observer} {_finding_text(vo, fo)} vs {baseline} {_finding_text(vb, fb)}")
         (vo, fo), (vb, fb) = _value(table, experiment, observer, "tuned"), _value(table, experiment, baseline, "tuned")
         if fo and fb:
             verdict = (f"the observer's advantage holds when both are tuned ({vb / vo:.1f}x)" if vo < vb
@@ -132,7 +136,8 @@ def _findings(table) -> list[str]:
 
 
 def _diverged(value: float) -> bool:
-    return value >= DIVERGED_OBJECTIVE
+    """Whether an objective of the table is that of a run that diverged (undefined)."""
+    return not np.isfinite(value)
 
 
 def _objective_text(value: float, feasible: bool) -> str:
@@ -156,7 +161,11 @@ def gains_table(table) -> Table:
 
 
 def objectives_figure(result):
-    """One panel per experiment: a bar per method and gain set (hatched where the chatter limit is broken)."""
+    """One panel per experiment: a bar per method and gain set (hatched where the chatter limit is broken).
+
+    A gain set whose loop diverged has no objective and gets no bar: an x
+    on the axis where its bar would stand, and the word "diverged".
+    """
     from matplotlib.patches import Patch
     from matplotlib.ticker import LogFormatterSciNotation, NullFormatter
 
@@ -172,9 +181,11 @@ def objectives_figure(result):
         for k, gains in enumerate(colors):
             for xi, method in zip(x + (k - 0.5) * 0.38, methods):
                 value, ok = _value(result.metrics, experiment, method, gains)
-                if _diverged(value):
-                    ax.text(xi, 0.02, "diverged", rotation=90, ha="center", va="bottom", fontsize=8,
-                            color=colors[gains], transform=ax.get_xaxis_transform())
+                if _diverged(value):  # no bar: an x on the axis in the gain set's colour, and the word
+                    ax.plot([xi], [0.0], "x", color=colors[gains], ms=10, mew=2.5, transform=ax.get_xaxis_transform(),
+                            clip_on=False, zorder=4)
+                    ax.text(xi, 0.05, "diverged", rotation=90, ha="center", va="bottom", fontsize=9,
+                            color="0.15", transform=ax.get_xaxis_transform())
                     continue
                 ax.bar(xi, value, 0.38, color=colors[gains], hatch=None if ok else "//", edgecolor="white" if ok else "black")
                 drawn.append(value)
