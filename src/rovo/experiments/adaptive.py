@@ -156,7 +156,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
         4, 1, [("observer", "Adaptive observer-controller"), ("slotine-li", "Slotine-Li")], tracking=True) + [
         FigureSpec("fig4_5_torques.png", "Fig. 4.5: applied torques",
                    lambda r: figures.torques({k: r.traces[k] for k in ("observer", "slotine-li")}, "Applied torques")),
-        FigureSpec("fig4_6_payload_estimate.png", "Fig. 4.6: payload estimate â9(t) (dashed: true 1.25 kg)",
+        FigureSpec("fig4_6_payload_estimate.png", "Fig. 4.6: payload estimate â9(t) (dashed: true 1.25 kg; ×: where a run diverged)",
                    lambda r: figures.parameter_estimate(r.traces, 0, A9_TRUE_KG, "Payload estimate a9 (kg)")),
     ]
     return result

@@ -88,7 +88,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
                                f"{QUICK_SEEDS} seed(s), not the budgets of the full study.")
     result.notes = __doc__.split("\n\n", 1)[1]
     result.tables = [gains_table(table)]
-    result.figures = [FigureSpec("objectives.png", "Objective with the thesis's and with tuned gains (hatched: chatter limit broken)",
+    result.figures = [FigureSpec("objectives.png", "Objective with the thesis's and with tuned gains (hatched: chatter limit broken; ×: the loop diverged)",
                                  objectives_figure)]
     return result
 
