@@ -49,7 +49,9 @@ def test_a_diverged_estimate_is_marked_where_it_diverged_not_where_it_leaves_the
     (note,) = ax.texts
     assert "diverged at t = 1.50 s" in note.get_text() and "kg" in note.get_text()
     observer = next(line for line in ax.get_lines() if line.get_label() == "observer")
-    assert observer.get_zorder() == max(line.get_zorder() for line in ax.get_lines() if line.get_marker() in ("None", ""))
+    curves = [line for line in ax.get_lines() if line.get_marker() in ("None", "")]
+    true = next(line for line in curves if line.get_label() == "true")
+    assert true.get_zorder() > observer.get_zorder() == max(line.get_zorder() for line in curves if line is not true)
     plt.close(fig)
 
 

@@ -29,11 +29,14 @@ def _wrap(label: str, width: int = 24) -> str:
 
 #: The label of the proposed method: its curves are drawn above the others'.
 PROPOSED = "observer"
+#: Labels of the references (thin dashed lines), drawn above every method so that noise does not hide them.
+REFERENCES = frozenset({"desired", "set point", "true", "virtual"})
 
 
 def zorder(label: str) -> float:
-    """The drawing order of a curve: the proposed method (:data:`PROPOSED`) on top of the others."""
-    return 2.5 if label == PROPOSED else 2.0
+    """The drawing order of a curve: a reference (:data:`REFERENCES`) on top, then the proposed method
+    (:data:`PROPOSED`), then the others."""
+    return 2.7 if label in REFERENCES else 2.5 if label == PROPOSED else 2.0
 
 
 def _shared_legend(panels) -> bool:
@@ -209,7 +212,7 @@ def parameter_estimate(traces: dict[str, Trace], index: int, true_value: float, 
     pad = 0.1 * (hi - lo) or 0.1 * abs(true_value) or 1.0
     lo, hi = lo - pad, hi + pad
     fig, ax = plt.subplots(figsize=(9.0, 3.6), layout="constrained")
-    ax.plot(first.t, np.full_like(first.t, true_value), "k--", label="true", linewidth=1.0)
+    ax.plot(first.t, np.full_like(first.t, true_value), "k--", label="true", linewidth=1.0, zorder=zorder("true"))
     unit = _unit(ylabel)
     for (label, (tr, a)), style in zip(estimates.items(), styles):
         outside = ~np.isfinite(a) | (a < lo) | (a > hi)

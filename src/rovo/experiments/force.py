@@ -187,7 +187,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
 def _path_figure(result, model, wall):
     fig, ax = plt.subplots(figsize=(4.4, 6.2))  # the path is about three times as tall as it is wide
     ref = result.traces["observer"].q_ref
-    ax.plot(ref[:, 0], ref[:, 1], "k--", label="virtual")
+    ax.plot(ref[:, 0], ref[:, 1], "k--", label="virtual", zorder=zorder("virtual"))
     for m, s in (("observer", "b-"), ("hogan", "r-")):
         pose = model.forward_kinematics(result.traces[m].q[0])
         ax.plot(pose[:, 0], pose[:, 1], s, lw=1, label=m, zorder=zorder(m))
