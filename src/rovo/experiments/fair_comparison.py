@@ -72,7 +72,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
                 traces[name] = ev.trace
                 table[name] = {  # a diverged run has no objective (not the tuner's 1e6 placeholder)
                     "objective": np.full((n_seeds, 1), np.nan if ev.diverged else ev.objective),
-                    "diverged": np.full((n_seeds, 1), float(ev.diverged)),
+                    "diverged": np.full((n_seeds, 1), float(ev.diverged > 0)),  # on some seed, as the objective
                     "chatter_nm": np.broadcast_to(ev.chatter_nm, (n_seeds, len(ev.chatter_nm))),
                     "feasible": np.full((n_seeds, 1), float(ev.feasible(problem.chatter_limit))),
                 }
