@@ -14,7 +14,7 @@ def test_fair_comparison_plan(quick, monkeypatch):
     calls = []
 
     def fake_evaluation(problem):
-        return type("E", (), {"trace": None, "objective": 0.5, "chatter_nm": np.zeros(len(problem.tau_max)),
+        return type("E", (), {"trace": None, "objective": 0.5, "diverged": 0, "chatter_nm": np.zeros(len(problem.tau_max)),
                               "feasible": lambda self, limit: True})()
 
     def fake_tune(problem, *, n_trials, seeds, evaluations, **kwargs):
