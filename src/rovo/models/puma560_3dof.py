@@ -18,7 +18,7 @@ fifth and sixth with the force sensor and tool. With :math:`c_2 = \cos q_2`,
 inertias of joints 2 and 3 belong there). The Coriolis matrix is the
 Christoffel form derived from :math:`H`,
 :math:`C_{kj} = \sum_i \tfrac12(\partial_i H_{kj} + \partial_j H_{ki} - \partial_k H_{ij})\dot q_i`,
-computed from the analytic :math:`\partial H/\partial q`. Checked
+here in closed form (below). Checked
 symbolically against the printed entries (``tests/test_force.py``), all agree
 except :math:`C_{11}`, which is printed with two misprints:
 :math:`-m_2a_1r_{x2}\dot q_1s_2` for :math:`-m_2a_1r_{x2}\dot q_2s_2`, and
@@ -35,16 +35,200 @@ Gravity acts along :math:`-y` with :math:`q_1` measured from the horizontal
 Kinematics: the tool pose :math:`x = [a_1c_1 + a_2c_{12} + a_3c_{123},\
 a_1s_1 + a_2s_{12} + a_3s_{123},\ q_1 + q_2 + q_3]` (m, m, rad), its
 Jacobian :math:`J` as printed, and :math:`\dot J(q, \dot q)` in closed form.
+
+**Closed forms.** :math:`H = H_0 + p_ac_2M_a + p_bc_{23}M_b + p_cc_3M_c`
+with :math:`p_a = m_3a_1a_2 + m_2a_1r_{x2}`, :math:`p_b = m_3a_1r_{x3}`,
+:math:`p_c = m_3a_2r_{x3}` and the symmetric patterns
+
+.. math::
+
+    M_a = \begin{bmatrix} 2 & 1 & 0\\ 1 & 0 & 0\\ 0 & 0 & 0\end{bmatrix},\quad
+    M_b = \begin{bmatrix} 2 & 1 & 1\\ 1 & 0 & 0\\ 1 & 0 & 0\end{bmatrix},\quad
+    M_c = \begin{bmatrix} 2 & 2 & 1\\ 2 & 2 & 1\\ 1 & 1 & 0\end{bmatrix}.
+
+With :math:`A = p_as_2`, :math:`B = p_bs_{23}`, :math:`\Gamma = p_cs_3`,
+:math:`u = \dot q_1 + \dot q_2`, :math:`\sigma = u + \dot q_3`, the
+Christoffel form is
+
+.. math::
+
+    C = \begin{bmatrix}
+        -A\dot q_2 - B(\dot q_2 + \dot q_3) - \Gamma\dot q_3 & -Au - B\sigma - \Gamma\dot q_3 & -(B + \Gamma)\sigma \\
+        (A + B)\dot q_1 - \Gamma\dot q_3 & -\Gamma\dot q_3 & -\Gamma\sigma \\
+        B\dot q_1 + \Gamma u & \Gamma u & 0 \end{bmatrix},
+
+    C\dot q = \begin{bmatrix}
+        -A\dot q_2(\dot q_1 + u) - B(\dot q_2 + \dot q_3)(\dot q_1 + \sigma) - \Gamma\dot q_3(u + \sigma) \\
+        (A + B)\dot q_1^2 - \Gamma\dot q_3(u + \sigma) \\
+        B\dot q_1^2 + \Gamma u^2 \end{bmatrix}.
+
+The closed forms are written once, component by component, over an
+injected ``cos``/``sin`` (:mod:`rovo.models.componentwise`): numpy on large
+batches, :mod:`math` sample by sample on small ones.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._checks import choice, finite_array
 from .base import ArmModel
+from .componentwise import evaluate
+
+
+def _pattern_sum(h, a, b, c):
+    """Upper triangle ``(11, 12, 13, 22, 23, 33)`` of :math:`h + aM_a + bM_b + cM_c` (module docstring)."""
+    h11, h12, h13, h22, h23, h33 = h
+    return h11 + 2.0 * (a + b + c), h12 + a + b + 2.0 * c, h13 + b + c, h22 + 2.0 * c, h23 + c, h33
+
+
+def _symmetric_entries(h):
+    """The nine entries, row by row, of the symmetric matrix with upper triangle ``h``."""
+    h11, h12, h13, h22, h23, h33 = h
+    return h11, h12, h13, h12, h22, h23, h13, h23, h33
+
+
+def _joint_trig(q, f):
+    """``f`` (cos or sin) of the angles :math:`H` depends on, :math:`q_2, q_2 + q_3, q_3`."""
+    return f(q[1]), f(q[1] + q[2]), f(q[2])
+
+
+def _inertia(k, q, cos, e=(0.0, 0.0, 0.0)):
+    r"""Upper triangle of :math:`H(q) + \mathrm{diag}\,e`."""
+    c2, c23, c3 = _joint_trig(q, cos)
+    h11, h12, h13, h22, h23, h33 = k.h0
+    return _pattern_sum((h11 + e[0], h12, h13, h22 + e[1], h23, h33 + e[2]), k.pa * c2, k.pb * c23, k.pc * c3)
+
+
+def _inertia_matrix(k, q, *, cos, sin):
+    """The entries of :math:`H(q)`, row by row."""
+    return _symmetric_entries(_inertia(k, q, cos))
+
+
+def _inertia_derivative(k, q, *, cos, sin):
+    r"""The entries of :math:`\partial H/\partial q_i`, :math:`i = 1, 2, 3` in turn, row by row (:math:`H` does not depend on :math:`q_1`)."""
+    s2, s23, s3 = _joint_trig(q, sin)
+    zero = (0.0,) * 6
+    return (*_symmetric_entries(zero), *_symmetric_entries(_pattern_sum(zero, -k.pa * s2, -k.pb * s23, 0.0)),
+            *_symmetric_entries(_pattern_sum(zero, 0.0, -k.pb * s23, -k.pc * s3)))
+
+
+def _gravity(k, q, *, cos, sin):
+    """:math:`g(q)` of the module docstring."""
+    q12 = q[0] + q[1]
+    g3 = k.g123 * cos(q12 + q[2])
+    g2 = k.g12 * cos(q12) + g3
+    return k.g1c * cos(q[0]) + k.g1s * sin(q[0]) + g2, g2, g3
+
+
+def _coriolis_terms(k, q, v, sin):
+    r""":math:`A = p_as_2`, :math:`B = p_bs_{23}`, :math:`\Gamma = p_cs_3`, :math:`u`, :math:`\sigma` of the module docstring."""
+    s2, s23, s3 = _joint_trig(q, sin)
+    u = v[0] + v[1]
+    return k.pa * s2, k.pb * s23, k.pc * s3, u, u + v[2]
+
+
+def _coriolis_matrix(k, q, v, *, cos, sin):
+    """The entries of :math:`C(q, v)` (module docstring), row by row."""
+    A, B, G, u, sigma = _coriolis_terms(k, q, v, sin)
+    v1, v2, v3 = v
+    Gv3, Gsigma, Gu = G * v3, G * sigma, G * u
+    return (-(A * v2 + B * (v2 + v3) + Gv3), -(A * u + B * sigma + Gv3), -(B * sigma + Gsigma),
+            (A + B) * v1 - Gv3, -Gv3, -Gsigma,
+            B * v1 + Gu, Gu, 0.0)
+
+
+def _bias(k, q, v, *, cos, sin):
+    r""":math:`C(q, v)v + Fv + g(q)` (2.8), :math:`C(q, v)v` in the closed form of the module docstring."""
+    A, B, G, u, sigma = _coriolis_terms(k, q, v, sin)
+    v1, v2, v3 = v
+    g1, g2, g3 = _gravity(k, q, cos=cos, sin=sin)
+    x = G * v3 * (u + sigma)
+    v1v1 = v1 * v1
+    return (g1 + k.f1 * v1 - (A * v2 * (v1 + u) + B * (v2 + v3) * (v1 + sigma) + x),
+            g2 + k.f2 * v2 + (A + B) * v1v1 - x,
+            g3 + k.f3 * v3 + B * v1v1 + G * u * u)
+
+
+def _solve_symmetric3(h, r):
+    r""":math:`H^{-1}r` by the adjugate, :math:`H^{-1} = \mathrm{adj}(H)/\det H`, from the upper triangle ``h`` of :math:`H`."""
+    h11, h12, h13, h22, h23, h33 = h
+    r1, r2, r3 = r
+    a11, a12, a13 = h22 * h33 - h23 * h23, h13 * h23 - h12 * h33, h12 * h23 - h13 * h22
+    a22, a23, a33 = h11 * h33 - h13 * h13, h12 * h13 - h11 * h23, h11 * h22 - h12 * h12
+    det = h11 * a11 + h12 * a12 + h13 * a13
+    return (a11 * r1 + a12 * r2 + a13 * r3) / det, (a12 * r1 + a22 * r2 + a23 * r3) / det, (a13 * r1 + a23 * r2 + a33 * r3) / det
+
+
+def _accel(k, q, v, tau, e=(0.0, 0.0, 0.0), *, cos, sin):
+    r""":math:`(H(q) + \mathrm{diag}\,e)^{-1}[\tau - C(q, v)v - Fv - g(q)]`: the forward dynamics (3.1) at ``e = 0``."""
+    b = _bias(k, q, v, cos=cos, sin=sin)
+    return _solve_symmetric3(_inertia(k, q, cos, e), (tau[0] - b[0], tau[1] - b[1], tau[2] - b[2]))
+
+
+def _link_trig(q, cos, sin):
+    """Cosines and sines of the absolute link angles :math:`q_1, q_1 + q_2, q_1 + q_2 + q_3`, and the last angle."""
+    t12 = q[0] + q[1]
+    t123 = t12 + q[2]
+    return (cos(q[0]), cos(t12), cos(t123)), (sin(q[0]), sin(t12), sin(t123)), t123
+
+
+def _tip_sums(a, w):
+    r""":math:`(\sum_{l \ge j} a_lw_l)_{j = 1, 2, 3}`: the chain rule through the absolute link angles."""
+    r3 = a[2] * w[2]
+    r2 = a[1] * w[1] + r3
+    return a[0] * w[0] + r2, r2, r3
+
+
+def _pose(k, q, *, cos, sin):
+    """Tool pose :math:`(x, y, \\phi)` (module docstring)."""
+    a = k.a
+    c, s, t123 = _link_trig(q, cos, sin)
+    return a[0] * c[0] + a[1] * c[1] + a[2] * c[2], a[0] * s[0] + a[1] * s[1] + a[2] * s[2], t123
+
+
+def _jacobian(k, q, *, cos, sin):
+    r""":math:`J`, row by row: :math:`J_{xj} = -\sum_{l \ge j} a_ls_l`, :math:`J_{yj} = \sum_{l \ge j} a_lc_l`, :math:`J_{\phi j} = 1`."""
+    c, s, _ = _link_trig(q, cos, sin)
+    x1, x2, x3 = _tip_sums(k.a, s)
+    return (-x1, -x2, -x3, *_tip_sums(k.a, c), 1.0, 1.0, 1.0)
+
+
+def _jacobian_dot(k, q, v, *, cos, sin):
+    r""":math:`\dot J`: :func:`_jacobian` with :math:`s_l \to c_l\omega_l`, :math:`c_l \to -s_l\omega_l` (:math:`\omega_l` the link angle rates)."""
+    c, s, _ = _link_trig(q, cos, sin)
+    w12 = v[0] + v[1]
+    w = (v[0], w12, w12 + v[2])
+    x1, x2, x3 = _tip_sums(k.a, (c[0] * w[0], c[1] * w[1], c[2] * w[2]))
+    y1, y2, y3 = _tip_sums(k.a, (s[0] * w[0], s[1] * w[1], s[2] * w[2]))
+    return (-x1, -x2, -x3, -y1, -y2, -y3, 0.0, 0.0, 0.0)
+
+
+class _Constants:
+    """The lumped constants of the closed forms (module docstring), as plain floats for the per-sample path."""
+
+    def __init__(self, p: "Puma560ThreeDofParams"):
+        self.pa = p.m3 * p.a1 * p.a2 + p.m2 * p.a1 * p.r_x2  # coefficient of c2 M_a
+        self.pb = p.m3 * p.a1 * p.r_x3  # of c23 M_b
+        self.pc = p.m3 * p.a2 * p.r_x3  # of c3 M_c
+        h13 = p.I_z3 + p.m3 * p.r_x3**2
+        self.h0 = (  # upper triangle of H_0
+            p.I_m1 + p.I_z1 + p.I_z2 + p.I_z3 + p.m1 * (p.r_x1**2 + p.r_y1**2) + p.m2 * (p.a1**2 + p.r_x2**2)
+            + p.m3 * (p.a1**2 + p.a2**2 + p.r_x3**2),
+            p.I_z2 + p.I_z3 + p.m2 * p.r_x2**2 + p.m3 * (p.a2**2 + p.r_x3**2), h13,
+            p.I_m2 + p.I_z2 + p.I_z3 + p.m2 * p.r_x2**2 + p.m3 * (p.a2**2 + p.r_x3**2), h13,
+            p.I_m3 + h13,
+        )
+        self.f1, self.f2, self.f3 = p.f1, p.f2, p.f3
+        self.a = (p.a1, p.a2, p.a3)  # link lengths (kinematics)
+        mg1, mg2, mg3 = (m * p.gravity for m in (p.m1, p.m2, p.m3))
+        self.g1c = mg1 * p.r_x1 + (mg2 + mg3) * p.a1  # of c1 in g1
+        self.g1s = -mg1 * p.r_y1  # of s1 in g1
+        self.g12 = mg2 * p.r_x2 + mg3 * p.a2  # of c12 in g1 and g2
+        self.g123 = mg3 * p.r_x3  # of c123 in g1, g2 and g3
 
 
 @dataclass(frozen=True)
@@ -81,24 +265,9 @@ class Puma560ThreeDof(ArmModel):
     n_dof = 3
 
     def __init__(self, params: Puma560ThreeDofParams = Puma560ThreeDofParams()):
-        p = self.params = params
-        self._pa = p.m3 * p.a1 * p.a2 + p.m2 * p.a1 * p.r_x2  # coefficient of c2
-        self._pb = p.m3 * p.a1 * p.r_x3  # of c23
-        self._pc = p.m3 * p.a2 * p.r_x3  # of c3
-        h13 = p.I_z3 + p.m3 * p.r_x3**2
-        self._h0 = np.array([
-            [p.I_m1 + p.I_z1 + p.I_z2 + p.I_z3 + p.m1 * (p.r_x1**2 + p.r_y1**2) + p.m2 * (p.a1**2 + p.r_x2**2)
-             + p.m3 * (p.a1**2 + p.a2**2 + p.r_x3**2),
-             p.I_z2 + p.I_z3 + p.m2 * p.r_x2**2 + p.m3 * (p.a2**2 + p.r_x3**2), h13],
-            [0.0, p.I_m2 + p.I_z2 + p.I_z3 + p.m2 * p.r_x2**2 + p.m3 * (p.a2**2 + p.r_x3**2), h13],
-            [0.0, 0.0, p.I_m3 + h13],
-        ])
-        self._h0 = np.triu(self._h0) + np.triu(self._h0, 1).T
-        # H = H0 + pa*c2*Ma + pb*c23*Mb + pc*c3*Mc with symmetric patterns:
-        self._Ma = np.array([[2.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
-        self._Mb = np.array([[2.0, 1.0, 1.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
-        self._Mc = np.array([[2.0, 2.0, 1.0], [2.0, 2.0, 1.0], [1.0, 1.0, 0.0]])
-        self._F = np.diag([p.f1, p.f2, p.f3])
+        self.params = params
+        self._k = _Constants(params)
+        self._F = np.diag([params.f1, params.f2, params.f3])
 
     # -- dynamics --------------------------------------------------------------------
     @property
@@ -109,62 +278,46 @@ class Puma560ThreeDof(ArmModel):
     def tau_max(self) -> np.ndarray:
         return np.asarray(self.params.tau_max, dtype=float)
 
-    def _trig(self, q):
-        q = np.asarray(q, dtype=float)
-        return np.cos(q[..., 1]), np.cos(q[..., 1] + q[..., 2]), np.cos(q[..., 2]), q
-
     def H(self, q):
-        c2, c23, c3, _ = self._trig(q)
-        e = lambda x: x[..., None, None]  # noqa: E731 - broadcast a scalar field over the matrix
-        return self._h0 + e(self._pa * c2) * self._Ma + e(self._pb * c23) * self._Mb + e(self._pc * c3) * self._Mc
+        r""":math:`H(q) = H_0 + p_ac_2M_a + p_bc_{23}M_b + p_cc_3M_c` (module docstring), shape ``(..., 3, 3)``."""
+        return evaluate(_inertia_matrix, self._k, (3, 3), q)
 
     def dH(self, q) -> np.ndarray:
         """:math:`\\partial H / \\partial q_i`, shape ``(..., n, n, n)`` with ``i`` first."""
-        q = np.asarray(q, dtype=float)
-        s2, s23, s3 = np.sin(q[..., 1]), np.sin(q[..., 1] + q[..., 2]), np.sin(q[..., 2])
-        e = lambda x: x[..., None, None]  # noqa: E731
-        d1 = np.zeros(q.shape[:-1] + (3, 3))
-        d2 = -e(self._pa * s2) * self._Ma - e(self._pb * s23) * self._Mb
-        d3 = -e(self._pb * s23) * self._Mb - e(self._pc * s3) * self._Mc
-        return np.stack((d1, d2, d3), axis=-3)
+        return evaluate(_inertia_derivative, self._k, (3, 3, 3), q)
 
     def C(self, q, v):
-        r"""Christoffel form :math:`C_{kj} = \sum_i \tfrac12(\partial_i H_{kj} + \partial_j H_{ki} - \partial_k H_{ij})v_i`."""
-        dH, v = self.dH(q), np.asarray(v, dtype=float)
-        term1 = np.einsum("...ikj,...i->...kj", dH, v)
-        term2 = np.einsum("...jki,...i->...kj", dH, v)
-        term3 = np.einsum("...kij,...i->...kj", dH, v)
-        return 0.5 * (term1 + term2 - term3)
+        r"""Christoffel form :math:`C_{kj} = \sum_i \tfrac12(\partial_i H_{kj} + \partial_j H_{ki} - \partial_k H_{ij})v_i`, in the closed form of the module docstring."""
+        return evaluate(_coriolis_matrix, self._k, (3, 3), q, v)
 
     def bias(self, q, v):
-        r""":math:`C(q, v)v + Fv + g(q)` with :math:`(Cv)_k = \sum_{ij}(\partial_iH_{kj} - \tfrac12\partial_kH_{ij})v_iv_j`."""
-        dH, v = self.dH(q), np.asarray(v, dtype=float)
-        c_v = np.einsum("...ikj,...i,...j->...k", dH, v, v) - 0.5 * np.einsum("...kij,...i,...j->...k", dH, v, v)
-        return c_v + v @ self._F.T + self.g(q)
+        r""":math:`C(q, v)v + Fv + g(q)` (2.8), :math:`C(q, v)v` in the closed form of the module docstring."""
+        return evaluate(_bias, self._k, (3,), q, v)
 
     def g(self, q):
-        p = self.params
-        q = np.asarray(q, dtype=float)
-        c1, s1 = np.cos(q[..., 0]), np.sin(q[..., 0])
-        c12, c123 = np.cos(q[..., 0] + q[..., 1]), np.cos(q.sum(axis=-1))
-        g3 = p.m3 * p.gravity * p.r_x3 * c123
-        g2 = p.m2 * p.gravity * p.r_x2 * c12 + p.m3 * p.gravity * (p.a2 * c12 + p.r_x3 * c123)
-        g1 = (p.m1 * p.gravity * (p.r_x1 * c1 - p.r_y1 * s1) + p.m2 * p.gravity * (p.a1 * c1 + p.r_x2 * c12)
-              + p.m3 * p.gravity * (p.a1 * c1 + p.a2 * c12 + p.r_x3 * c123))
-        return np.stack((g1, g2, g3), -1)
+        """Gravity torque :math:`g(q)` of the module docstring, shape ``(..., 3)``."""
+        return evaluate(_gravity, self._k, (3,), q)
+
+    def fdyn(self, q, v, tau):
+        r"""Forward dynamics (3.1), :math:`H^{-1}(q)[\tau - C(q,v)v - Fv - g(q)]`, in closed form (:func:`~rovo.models.componentwise.evaluate`)."""
+        return evaluate(_accel, self._k, (3,), q, v, tau)
+
+    def fdyn_damped(self, q, v, tau, e):
+        r""":math:`(H(q) + \mathrm{diag}(e))^{-1}[\tau - \text{bias}(q, v)]`, in closed form (:func:`~rovo.models.componentwise.evaluate`)."""
+        return evaluate(_accel, self._k, (3,), q, v, tau, e)
+
+    def fdyn_point(self, q, v, tau) -> list[float]:
+        """Forward dynamics of one sample on floats."""
+        return list(_accel(self._k, q, v, tau, cos=math.cos, sin=math.sin))
+
+    def fdyn_damped_point(self, q, v, tau, e) -> list[float]:
+        """:meth:`fdyn_damped` of one sample on floats."""
+        return list(_accel(self._k, q, v, tau, e, cos=math.cos, sin=math.sin))
 
     # -- kinematics ------------------------------------------------------------------
-    def _angles(self, q):
-        q = np.asarray(q, dtype=float)
-        return q[..., 0], q[..., 0] + q[..., 1], q.sum(axis=-1)
-
     def forward_kinematics(self, q) -> np.ndarray:
         """Tool pose ``(x, y, phi)`` in m, m, rad, shape ``(..., 3)``."""
-        p = self.params
-        t1, t12, t123 = self._angles(q)
-        x = p.a1 * np.cos(t1) + p.a2 * np.cos(t12) + p.a3 * np.cos(t123)
-        y = p.a1 * np.sin(t1) + p.a2 * np.sin(t12) + p.a3 * np.sin(t123)
-        return np.stack((x, y, t123), -1)
+        return evaluate(_pose, self._k, (3,), q)
 
     @property
     def has_kinematics(self) -> bool:
@@ -173,25 +326,11 @@ class Puma560ThreeDof(ArmModel):
 
     def jacobian(self, q) -> np.ndarray:
         """:math:`J = \\partial x / \\partial q` of 5.4.1, shape ``(..., 3, 3)``."""
-        p = self.params
-        t1, t12, t123 = self._angles(q)
-        s = (p.a1 * np.sin(t1), p.a2 * np.sin(t12), p.a3 * np.sin(t123))
-        c = (p.a1 * np.cos(t1), p.a2 * np.cos(t12), p.a3 * np.cos(t123))
-        row_x = np.stack((-(s[0] + s[1] + s[2]), -(s[1] + s[2]), -s[2]), -1)
-        row_y = np.stack((c[0] + c[1] + c[2], c[1] + c[2], c[2]), -1)
-        return np.stack((row_x, row_y, np.ones_like(row_x)), -2)
+        return evaluate(_jacobian, self._k, (3, 3), q)
 
     def jacobian_dot(self, q, v) -> np.ndarray:
         """:math:`\\dot J(q, \\dot q)`, shape ``(..., 3, 3)``."""
-        p = self.params
-        t1, t12, t123 = self._angles(q)
-        v = np.asarray(v, dtype=float)
-        w1, w12, w123 = v[..., 0], v[..., 0] + v[..., 1], v.sum(axis=-1)
-        sd = (p.a1 * np.cos(t1) * w1, p.a2 * np.cos(t12) * w12, p.a3 * np.cos(t123) * w123)  # d/dt of a*sin
-        cd = (-p.a1 * np.sin(t1) * w1, -p.a2 * np.sin(t12) * w12, -p.a3 * np.sin(t123) * w123)  # d/dt of a*cos
-        row_x = np.stack((-(sd[0] + sd[1] + sd[2]), -(sd[1] + sd[2]), -sd[2]), -1)
-        row_y = np.stack((cd[0] + cd[1] + cd[2], cd[1] + cd[2], cd[2]), -1)
-        return np.stack((row_x, row_y, np.zeros_like(row_x)), -2)
+        return evaluate(_jacobian_dot, self._k, (3, 3), q, v)
 
     def inverse_kinematics(self, pose, *, elbow: str = "up") -> np.ndarray:
         """Joint angles for a tool pose ``(x, y, phi)``; ``elbow`` ``"up"`` (q2 > 0) or ``"down"``.
