@@ -2,9 +2,10 @@
 
 References written out here: the Christoffel form built from the analytic
 :math:`\\partial H/\\partial q` (2.8), Properties 3 and 4, the generic
-base-class forward dynamics (``np.linalg.solve``), and finite differences
-of :math:`H` and of the potential energy. Each is checked on small batches
-(evaluated sample by sample on floats) and on large ones (on arrays), see
+base-class forward dynamics (``np.linalg.solve``), finite differences of
+:math:`H` and of the potential energy, and :math:`J^T F_{ext}` with the
+whole force vector. Each is checked on small batches (evaluated sample by
+sample on floats) and on large ones (on arrays), see
 :mod:`rovo.models.componentwise`.
 """
 
@@ -14,6 +15,7 @@ import numpy as np
 import pytest
 
 import rovo
+from rovo.environment import Wall, contact_torque
 from rovo.models import componentwise
 from rovo.models.base import ArmModel
 
@@ -136,3 +138,18 @@ def test_non_finite_samples_give_nan_in_a_small_batch_as_in_a_large_one():
         a = MODEL.fdyn(q, v, tau)
     _close(a[0], MODEL.fdyn(q[0], v[0], tau[0]), rtol=1e-15)
     assert np.isnan(a[1]).all()
+
+
+@pytest.mark.parametrize("shape", [(2,), (1000,)])
+def test_contact_torque_is_J_transpose_times_the_whole_force(shape):
+    rng = np.random.default_rng(10)
+    pose = np.stack([np.linspace(0.55, 0.75, shape[0]), rng.uniform(0.0, 0.3, shape), rng.uniform(-0.3, 0.3, shape)], -1)
+    q = MODEL.inverse_kinematics(pose)  # on both sides of the wall at x = 0.65 m
+    wall = Wall()
+    force = wall.force(MODEL.forward_kinematics(q))
+    assert 0 < np.count_nonzero(force[..., 0]) < np.prod(shape)
+    _close(contact_torque(MODEL, wall, q), np.einsum("...ji,...j->...i", MODEL.jacobian(q), force))
+    np.testing.assert_array_equal(force[..., 0], wall.normal_force(MODEL.forward_kinematics(q)))
+    np.testing.assert_array_equal(force[..., 1:], 0.0)
+    free = MODEL.inverse_kinematics(np.array([0.4, 0.2, 0.0]))
+    np.testing.assert_array_equal(contact_torque(MODEL, wall, free), 0.0)
