@@ -16,6 +16,8 @@ from hypothesis.extra.numpy import arrays
 
 import rovo
 from rovo.models import ServoParams, TwoLinkPointMassParams, two_link_point_mass
+from rovo.models import componentwise
+from rovo.models.base import ArmModel
 
 PI = math.pi
 GRAVITY = 9.81
@@ -335,8 +337,30 @@ def test_planar_batched_theta_equals_loop():
     v = rng.uniform(-3, 3, (4, 2))
     tau = rng.uniform(-50, 50, (4, 2))
     batched = model.with_theta(thetas).fdyn(q, v, tau)
+    one_state = model.with_theta(thetas).fdyn(q[0], v[0], tau[0])  # the parameter batch broadcasts over one state
+    assert one_state.shape == (4, 2)
     for b in range(4):
         np.testing.assert_allclose(batched[b], model.with_theta(thetas[b]).fdyn(q[b], v[b], tau[b]), rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(one_state[b], model.with_theta(thetas[b]).fdyn(q[0], v[0], tau[0]), rtol=1e-13, atol=1e-13)
+
+
+
+@pytest.mark.parametrize("key", PLANAR_KEYS)
+@pytest.mark.parametrize("batch", [(1,), (4,), (8,), (9,), (1000,)])
+def test_planar_fdyn_per_sample_and_array_paths_agree(key, batch, monkeypatch):
+    """A small batch runs the closed form sample by sample on floats, a large one on arrays (rovo.models.componentwise)."""
+    model = MODELS[key]
+    rng = np.random.default_rng(2)
+    q, v, tau = rng.uniform(-PI, PI, batch + (2,)), rng.uniform(-3, 3, batch + (2,)), rng.uniform(-50, 50, batch + (2,))
+    default = model.fdyn(q, v, tau)
+    monkeypatch.setattr(componentwise, "SMALL_BATCH", 0)
+    np.testing.assert_allclose(default, model.fdyn(q, v, tau), rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(default, ArmModel.fdyn(model, q, v, tau), rtol=1e-12, atol=1e-12)  # the generic solve
+    monkeypatch.undo()
+    q[0, 1] = np.inf  # math raises here: the small batch falls back to arrays and gives nan
+    with np.errstate(invalid="ignore"):
+        out = model.fdyn(q, v, tau)
+    assert np.isnan(out[0]).all() and np.isfinite(out[1:]).all()
 
 
 # ----------------------------------------------------------------------------- servo (SPEC 1.1)

@@ -1,17 +1,19 @@
 """Closed-form dynamics written once, component by component, and evaluated on batches of any size.
 
 An analytic model writes each quantity as a function
-``fn(constants, *arguments, cos=, sin=)`` of its constants and of each
-argument as a sequence of components (``q[0]``, ``q[1]``, ...), returning a
-tuple of floats or arrays: the output, flattened. With :mod:`math` and floats
-it evaluates one sample; with numpy and arrays, a batch.
+``fn(constants, *components, cos, sin)`` of its constants and of the
+components of its arguments in order (``q1, q2, ..., v1, v2, ...``),
+returning a tuple of floats or arrays: the output, flattened. With
+:mod:`math` and floats it evaluates one sample; with numpy and arrays, a
+batch.
 
 :func:`evaluate` picks between the two for a batch. A numpy operation costs
 about a microsecond whatever its size, so on a few samples a closed form of
 a hundred operations is dominated by that fixed cost, and the same function
-on floats, sample by sample, is several times faster; on many samples the
-arrays win. The crossover, measured on the forward dynamics and Jacobians of
-the analytic arms, lies between 8 and 16 samples (``benchmarks/bench_core.py``).
+on floats, sample by sample, is several times faster (the forward dynamics
+of the 3-DOF PUMA on 2 samples: about 5x); on many samples the arrays win.
+The crossover lies near 16 samples for the forward dynamics of the analytic
+arms and near 10 for the 3-DOF Jacobian (``benchmarks/bench_core.py``).
 """
 
 from __future__ import annotations
@@ -24,8 +26,8 @@ import numpy as np
 SMALL_BATCH = 8
 
 
-def evaluate(fn, constants, trailing: tuple, *arrays, per_sample: bool = True) -> np.ndarray:
-    """``fn(constants, *arrays, cos=, sin=)`` on a batch, as an array ``batch + trailing``.
+def evaluate(fn, constants, trailing: tuple, *arrays, batched_constants: bool = False) -> np.ndarray:
+    """``fn(constants, *components, cos, sin)`` on a batch, as an array ``batch + trailing``.
 
     Parameters
     ----------
@@ -33,14 +35,14 @@ def evaluate(fn, constants, trailing: tuple, *arrays, per_sample: bool = True) -
         The closed form (module docstring); its flattened output fills
         ``trailing``.
     constants : object
-        Passed to ``fn`` as is: plain floats for the per-sample path.
+        Passed to ``fn`` as is: plain floats, or arrays if ``batched_constants``.
     trailing : tuple of int
         Shape of one sample's output.
     *arrays : array_like, each ``(..., n)``
         The arguments; their leading axes broadcast to ``batch``.
-    per_sample : bool
-        Allow the per-sample path (false when ``constants`` are themselves
-        batched).
+    batched_constants : bool
+        The constants are arrays whose shape joins the broadcast (e.g. a
+        batch of parameter sets); only the array path applies.
 
     Notes
     -----
@@ -53,15 +55,19 @@ def evaluate(fn, constants, trailing: tuple, *arrays, per_sample: bool = True) -
     """
     arrays = [np.asarray(x, dtype=float) for x in arrays]
     shape = arrays[0].shape
-    n = shape[-1]
-    if per_sample and arrays[0].size <= n * SMALL_BATCH and all(x.shape == shape for x in arrays):
-        rows = zip(*(x.reshape(-1, n).tolist() for x in arrays))
+    one_shape = all(x.shape == shape for x in arrays)
+    if one_shape and not batched_constants and arrays[0].size <= shape[-1] * SMALL_BATCH:
+        rows = np.concatenate(arrays, axis=-1).reshape(-1, len(arrays) * shape[-1]).tolist()
+        cos, sin = math.cos, math.sin
         try:
-            return np.array([fn(constants, *row, cos=math.cos, sin=math.sin) for row in rows]).reshape(shape[:-1] + trailing)
+            return np.array([fn(constants, *row, cos, sin) for row in rows]).reshape(shape[:-1] + trailing)
         except (ValueError, ZeroDivisionError, OverflowError):
             pass
-    batch = np.broadcast_shapes(*(x.shape for x in arrays))[:-1]
-    parts = fn(constants, *(tuple(x[..., i] for i in range(x.shape[-1])) for x in arrays), cos=np.cos, sin=np.sin)
+    parts = fn(constants, *(x[..., i] for x in arrays for i in range(x.shape[-1])), np.cos, np.sin)
+    if one_shape and not batched_constants:
+        batch = shape[:-1]
+    else:
+        batch = np.broadcast_shapes(*(x.shape[:-1] for x in arrays), *(np.shape(part) for part in parts))
     out = np.empty(batch + (len(parts),))
     for i, part in enumerate(parts):
         out[..., i] = part

@@ -91,61 +91,59 @@ def _symmetric_entries(h):
     return h11, h12, h13, h12, h22, h23, h13, h23, h33
 
 
-def _joint_trig(q, f):
+def _joint_trig(q2, q3, f):
     """``f`` (cos or sin) of the angles :math:`H` depends on, :math:`q_2, q_2 + q_3, q_3`."""
-    return f(q[1]), f(q[1] + q[2]), f(q[2])
+    return f(q2), f(q2 + q3), f(q3)
 
 
-def _inertia(k, q, cos, e=(0.0, 0.0, 0.0)):
+def _inertia(k, q2, q3, e1, e2, e3, cos):
     r"""Upper triangle of :math:`H(q) + \mathrm{diag}\,e`."""
-    c2, c23, c3 = _joint_trig(q, cos)
+    c2, c23, c3 = _joint_trig(q2, q3, cos)
     h11, h12, h13, h22, h23, h33 = k.h0
-    return _pattern_sum((h11 + e[0], h12, h13, h22 + e[1], h23, h33 + e[2]), k.pa * c2, k.pb * c23, k.pc * c3)
+    return _pattern_sum((h11 + e1, h12, h13, h22 + e2, h23, h33 + e3), k.pa * c2, k.pb * c23, k.pc * c3)
 
 
-def _inertia_matrix(k, q, *, cos, sin):
+def _inertia_matrix(k, q1, q2, q3, cos, sin):
     """The entries of :math:`H(q)`, row by row."""
-    return _symmetric_entries(_inertia(k, q, cos))
+    return _symmetric_entries(_inertia(k, q2, q3, 0.0, 0.0, 0.0, cos))
 
 
-def _inertia_derivative(k, q, *, cos, sin):
+def _inertia_derivative(k, q1, q2, q3, cos, sin):
     r"""The entries of :math:`\partial H/\partial q_i`, :math:`i = 1, 2, 3` in turn, row by row (:math:`H` does not depend on :math:`q_1`)."""
-    s2, s23, s3 = _joint_trig(q, sin)
+    s2, s23, s3 = _joint_trig(q2, q3, sin)
     zero = (0.0,) * 6
     return (*_symmetric_entries(zero), *_symmetric_entries(_pattern_sum(zero, -k.pa * s2, -k.pb * s23, 0.0)),
             *_symmetric_entries(_pattern_sum(zero, 0.0, -k.pb * s23, -k.pc * s3)))
 
 
-def _gravity(k, q, *, cos, sin):
+def _gravity(k, q1, q2, q3, cos, sin):
     """:math:`g(q)` of the module docstring."""
-    q12 = q[0] + q[1]
-    g3 = k.g123 * cos(q12 + q[2])
+    q12 = q1 + q2
+    g3 = k.g123 * cos(q12 + q3)
     g2 = k.g12 * cos(q12) + g3
-    return k.g1c * cos(q[0]) + k.g1s * sin(q[0]) + g2, g2, g3
+    return k.g1c * cos(q1) + k.g1s * sin(q1) + g2, g2, g3
 
 
-def _coriolis_terms(k, q, v, sin):
+def _coriolis_terms(k, q2, q3, v1, v2, v3, sin):
     r""":math:`A = p_as_2`, :math:`B = p_bs_{23}`, :math:`\Gamma = p_cs_3`, :math:`u`, :math:`\sigma` of the module docstring."""
-    s2, s23, s3 = _joint_trig(q, sin)
-    u = v[0] + v[1]
-    return k.pa * s2, k.pb * s23, k.pc * s3, u, u + v[2]
+    s2, s23, s3 = _joint_trig(q2, q3, sin)
+    u = v1 + v2
+    return k.pa * s2, k.pb * s23, k.pc * s3, u, u + v3
 
 
-def _coriolis_matrix(k, q, v, *, cos, sin):
+def _coriolis_matrix(k, q1, q2, q3, v1, v2, v3, cos, sin):
     """The entries of :math:`C(q, v)` (module docstring), row by row."""
-    A, B, G, u, sigma = _coriolis_terms(k, q, v, sin)
-    v1, v2, v3 = v
+    A, B, G, u, sigma = _coriolis_terms(k, q2, q3, v1, v2, v3, sin)
     Gv3, Gsigma, Gu = G * v3, G * sigma, G * u
     return (-(A * v2 + B * (v2 + v3) + Gv3), -(A * u + B * sigma + Gv3), -(B * sigma + Gsigma),
             (A + B) * v1 - Gv3, -Gv3, -Gsigma,
             B * v1 + Gu, Gu, 0.0)
 
 
-def _bias(k, q, v, *, cos, sin):
+def _bias(k, q1, q2, q3, v1, v2, v3, cos, sin):
     r""":math:`C(q, v)v + Fv + g(q)` (2.8), :math:`C(q, v)v` in the closed form of the module docstring."""
-    A, B, G, u, sigma = _coriolis_terms(k, q, v, sin)
-    v1, v2, v3 = v
-    g1, g2, g3 = _gravity(k, q, cos=cos, sin=sin)
+    A, B, G, u, sigma = _coriolis_terms(k, q2, q3, v1, v2, v3, sin)
+    g1, g2, g3 = _gravity(k, q1, q2, q3, cos, sin)
     x = G * v3 * (u + sigma)
     v1v1 = v1 * v1
     return (g1 + k.f1 * v1 - (A * v2 * (v1 + u) + B * (v2 + v3) * (v1 + sigma) + x),
@@ -153,27 +151,31 @@ def _bias(k, q, v, *, cos, sin):
             g3 + k.f3 * v3 + B * v1v1 + G * u * u)
 
 
-def _solve_symmetric3(h, r):
+def _solve_symmetric3(h, r1, r2, r3):
     r""":math:`H^{-1}r` by the adjugate, :math:`H^{-1} = \mathrm{adj}(H)/\det H`, from the upper triangle ``h`` of :math:`H`."""
     h11, h12, h13, h22, h23, h33 = h
-    r1, r2, r3 = r
     a11, a12, a13 = h22 * h33 - h23 * h23, h13 * h23 - h12 * h33, h12 * h23 - h13 * h22
     a22, a23, a33 = h11 * h33 - h13 * h13, h12 * h13 - h11 * h23, h11 * h22 - h12 * h12
     det = h11 * a11 + h12 * a12 + h13 * a13
     return (a11 * r1 + a12 * r2 + a13 * r3) / det, (a12 * r1 + a22 * r2 + a23 * r3) / det, (a13 * r1 + a23 * r2 + a33 * r3) / det
 
 
-def _accel(k, q, v, tau, e=(0.0, 0.0, 0.0), *, cos, sin):
-    r""":math:`(H(q) + \mathrm{diag}\,e)^{-1}[\tau - C(q, v)v - Fv - g(q)]`: the forward dynamics (3.1) at ``e = 0``."""
-    b = _bias(k, q, v, cos=cos, sin=sin)
-    return _solve_symmetric3(_inertia(k, q, cos, e), (tau[0] - b[0], tau[1] - b[1], tau[2] - b[2]))
+def _accel_damped(k, q1, q2, q3, v1, v2, v3, t1, t2, t3, e1, e2, e3, cos, sin):
+    r""":math:`(H(q) + \mathrm{diag}\,e)^{-1}[\tau - C(q, v)v - Fv - g(q)]`."""
+    b1, b2, b3 = _bias(k, q1, q2, q3, v1, v2, v3, cos, sin)
+    return _solve_symmetric3(_inertia(k, q2, q3, e1, e2, e3, cos), t1 - b1, t2 - b2, t3 - b3)
 
 
-def _link_trig(q, cos, sin):
+def _accel(k, q1, q2, q3, v1, v2, v3, t1, t2, t3, cos, sin):
+    r"""Forward dynamics (3.1), :math:`H^{-1}(q)[\tau - C(q, v)v - Fv - g(q)]`."""
+    return _accel_damped(k, q1, q2, q3, v1, v2, v3, t1, t2, t3, 0.0, 0.0, 0.0, cos, sin)
+
+
+def _link_trig(q1, q2, q3, cos, sin):
     """Cosines and sines of the absolute link angles :math:`q_1, q_1 + q_2, q_1 + q_2 + q_3`, and the last angle."""
-    t12 = q[0] + q[1]
-    t123 = t12 + q[2]
-    return (cos(q[0]), cos(t12), cos(t123)), (sin(q[0]), sin(t12), sin(t123)), t123
+    t12 = q1 + q2
+    t123 = t12 + q3
+    return (cos(q1), cos(t12), cos(t123)), (sin(q1), sin(t12), sin(t123)), t123
 
 
 def _tip_sums(a, w):
@@ -183,25 +185,25 @@ def _tip_sums(a, w):
     return a[0] * w[0] + r2, r2, r3
 
 
-def _pose(k, q, *, cos, sin):
+def _pose(k, q1, q2, q3, cos, sin):
     """Tool pose :math:`(x, y, \\phi)` (module docstring)."""
     a = k.a
-    c, s, t123 = _link_trig(q, cos, sin)
+    c, s, t123 = _link_trig(q1, q2, q3, cos, sin)
     return a[0] * c[0] + a[1] * c[1] + a[2] * c[2], a[0] * s[0] + a[1] * s[1] + a[2] * s[2], t123
 
 
-def _jacobian(k, q, *, cos, sin):
+def _jacobian(k, q1, q2, q3, cos, sin):
     r""":math:`J`, row by row: :math:`J_{xj} = -\sum_{l \ge j} a_ls_l`, :math:`J_{yj} = \sum_{l \ge j} a_lc_l`, :math:`J_{\phi j} = 1`."""
-    c, s, _ = _link_trig(q, cos, sin)
+    c, s, _ = _link_trig(q1, q2, q3, cos, sin)
     x1, x2, x3 = _tip_sums(k.a, s)
     return (-x1, -x2, -x3, *_tip_sums(k.a, c), 1.0, 1.0, 1.0)
 
 
-def _jacobian_dot(k, q, v, *, cos, sin):
+def _jacobian_dot(k, q1, q2, q3, v1, v2, v3, cos, sin):
     r""":math:`\dot J`: :func:`_jacobian` with :math:`s_l \to c_l\omega_l`, :math:`c_l \to -s_l\omega_l` (:math:`\omega_l` the link angle rates)."""
-    c, s, _ = _link_trig(q, cos, sin)
-    w12 = v[0] + v[1]
-    w = (v[0], w12, w12 + v[2])
+    c, s, _ = _link_trig(q1, q2, q3, cos, sin)
+    w12 = v1 + v2
+    w = (v1, w12, w12 + v3)
     x1, x2, x3 = _tip_sums(k.a, (c[0] * w[0], c[1] * w[1], c[2] * w[2]))
     y1, y2, y3 = _tip_sums(k.a, (s[0] * w[0], s[1] * w[1], s[2] * w[2]))
     return (-x1, -x2, -x3, -y1, -y2, -y3, 0.0, 0.0, 0.0)
@@ -304,15 +306,15 @@ class Puma560ThreeDof(ArmModel):
 
     def fdyn_damped(self, q, v, tau, e):
         r""":math:`(H(q) + \mathrm{diag}(e))^{-1}[\tau - \text{bias}(q, v)]`, in closed form (:func:`~rovo.models.componentwise.evaluate`)."""
-        return evaluate(_accel, self._k, (3,), q, v, tau, e)
+        return evaluate(_accel_damped, self._k, (3,), q, v, tau, e)
 
     def fdyn_point(self, q, v, tau) -> list[float]:
         """Forward dynamics of one sample on floats."""
-        return list(_accel(self._k, q, v, tau, cos=math.cos, sin=math.sin))
+        return list(_accel(self._k, *q, *v, *tau, math.cos, math.sin))
 
     def fdyn_damped_point(self, q, v, tau, e) -> list[float]:
         """:meth:`fdyn_damped` of one sample on floats."""
-        return list(_accel(self._k, q, v, tau, e, cos=math.cos, sin=math.sin))
+        return list(_accel_damped(self._k, *q, *v, *tau, *e, math.cos, math.sin))
 
     # -- kinematics ------------------------------------------------------------------
     def forward_kinematics(self, q) -> np.ndarray:
