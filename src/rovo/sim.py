@@ -46,8 +46,18 @@ class RK4Plant:
             raise ValueError(f"substeps must be a positive integer, got {self.substeps!r}")
 
     def advance(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, dt: float):
-        """State after ``dt`` seconds under constant ``tau``: ``(q, v)``."""
+        r"""State after ``dt`` seconds under constant ``tau``: ``(q, v)``.
+
+        Each sub-step of length :math:`h` is the classical RK4 step of
+        :math:`\dot q = v`, :math:`\dot v = \ddot q(q, v, \tau)` (3.1), its
+        weighted sums taken as :math:`k_1 + k_4 + 2(k_2 + k_3)` and every
+        :math:`y + ck` formed in place on the product (:func:`_step`).
+        """
         h = dt / self.substeps
+        half, sixth = 0.5 * h, h / 6.0
+        q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+        if q.shape != v.shape:
+            q, v = np.broadcast_arrays(q, v)
         f = self.model.fdyn
         if self.environment is not None:
             model, env = self.model, self.environment
@@ -56,15 +66,31 @@ class RK4Plant:
                 return model.fdyn(q, v, tau - contact_torque(model, env, q))
         for _ in range(self.substeps):
             a1 = f(q, v, tau)
-            v2 = v + 0.5 * h * a1
-            a2 = f(q + 0.5 * h * v, v2, tau)
-            v3 = v + 0.5 * h * a2
-            a3 = f(q + 0.5 * h * v2, v3, tau)
-            v4 = v + h * a3
-            a4 = f(q + h * v3, v4, tau)
-            q = q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4)
-            v = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            v2 = _step(v, half, a1)
+            a2 = f(_step(q, half, v), v2, tau)
+            v3 = _step(v, half, a2)
+            a3 = f(_step(q, half, v2), v3, tau)
+            v4 = _step(v, h, a3)
+            a4 = f(_step(q, h, v3), v4, tau)
+            q = _step(q, sixth, _rk4_sum(v, v2, v3, v4))
+            v = _step(v, sixth, _rk4_sum(a1, a2, a3, a4))
         return q, v
+
+
+def _step(y: np.ndarray, c: float, k: np.ndarray) -> np.ndarray:
+    """:math:`y + ck` as a new array, added in place to the product (``k`` has at least ``y``'s shape)."""
+    out = c * k
+    out += y
+    return out
+
+
+def _rk4_sum(k1: np.ndarray, k2: np.ndarray, k3: np.ndarray, k4: np.ndarray) -> np.ndarray:
+    """:math:`k_1 + 2k_2 + 2k_3 + k_4` as a new array, formed in place."""
+    out = k2 + k3
+    out *= 2.0
+    out += k1
+    out += k4
+    return out
 
 
 @dataclass
