@@ -1,13 +1,19 @@
-"""Speed of the streaming observer and of batched studies, as ratios against named peers.
+"""Speed of the streaming observer, the batched dynamics and batched studies, as ratios against named peers.
 
 1. One ``ReducedOrderObserver.update`` on the PUMA 2-DOF arm, beside one
    forward-dynamics evaluation of the same model (``model.fdyn`` on one
    sample, the array API a user would call) and its scalar ``fdyn_point``.
-2. The ``tracking`` study (both methods) for 1,000 seeds as one batched run,
+2. The batched forward dynamics of the PUMA 2-DOF and 3-DOF arms at B = 4
+   and B = 1000, beside the generic base-class path
+   ``ArmModel.fdyn(model, ...)`` (``np.linalg.solve(H, tau - bias)`` on the
+   same model's ``H`` and ``bias``); and the closed form's per-sample path
+   beside its array path (``rovo.models.componentwise.SMALL_BATCH``) on small
+   batches, where the crossover lies.
+3. The ``tracking`` study (both methods) for 1,000 seeds as one batched run,
    beside a Python loop of single-seed runs (a sample of the loop is timed
    and scaled to 1,000).
 
-Run: ``python benchmarks/bench_core.py [--seeds 1000] [--loop-sample 10]``.
+Run: ``python benchmarks/bench_core.py [--seeds 1000] [--loop-sample 10] [--dynamics-only]``.
 """
 
 from __future__ import annotations
@@ -21,6 +27,8 @@ import numpy as np
 
 import rovo
 from rovo.experiments import tracking
+from rovo.models import componentwise
+from rovo.models.base import ArmModel
 
 
 def median_call_us(fn, number: int = 2000, repeat: int = 15) -> float:
@@ -51,6 +59,52 @@ def bench_update() -> None:
     print(f"  model.fdyn_point            : {t_point:7.2f} us   update/fdyn_point = {t_update / t_point:.2f}")
 
 
+def best_call_us(fn, number: int, repeat: int = 9) -> float:
+    """Best over ``repeat`` rounds of the mean time of one call, in microseconds."""
+    return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
+
+
+def paired_us(fn, peer, number: int, rounds: int = 9) -> tuple[float, float]:
+    """Best-of-``rounds`` mean call times (us) of ``fn`` and ``peer``, the rounds interleaved."""
+    a = b = float("inf")
+    for _ in range(rounds):
+        a = min(a, best_call_us(fn, number, repeat=1))
+        b = min(b, best_call_us(peer, number, repeat=1))
+    return a, b
+
+
+def bench_dynamics() -> None:
+    print("batched forward dynamics (best of 9, interleaved)")
+    for name in ("puma560-2dof", "puma560-3dof-planar"):
+        model = rovo.models.load(name)
+        n = model.n_dof
+        for B in (4, 1000):
+            rng = np.random.default_rng(0)
+            q, v, tau = rng.uniform(-np.pi, np.pi, (B, n)), rng.uniform(-3, 3, (B, n)), rng.uniform(-50, 50, (B, n))
+            number = 2000 if B < 100 else 100
+            new, peer = paired_us(lambda: model.fdyn(q, v, tau), lambda: ArmModel.fdyn(model, q, v, tau), number)
+            print(f"  {name:20s} B = {B:4d}: model.fdyn {new:8.1f} us   ArmModel.fdyn (generic) {peer:8.1f} us   "
+                  f"generic/new = {peer / new:5.2f}")
+    print("closed form per sample (math) vs on arrays, model.fdyn")
+    default = componentwise.SMALL_BATCH
+    for name in ("puma560-2dof", "puma560-3dof-planar"):
+        model = rovo.models.load(name)
+        for B in (2, 4, 8, 16):
+            rng = np.random.default_rng(0)
+            q, v, tau = (rng.uniform(-1, 1, (B, model.n_dof)) for _ in range(3))
+
+            def on(small_batch):
+                def call():
+                    componentwise.SMALL_BATCH = small_batch
+                    model.fdyn(q, v, tau)
+                return call
+            per_sample, arrays = paired_us(on(B), on(0), 2000)
+            print(f"  {name:20s} B = {B:4d}: per sample {per_sample:7.1f} us   arrays {arrays:7.1f} us   "
+                  f"arrays/per-sample = {arrays / per_sample:5.2f}")
+    componentwise.SMALL_BATCH = default
+    print(f"  (SMALL_BATCH = {default}: batches up to it run per sample)")
+
+
 def bench_batched(n_seeds: int, loop_sample: int) -> None:
     tracking.run([0])  # warm-up
     t0 = time.perf_counter()
@@ -70,9 +124,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=1000)
     parser.add_argument("--loop-sample", type=int, default=10)
+    parser.add_argument("--dynamics-only", action="store_true", help="only the batched forward dynamics (section 2)")
     args = parser.parse_args()
-    bench_update()
-    bench_batched(args.seeds, args.loop_sample)
+    if not args.dynamics_only:
+        bench_update()
+    bench_dynamics()
+    if not args.dynamics_only:
+        bench_batched(args.seeds, args.loop_sample)
 
 
 if __name__ == "__main__":
