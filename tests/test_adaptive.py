@@ -157,6 +157,10 @@ def test_projection_keeps_box_and_positive_definite_inertia():
     # m2 = -0.9 kg makes H22 = m2 l2^2 < 0: the update is rejected
     np.testing.assert_allclose(ad.project(old, np.array([-0.9]), q), old)
     np.testing.assert_allclose(ad.project(old, np.array([0.5]), q), [0.5])
+    # an overflowed update (NaN, or inf with no box) is rejected, not an error of the eigenvalue solver
+    with np.errstate(invalid="ignore"):
+        np.testing.assert_allclose(ad.project(np.array([[1.0], [2.0]]), np.array([[np.nan], [0.5]]), q), [[1.0], [0.5]])
+        np.testing.assert_allclose(ParameterAdaptation(arm, 1.0).project(old, np.array([np.inf]), q), old)
 
 
 def test_adaptive_observer_alone_converges_under_any_controller(model):

@@ -163,10 +163,18 @@ class ParameterAdaptation:
         return self.model.split_regressor(q, x, a, xi)[1]
 
     def project(self, a_old, a_new, q):
-        """Box projection, then keep ``a_old`` wherever ``Ĥ(q)`` would not be positive definite."""
+        """Box projection, then keep ``a_old`` wherever ``Ĥ(q)`` would not be positive definite.
+
+        A non-finite ``a_new`` (the regressor overflowed on a diverging
+        estimate) gives a non-finite ``Ĥ``, which counts as not positive
+        definite.
+        """
         if self.bounds is not None:
             a_new = np.clip(a_new, *self.bounds)
-        pd = np.linalg.eigvalsh(self.estimated_model(a_new).H(q))[..., 0] > 0
+        H = self.estimated_model(a_new).H(q)
+        finite = np.isfinite(H).all(axis=(-2, -1))
+        H = np.where(finite[..., None, None], H, np.eye(H.shape[-1]))  # eigvalsh refuses NaN
+        pd = finite & (np.linalg.eigvalsh(H)[..., 0] > 0)
         return np.where(pd[..., None], a_new, a_old)
 
 
