@@ -97,7 +97,7 @@ import numpy as np
 from .._checks import choice, finite_array, positive_gain
 from ..models.base import ArmModel
 from .base import EXPLICIT_LIMIT, Estimate, ModelBasedEstimator, Option, Parameter
-from .streaming import StreamingEstimator, check_finite_estimate
+from .streaming import StreamingEstimator, check_finite_estimate, overflow_error
 
 DISCRETISATIONS = ("euler", "zoh", "semi-implicit", "auto")
 
@@ -387,7 +387,7 @@ class ReducedOrderObserver(StreamingEstimator):
                 x = [a * xi + b_psi * p + b_q * (qi - qp)
                      for (a, b_psi, b_q), xi, p, qi, qp in zip(coef, self._x, psi, q, self._q)]
         except (OverflowError, ZeroDivisionError) as exc:
-            raise FloatingPointError(f"the observer's update {self._count} overflowed ({exc}); its last good state is kept") from exc
+            raise overflow_error(exc, self._count) from exc
         check_finite_estimate(x, self._count)
         self._x, self._q = x, q
         return np.array(x)

@@ -74,6 +74,11 @@ def check_finite_estimate(v_hat, count: int) -> None:
         )
 
 
+def overflow_error(exc: ArithmeticError, count: int) -> FloatingPointError:
+    """The ``FloatingPointError`` of a one-sample path on floats whose update ``count`` overflowed or divided by zero."""
+    return FloatingPointError(f"the observer's update {count} overflowed ({exc}); its last good state is kept")
+
+
 class StreamingEstimator:
     """Object form of a functional estimator for a sample-by-sample loop.
 
@@ -154,6 +159,10 @@ class StreamingEstimator:
         full estimate is :attr:`estimate`.
         """
         q, tau_prev, dt = self._check_update(q, tau_prev, dt, f_ext)
+        return self._step(q, tau_prev, dt, f_ext)
+
+    def _step(self, q: list[float], tau_prev: list[float], dt: float, f_ext=None) -> np.ndarray:
+        """The functional estimator's step on a checked sample (:meth:`_check_update`): state advanced, estimate checked."""
         self.estimator.check_dt(dt)
         extra = {} if f_ext is None else {"f_ext": finite_array(f_ext, "f_ext")}
         with np.errstate(all="ignore"):
