@@ -59,21 +59,69 @@ def test_payload_model_agrees_with_3_5_1_to_a_few_percent(model):
     assert model.unknown == ("a9",)
 
 
-def test_streaming_adaptive_observer_equals_functional_form(model):
+def moving_log(model, n: int, dt: float, sigma: float, seed: int = 3):
+    """A log of the arm moving on sines: its inverse-dynamics torques, and the positions with noise ``sigma`` (rad)."""
+    t, w, phase = np.arange(n)[:, None] * dt, 1.0 + np.arange(model.n_dof), np.arange(model.n_dof)
+    q = 0.5 * np.sin(w * t + phase)
+    tau = model.inverse_dynamics(q, 0.5 * w * np.cos(w * t + phase), -w * w * q)
+    return q + sigma * np.random.default_rng(seed).standard_normal(q.shape), tau
+
+
+def stream_against_functional(model, K, gamma, q, tau, dts, *, bounds=None, a0=None, law="decorrelated",
+                              discretisation="auto", v0=None) -> int:
+    """Run ``AdaptiveObserver.update`` and ``AdaptiveReducedOrder.step`` over a log and assert they agree to 1e-12.
+
+    Also compares the streaming state every 97 samples (reading it must not
+    disturb the run). Returns the number of samples where â did not move
+    at all: where no box holds it, the projection's rejections.
+    """
+    assert model.unknown_point_form is not None  # the float path is what this compares
+    obs = rovo.AdaptiveObserver(model, K, gamma, dts[0], law=law, discretisation=discretisation, bounds=bounds, a0=a0)
+    functional = AdaptiveReducedOrder(ParameterAdaptation(model, gamma, bounds), K, discretisation, law, None, a0)
+    obs.reset(q[0], v0)
+    state = functional.init(q[0], None if v0 is None else np.asarray(v0, dtype=float))
+    kept = 0
+    for i in range(1, len(q)):
+        v_stream = obs.update(q[i], tau[i - 1], dt=dts[i - 1])
+        a_prev = state.a_hat
+        state, est = functional.step(state, q[i], tau[i - 1], dts[i - 1])
+        np.testing.assert_allclose(v_stream, est.v_hat, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(obs.a_hat, est.a_hat, rtol=0, atol=1e-12)
+        kept += bool(np.array_equal(est.a_hat, a_prev))
+        if i % 97 == 0:
+            for mine, theirs in zip(obs.state, state):
+                np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-12)
+    return kept
+
+
+@pytest.mark.parametrize("law, discretisation", [("decorrelated", "euler"), ("euler", "auto")])
+def test_streaming_adaptive_observer_equals_functional_form(model, law, discretisation):
+    """The one-sample path on floats is the functional (array) step, to rounding, on a noisy log."""
     rng = np.random.default_rng(3)
     dt, n = 0.004, 3000
     t = np.arange(n) * dt
     q = np.column_stack([np.sin(t), 0.5 * np.cos(2 * t)]) + 1e-3 * rng.standard_normal((n, 2))
     tau = np.column_stack([30 + 5 * np.sin(3 * t), 5 * np.cos(t)])
-    obs = rovo.AdaptiveObserver(model, K=[30, 20], gamma=5.0, dt=dt, bounds=(0.0, 5.0), discretisation="euler")
-    functional = AdaptiveReducedOrder(ParameterAdaptation(model, 5.0, (0.0, 5.0)), [30, 20], "euler", "decorrelated")
-    obs.reset(q[0], v0=[0.1, -0.1])
-    state = functional.init(q[0], np.array([0.1, -0.1]))
-    for i in range(1, n):
-        v_stream = obs.update(q[i], tau[i - 1])
-        state, est = functional.step(state, q[i], tau[i - 1], dt)
-        np.testing.assert_allclose(v_stream, est.v_hat, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(obs.a_hat, est.a_hat, rtol=0, atol=1e-12)
+    stream_against_functional(model, [30, 20], 5.0, q, tau, np.full(n, dt), bounds=(0.0, 5.0), law=law,
+                              discretisation=discretisation, v0=[0.1, -0.1])
+
+
+def test_streaming_adaptive_observer_with_five_unknowns_and_rejected_updates():
+    """The two-link arm with its five lumped parameters unknown: a gain that makes the projection reject some updates."""
+    arm = rovo.models.load("two-link-point-mass")
+    q, tau = moving_log(arm, 1500, 0.004, 1e-3)
+    a0 = 0.5 * arm.theta[arm.parameterisation.unknown_index]
+    assert stream_against_functional(arm, [30, 20], 10.0, q, tau, np.full(1500, 0.004), a0=a0) > 0
+
+
+def test_streaming_adaptive_observer_across_a_period_that_needs_the_stiff_update(model):
+    """A long period (semi-implicit there) takes the generic path and the next short one the float path again, seamlessly."""
+    n = 600
+    dts = np.where(np.arange(n) % 50 == 25, 0.15, 0.004)
+    obs = rovo.AdaptiveObserver(model, [30, 20], 5.0, 0.004)
+    assert (obs.estimator.resolved(0.15), obs.estimator.resolved(0.004)) == ("semi-implicit", "zoh")
+    q, tau = moving_log(model, n, 0.004, 1e-3)
+    stream_against_functional(model, [30, 20], 5.0, q, tau, dts, bounds=(0.0, 5.0))
 
 
 def test_observer_controller_euler_law_is_the_derived_discrete_form(model):

@@ -222,14 +222,12 @@ class ArmModel(ABC):
         return (self.fdyn_damped(*args),) + tuple(self.fdyn_damped_derivatives(*args))
 
     @property
-    def unknown_point_form(self):
+    def unknown_point_form(self) -> "UnknownPointForm | None":
         """A one-sample form of the dynamics in the unknown parameters, for a fast adaptive streaming loop, or ``None``.
 
-        Models that are linear in a few lumped coefficients (the planar
-        two-joint family) return an object with ``coefficients(a)``,
-        ``fdyn(c, q, v, tau)``, ``unknown_regressor(q, x, a)`` and
-        ``inertia_positive(c, q)`` on plain floats
-        (:class:`rovo.models.planar_two_link.PlanarPointForm`).
+        The planar two-joint family has one
+        (:class:`rovo.models.planar_two_link.PlanarPointForm`); the default
+        is ``None`` (the adaptive observer then takes its generic array path).
         """
         return None
 
@@ -262,3 +260,37 @@ class ArmModel(ABC):
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__} {self.name!r}, {self.n_dof} joints>"
+
+
+class UnknownPointForm(ABC):
+    r"""The dynamics of one sample as functions of the unknown parameters :math:`a`, for the adaptive observer's loop.
+
+    What one update of (4.9)–(4.10) asks of the model, on plain sequences of
+    floats: :math:`\hat\psi` at the estimated parameters, the unknown
+    columns :math:`Y_u` of the regressor (2.14a), the product
+    :math:`Y_u^T w` and the projection's test :math:`\hat H(q) \succ 0`.
+    The parameters enter through :meth:`coefficients`, computed once per
+    accepted estimate and reused by every call until the next one.
+    """
+
+    n_unknown: int
+
+    @abstractmethod
+    def coefficients(self, a):
+        """What :meth:`fdyn` and :meth:`inertia_positive` need of the parameter estimate ``a`` (opaque to the caller)."""
+
+    @abstractmethod
+    def fdyn(self, c, q, v, tau) -> list[float]:
+        """Forward dynamics (3.1) of one sample with the model of :meth:`coefficients` ``c``."""
+
+    @abstractmethod
+    def unknown_regressor(self, q, x, a):
+        r""":math:`Y_u(q, x, a)`, the columns of the regressor (2.14a) that multiply the unknown parameters (``n`` rows)."""
+
+    @abstractmethod
+    def regressor_product(self, Y, w) -> list[float]:
+        """:math:`Y^T w` for a ``Y`` of :meth:`unknown_regressor` (or its rows as lists) and ``n`` floats ``w``."""
+
+    @abstractmethod
+    def inertia_positive(self, c, q) -> bool:
+        r"""True if :math:`\hat H(q) \succ 0` with the model of :meth:`coefficients` ``c`` (False if not finite)."""

@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from .._checks import finite_array
-from .base import ArmModel
+from .base import ArmModel, UnknownPointForm
 from .parameterisation import LinearParameterisation, Parameterised
 
 COEFFICIENTS = ("alpha", "beta", "delta", "epsilon", "f1", "f2", "gamma1", "gamma2")
@@ -57,12 +57,14 @@ def _coefficient_rows(q1, q2, x1, x2, a1, a2, xi1, xi2, cos, sin):
     return row1, row2
 
 
-class PlanarPointForm:
+class PlanarPointForm(UnknownPointForm):
     """One-sample dynamics of a :class:`PlanarTwoLink` in its unknown parameters, on plain floats.
 
     The coefficients are affine in the unknown parameters ``a``:
     :math:`c = c_k + M_u a` (:class:`~rovo.models.parameterisation.LinearParameterisation`),
-    so an adaptive loop needs no model object per sample.
+    so an adaptive loop needs no model object per sample. :math:`M_u` is
+    sparse (two to seven entries in the thesis models): the coefficients and
+    the regressor :math:`Y_c M_u` loop over its non-zero entries.
     """
 
     def __init__(self, model: "PlanarTwoLink"):
@@ -71,10 +73,10 @@ class PlanarPointForm:
         self._c_known = known.tolist()
         m_u = p.matrix[:, p.unknown_index]
         self.n_unknown = m_u.shape[1]
-        self._entries = [(i, j, float(m_u[i, j])) for i, j in zip(*np.nonzero(m_u))]  # M_u is sparse
+        self._entries = [(int(i), int(j), float(m_u[i, j])) for i, j in zip(*np.nonzero(m_u))]
 
     def coefficients(self, a) -> list[float]:
-        """Lumped coefficients with the unknown parameters set to ``a``."""
+        """The eight lumped coefficients with the unknown parameters set to ``a``."""
         c = list(self._c_known)
         for i, j, m in self._entries:
             c[i] += m * a[j]
@@ -84,18 +86,22 @@ class PlanarPointForm:
         """Forward dynamics (3.1) with coefficients ``c``."""
         return _fdyn_components(c, q[0], q[1], v[0], v[1], tau[0], tau[1], math.cos, math.sin)
 
-    def unknown_regressor(self, q, x, a) -> list[list[float]]:
+    def unknown_regressor(self, q, x, a) -> tuple[list[float], list[float]]:
         """The unknown columns of the regressor (2.14a), :math:`Y_c(q, x, a) M_u`, as two rows."""
-        rows = _coefficient_rows(q[0], q[1], x[0], x[1], a[0], a[1], x[0], x[1], math.cos, math.sin)
-        out = [[0.0] * self.n_unknown for _ in rows]
+        row1, row2 = _coefficient_rows(q[0], q[1], x[0], x[1], a[0], a[1], x[0], x[1], math.cos, math.sin)
+        y1, y2 = [0.0] * self.n_unknown, [0.0] * self.n_unknown
         for i, j, m in self._entries:
-            out[0][j] += rows[0][i] * m
-            out[1][j] += rows[1][i] * m
-        return out
+            y1[j] += row1[i] * m
+            y2[j] += row2[i] * m
+        return y1, y2
 
-    @staticmethod
-    def inertia_positive(c, q) -> bool:
-        r"""True if :math:`H(q) \succ 0` with coefficients ``c``."""
+    def regressor_product(self, Y, w) -> list[float]:
+        """:math:`Y^T w` of two rows."""
+        w1, w2 = w
+        return [r1 * w1 + r2 * w2 for r1, r2 in zip(*Y)]
+
+    def inertia_positive(self, c, q) -> bool:
+        r"""True if :math:`H(q) \succ 0` with coefficients ``c``: :math:`H_{11} > 0` and :math:`\det H > 0`."""
         alpha, beta, delta, epsilon = c[:4]
         c2 = math.cos(q[1])
         h11, h12 = alpha + 2.0 * beta * c2, delta + beta * c2

@@ -79,7 +79,7 @@ from .reduced_order import (
     observer_update,
     update_coefficients,
 )
-from .streaming import StreamingEstimator, check_finite_estimate
+from .streaming import StreamingEstimator, check_finite_estimate, overflow_error
 
 LAWS = ("euler", "decorrelated", "euler-printed-sign")
 
@@ -279,7 +279,7 @@ class AdaptiveReducedOrder(ObserverRules, ModelBasedEstimator):
 
 
 class AdaptiveObserver(StreamingEstimator):
-    """Streaming adaptive observer (4.9)–(4.10): ``update(q, tau_prev)`` returns v̂; ``a_hat`` holds â.
+    r"""Streaming adaptive observer (4.9)–(4.10): ``update(q, tau_prev)`` returns v̂; ``a_hat`` holds â.
 
     >>> import rovo
     >>> model = rovo.models.load("puma560-2dof-payload")
@@ -308,6 +308,19 @@ class AdaptiveObserver(StreamingEstimator):
         Box for the parameter estimate.
     a0 : array_like, optional
         Initial parameter estimate (default 0).
+
+    Notes
+    -----
+    On a model with a one-sample form
+    (:attr:`~rovo.models.base.ArmModel.unknown_point_form`: the planar
+    two-joint family and URDF arms) ``update`` runs (4.9), (4.10) and the
+    projection on plain floats, and the model's coefficients of â are
+    computed once per accepted estimate: the projection's test
+    :math:`\hat H(q(i)) \succ 0` and the next sample's :math:`\hat\psi` use
+    the same. It agrees with :class:`AdaptiveReducedOrder` to rounding
+    (``benchmarks/bench_streaming.py`` measures it against the
+    reduced-order observer). At a period where the rule is
+    ``"semi-implicit"``, and on other models, it takes the generic path.
     """
 
     def __init__(self, model: ArmModel, K, gamma, dt: float, *, law: str = "decorrelated",
@@ -315,12 +328,13 @@ class AdaptiveObserver(StreamingEstimator):
         super().__init__(
             AdaptiveReducedOrder(ParameterAdaptation(model, gamma, bounds), K, discretisation, law, None, a0), dt
         )
-        self._point = model.unknown_point_form if law in ("euler", "decorrelated") else None
+        self._point = model.unknown_point_form
         ad = self.estimator.adaptation
         self._gamma = ad.gamma.tolist()
         self._box = None if ad.bounds is None else (ad.bounds[0].tolist(), ad.bounds[1].tolist())
+        self._decorrelated = law == "decorrelated"
         self._coef_dt = None
-        self._lists = None
+        self._fast = None  # (x̂, q, â, coefficients of â, t, Y_obs or None) while the one-sample path runs
 
     def _coefficients(self, dt: float):
         if self._coef_dt is None or abs(dt - self._coef_dt) > 1e-9 * dt:
@@ -330,24 +344,27 @@ class AdaptiveObserver(StreamingEstimator):
             self._coef_dt = dt
         return self._coef
 
-    def _materialise(self) -> None:
-        """The fast path keeps plain floats; turn them into the functional state's arrays."""
-        if self._lists is not None:
-            x, q, a, t, y = self._lists
-            self._state = AdaptiveState(np.array(x), np.array(q), np.array(a), np.array(t), np.array(y),
-                                        np.zeros((len(q), len(a))))
-            self._lists = None
+    def _fast_state(self) -> AdaptiveState:
+        """The one-sample path's floats as the functional state (no regressor yet: NaN, as :meth:`AdaptiveReducedOrder.init`)."""
+        x, q, a, _, t, y = self._fast
+        if y is None:
+            y_obs = np.full((len(q), len(a)), np.nan)
+            y_ctr = y_obs.copy()
+        else:
+            y_obs = np.array(y, dtype=float)
+            y_ctr = np.zeros_like(y_obs)
+        return AdaptiveState(np.array(x), np.array(q), np.array(a), np.array(t), y_obs, y_ctr)
 
     @property
     def state(self) -> AdaptiveState | None:
-        self._materialise()
-        return self._state
+        return self._state if self._fast is None else self._fast_state()
 
     @property
     def a_hat(self) -> np.ndarray | None:
         """The current estimate of the unknown parameters (``model.unknown``)."""
-        state = self.state
-        return None if state is None else state.a_hat.copy()
+        if self._fast is not None:
+            return np.array(self._fast[2])
+        return None if self._state is None else self._state.a_hat.copy()
 
     @property
     def estimate(self) -> AdaptiveEstimate | None:
@@ -355,43 +372,54 @@ class AdaptiveObserver(StreamingEstimator):
         return None if state is None else AdaptiveEstimate(state.x_hat, state.a_hat, state.q_prev)
 
     def reset(self, q0, v0=None) -> np.ndarray:
-        self._lists = None
+        self._fast = None
         return super().reset(q0, v0)
 
     def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
-        """One sample of (4.9)–(4.10); on a model with a one-sample form (the planar family) it runs on plain floats."""
+        """One sample of (4.9)–(4.10); on plain floats where the model has a one-sample form (class notes)."""
         if self._point is None:
             return super().update(q, tau_prev, f_ext, dt=dt)
         q, tau_prev, dt = self._check_update(q, tau_prev, dt, f_ext)
         coef = self._coefficients(dt)
         if self._rule == "semi-implicit":
-            self._materialise()
-            return super().update(q, tau_prev, dt=dt)
-        if self._lists is None:
+            if self._fast is not None:
+                self._state, self._fast = self._fast_state(), None
+            return self._step(q, tau_prev, dt)
+        if self._fast is None:
             st = self._state
+            a = st.a_hat.tolist()
             y = None if np.isnan(st.y_obs).any() else st.y_obs.tolist()
-            self._lists = (st.x_hat.tolist(), st.q_prev.tolist(), st.a_hat.tolist(), float(st.t_prev), y)
-        x_hat = self._point_step(q, tau_prev, dt, coef)
+            self._fast = (st.x_hat.tolist(), st.q_prev.tolist(), a, self._point.coefficients(a), float(st.t_prev), y)
+        try:
+            x_hat = self._point_step(q, tau_prev, dt, coef)
+        except (OverflowError, ZeroDivisionError) as exc:
+            raise overflow_error(exc, self._count) from exc
         return np.array(x_hat)
 
     def _point_step(self, q, tau, dt, coef) -> list[float]:
-        """The functional step without a reference (``y_ctr = 0``), on floats; commits the new state."""
+        r"""(4.9), (4.10) and the projection on floats, as :meth:`AdaptiveReducedOrder.step` without a reference; commits the new state.
+
+        With :math:`w = \Delta\hat x(i-1) - [q(i) - q(i-1)]`,
+        :math:`\hat a(i) = \hat a(i-1) + \Gamma Y^T w`, :math:`Y` the regressor at
+        :math:`i-1` (``"euler"``) or :math:`i-2` (``"decorrelated"``), boxed,
+        and kept only if :math:`\hat H(q(i)) \succ 0`.
+        """
         point = self._point
-        x1, q1, a1, t_prev, y_prev = self._lists
-        c = point.coefficients(a1)
-        psi = point.fdyn(c, q1, x1, tau)
+        x1, q1, a1, c1, t_prev, y_prev = self._fast
+        psi = point.fdyn(c1, q1, x1, tau)
         dq = [qi - qj for qi, qj in zip(q, q1)]
         x_hat = [a * x + b_psi * p + b_q * d for (a, b_psi, b_q), x, p, d in zip(coef, x1, psi, dq)]
         check_finite_estimate(x_hat, self._count)
         y_obs = point.unknown_regressor(q1, x1, psi)
-        ya = y_prev if (self.estimator.law == "decorrelated" and y_prev is not None) else y_obs
-        w0, w1 = dt * x1[0] - dq[0], dt * x1[1] - dq[1]
-        a_new = [a + g * (r0 * w0 + r1 * w1) for a, g, r0, r1 in zip(a1, self._gamma, ya[0], ya[1])]
+        ya = y_prev if self._decorrelated and y_prev is not None else y_obs
+        drive = point.regressor_product(ya, [dt * x - d for x, d in zip(x1, dq)])
+        a_new = [a + g * r for a, g, r in zip(a1, self._gamma, drive)]
         if self._box is not None:
             a_new = [min(max(a, lo), hi) for a, lo, hi in zip(a_new, *self._box)]
-        if not point.inertia_positive(point.coefficients(a_new), q):
-            a_new = a1
-        self._lists = (x_hat, q, a_new, t_prev + dt, y_obs)
+        c = point.coefficients(a_new)
+        if not point.inertia_positive(c, q):
+            a_new, c = a1, c1
+        self._fast = (x_hat, q, a_new, c, t_prev + dt, y_obs)
         return x_hat
 
 
