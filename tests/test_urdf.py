@@ -216,6 +216,21 @@ def test_payload_parameters_reproduce_a_payload_link():
 
 
 @needs_erd
+def test_streaming_adaptive_observer_on_a_urdf_arm_equals_functional_form():
+    """The UR5's one-sample adaptive path (Pinocchio on floats) is the functional step: both laws with a box, and without one where updates are rejected."""
+    from test_adaptive import moving_log, stream_against_functional
+
+    ur5 = from_urdf(example_robot("ur5"))
+    q, tau = moving_log(ur5, 300, 0.002, 1e-3)
+    dts = np.full(300, 0.002)
+    gamma = np.array([2.0, 0.5, 0.5, 0.5] + [0.05] * 6)
+    lo = np.array([0.0, -0.5, -0.5, -0.5] + [-0.2] * 6)
+    for law in ("decorrelated", "euler"):
+        stream_against_functional(ur5, 10.0, gamma, q, tau, dts, bounds=(lo, -lo + np.r_[5.0, [0.0] * 9]), law=law)
+    assert stream_against_functional(ur5, 10.0, gamma, q, tau, dts) > 0
+
+
+@needs_erd
 def test_adaptive_observer_controller_estimates_an_unknown_payload():
     """4.2-4.12 on a URDF arm: the payload mass is estimated through the regressor while tracking."""
     from rovo.control import AdaptiveTracking, ModelBasedTracking

@@ -225,9 +225,10 @@ class ArmModel(ABC):
     def unknown_point_form(self) -> "UnknownPointForm | None":
         """A one-sample form of the dynamics in the unknown parameters, for a fast adaptive streaming loop, or ``None``.
 
-        The planar two-joint family has one
-        (:class:`rovo.models.planar_two_link.PlanarPointForm`); the default
-        is ``None`` (the adaptive observer then takes its generic array path).
+        The planar two-joint family (:class:`rovo.models.planar_two_link.PlanarPointForm`)
+        and URDF arms (:class:`rovo.models.urdf.point_form.UrdfPointForm`)
+        have one; the default is ``None`` (the adaptive observer then takes
+        its generic array path).
         """
         return None
 

@@ -11,6 +11,7 @@ from ..parameterisation import LinearParameterisation, Parameterised
 from .description import _Description, _describe
 from .inertia import INERTIAL_NAMES, _inertia, _transform_params
 from .kinematics import KinematicsMixin
+from .point_form import UrdfPointForm
 from .regressor import RegressorMixin
 
 
@@ -376,6 +377,11 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         else:
             ta[:] = tau
         return self._pin.aba(m, d, qa, va, ta).tolist()
+
+    @property
+    def unknown_point_form(self) -> UrdfPointForm | None:
+        """:class:`~rovo.models.urdf.point_form.UrdfPointForm` of this arm (``None`` for a batched ``theta``)."""
+        return None if self._batch else UrdfPointForm(self)
 
     @property
     def friction_is_linear(self) -> bool:

@@ -1,0 +1,70 @@
+r"""The one-sample form of a URDF arm in its payload parameters, for the adaptive observer's loop."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..base import UnknownPointForm
+from .inertia import _inertia
+
+
+class UrdfPointForm(UnknownPointForm):
+    r"""One-sample dynamics of a :class:`~rovo.models.urdf.model.UrdfModel` in its payload parameters, through Pinocchio.
+
+    The unknown parameters are the payload's ten :math:`\pi_p`, and they
+    enter only the inertial parameters of the body that carries it,
+    :math:`\pi_j = \pi_{j,k} + T\pi_p` (:math:`T` the change to the joint's
+    frame: the payload block of the parameterisation's matrix). So the
+    coefficients of an estimate are that body's Pinocchio inertia, and every
+    call runs on one copy of the arm's Pinocchio model, its body :math:`j`
+    set to the inertia the call is given: ``pin.aba`` for :math:`\hat\psi`,
+    the ten columns of body :math:`j` of ``pin.computeJointTorqueRegressor``
+    times :math:`T` for :math:`Y_u`, and ``pin.crba`` with Pinocchio's
+    :math:`UDU^T` factorisation for the test :math:`\hat H(q) \succ 0`
+    (every pivot of :math:`D` > 0).
+    """
+
+    def __init__(self, model):
+        p = model.parameterisation
+        joint = model._payload_joint
+        rows = slice(10 * (joint - 1), 10 * joint)  # the only rows of the matrix the payload enters
+        known = p.matrix[:, p.known_index] @ model.theta[p.known_index]
+        self.n_unknown = len(p.unknown)
+        self._pi_known = known[rows]
+        self._T = p.matrix[rows, p.unknown_index]
+        self._rows = rows
+        self._arm, self._pin, self._joint = model, model._pin, joint
+        self._m = model.pinocchio_model.copy()
+        self._d = self._m.createData()
+        self._inertia = None  # the inertia body j has in self._m
+
+    def _use(self, c) -> None:
+        if c is not self._inertia:
+            self._m.inertias[self._joint] = c
+            self._inertia = c
+
+    def coefficients(self, a):
+        r"""The Pinocchio inertia of the payload's body, :math:`\pi_{j,k} + T a`."""
+        return _inertia(self._pin, self._pi_known + self._T @ np.asarray(a, dtype=float))
+
+    def fdyn(self, c, q, v, tau) -> list[float]:
+        """Forward dynamics (3.1) by ``pin.aba`` with the payload's body of :meth:`coefficients` ``c``."""
+        self._use(c)
+        return self._arm._aba_point(self._m, self._d, q, v, tau)
+
+    def unknown_regressor(self, q, x, a) -> np.ndarray:
+        r""":math:`Y_u(q, x, a)`, shape ``(n, 10)``: the payload body's columns of the joint-torque regressor, times :math:`T`."""
+        Y = self._pin.computeJointTorqueRegressor(self._m, self._d, np.array(q, dtype=float), np.array(x, dtype=float),
+                                                  np.array(a, dtype=float))
+        return Y[:, self._rows] @ self._T
+
+    def regressor_product(self, Y, w) -> list[float]:
+        """:math:`Y^T w`."""
+        return np.dot(w, Y).tolist()
+
+    def inertia_positive(self, c, q) -> bool:
+        r"""True if :math:`\hat H(q) \succ 0`: every pivot of the :math:`UDU^T` factorisation of ``pin.crba`` is > 0 (NaN is not)."""
+        self._use(c)
+        self._pin.crba(self._m, self._d, np.array(q, dtype=float))
+        self._pin.cholesky.decompose(self._m, self._d)
+        return bool(self._d.D.min() > 0.0)
