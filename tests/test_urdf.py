@@ -228,6 +228,10 @@ def test_streaming_adaptive_observer_on_a_urdf_arm_equals_functional_form():
     for law in ("decorrelated", "euler"):
         stream_against_functional(ur5, 10.0, gamma, q, tau, dts, bounds=(lo, -lo + np.r_[5.0, [0.0] * 9]), law=law)
     assert stream_against_functional(ur5, 10.0, gamma, q, tau, dts) > 0
+    # a payload on a frame away from its joint's origin (the change of frame T is not the identity), and mid-chain
+    for link in ("tool0", "forearm_link"):
+        stream_against_functional(from_urdf(example_robot("ur5"), payload_link=link), 10.0, 0.2 * gamma, q, tau, dts,
+                                  bounds=(lo, -lo + np.r_[5.0, [0.0] * 9]))
 
 
 @needs_erd

@@ -267,8 +267,8 @@ class UnknownPointForm(ABC):
     r"""The dynamics of one sample as functions of the unknown parameters :math:`a`, for the adaptive observer's loop.
 
     What one update of (4.9)–(4.10) asks of the model, on plain sequences of
-    floats: :math:`\hat\psi` at the estimated parameters, the unknown
-    columns :math:`Y_u` of the regressor (2.14a), the product
+    floats: :math:`\hat\psi` at the estimated parameters with the unknown
+    columns :math:`Y_u` of the regressor (2.14a) there, the product
     :math:`Y_u^T w` and the projection's test :math:`\hat H(q) \succ 0`.
     The parameters enter through :meth:`coefficients`, computed once per
     accepted estimate and reused by every call until the next one.
@@ -278,19 +278,21 @@ class UnknownPointForm(ABC):
 
     @abstractmethod
     def coefficients(self, a):
-        """What :meth:`fdyn` and :meth:`inertia_positive` need of the parameter estimate ``a`` (opaque to the caller)."""
+        """What :meth:`psi_and_regressor` and :meth:`inertia_positive` need of the parameter estimate ``a`` (opaque to the caller)."""
 
     @abstractmethod
-    def fdyn(self, c, q, v, tau) -> list[float]:
-        """Forward dynamics (3.1) of one sample with the model of :meth:`coefficients` ``c``."""
+    def psi_and_regressor(self, c, q, x, tau):
+        r""":math:`\hat\psi` and :math:`Y_u(q, x, \hat\psi)`: the two model terms of (4.9), (4.10) at sample i-1.
 
-    @abstractmethod
-    def unknown_regressor(self, q, x, a):
-        r""":math:`Y_u(q, x, a)`, the columns of the regressor (2.14a) that multiply the unknown parameters (``n`` rows)."""
+        :math:`\hat\psi` is the forward dynamics (3.1) at the estimated
+        velocity ``x`` with the model of :meth:`coefficients` ``c``;
+        :math:`Y_u` the columns of the regressor (2.14a) that multiply the
+        unknown parameters (``n`` rows).
+        """
 
     @abstractmethod
     def regressor_product(self, Y, w) -> list[float]:
-        """:math:`Y^T w` for a ``Y`` of :meth:`unknown_regressor` (or its rows as lists) and ``n`` floats ``w``."""
+        """:math:`Y^T w` for a ``Y`` of :meth:`psi_and_regressor` (or its rows as lists) and ``n`` floats ``w``."""
 
     @abstractmethod
     def inertia_positive(self, c, q) -> bool:

@@ -82,18 +82,16 @@ class PlanarPointForm(UnknownPointForm):
             c[i] += m * a[j]
         return c
 
-    def fdyn(self, c, q, v, tau) -> tuple[float, float]:
-        """Forward dynamics (3.1) with coefficients ``c``."""
-        return _fdyn_components(c, q[0], q[1], v[0], v[1], tau[0], tau[1], math.cos, math.sin)
-
-    def unknown_regressor(self, q, x, a) -> tuple[list[float], list[float]]:
-        """The unknown columns of the regressor (2.14a), :math:`Y_c(q, x, a) M_u`, as two rows."""
-        row1, row2 = _coefficient_rows(q[0], q[1], x[0], x[1], a[0], a[1], x[0], x[1], math.cos, math.sin)
+    def psi_and_regressor(self, c, q, x, tau) -> tuple[tuple[float, float], tuple[list[float], list[float]]]:
+        r""":math:`\hat\psi` (3.1) with coefficients ``c``, and :math:`Y_u = Y_c(q, x, \hat\psi) M_u` (2.14a) as two rows."""
+        q1, q2, x1, x2 = q[0], q[1], x[0], x[1]
+        psi = _fdyn_components(c, q1, q2, x1, x2, tau[0], tau[1], math.cos, math.sin)
+        row1, row2 = _coefficient_rows(q1, q2, x1, x2, psi[0], psi[1], x1, x2, math.cos, math.sin)
         y1, y2 = [0.0] * self.n_unknown, [0.0] * self.n_unknown
         for i, j, m in self._entries:
             y1[j] += row1[i] * m
             y2[j] += row2[i] * m
-        return y1, y2
+        return psi, (y1, y2)
 
     def regressor_product(self, Y, w) -> list[float]:
         """:math:`Y^T w` of two rows."""

@@ -406,11 +406,10 @@ class AdaptiveObserver(StreamingEstimator):
         """
         point = self._point
         x1, q1, a1, c1, t_prev, y_prev = self._fast
-        psi = point.fdyn(c1, q1, x1, tau)
+        psi, y_obs = point.psi_and_regressor(c1, q1, x1, tau)
         dq = [qi - qj for qi, qj in zip(q, q1)]
         x_hat = [a * x + b_psi * p + b_q * d for (a, b_psi, b_q), x, p, d in zip(coef, x1, psi, dq)]
         check_finite_estimate(x_hat, self._count)
-        y_obs = point.unknown_regressor(q1, x1, psi)
         ya = y_prev if self._decorrelated and y_prev is not None else y_obs
         drive = point.regressor_product(ya, [dt * x - d for x, d in zip(x1, dq)])
         a_new = [a + g * r for a, g, r in zip(a1, self._gamma, drive)]

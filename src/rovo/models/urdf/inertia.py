@@ -62,7 +62,7 @@ def payload_parameters(mass: float, com=(0.0, 0.0, 0.0), inertia=None) -> np.nda
 def _inertia(pin, c):
     """A Pinocchio inertia from ten parameters; a massless body keeps its rotational inertia."""
     c = np.asarray(c, dtype=float)
-    if abs(c[0]) < 1e-12:
+    if abs(c.item(0)) < 1e-12:
         if np.any(np.abs(c[1:4]) > 1e-12):
             return pin.Inertia(0.0, np.full(3, np.nan), np.full((3, 3), np.nan))
         return pin.Inertia(0.0, np.zeros(3), _params_to_sym(c[4:]))

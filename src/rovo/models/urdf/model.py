@@ -363,9 +363,10 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         """One-sample forward dynamics: ``pin.aba`` on preallocated arrays (lists of floats in and out)."""
         if self._batch:
             return super().fdyn_point(q, v, tau)
-        return self._aba_point(self._models[0], self._datas[0], q, v, tau)
+        return self._aba_point(self._models[0], self._datas[0], q, v, tau).tolist()
 
-    def _aba_point(self, m, d, q, v, tau):
+    def _aba_point(self, m, d, q, v, tau) -> np.ndarray:
+        """``pin.aba`` of one sample on the scratch arrays ``_qa``, ``_va``, ``_ta``, which then hold q, v and the net torque."""
         qa, va, ta = self._qa, self._va, self._ta
         qa[:] = q
         va[:] = v
@@ -376,7 +377,7 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
             ta[:] = [t - f * x for t, f, x in zip(tau, self._fd, v)]
         else:
             ta[:] = tau
-        return self._pin.aba(m, d, qa, va, ta).tolist()
+        return self._pin.aba(m, d, qa, va, ta)
 
     @property
     def unknown_point_form(self) -> UrdfPointForm | None:
@@ -404,7 +405,7 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         if self._batch:
             return self.fdyn_damped(np.asarray(q), np.asarray(v), np.asarray(tau), np.asarray(e)).tolist()
         m, d = self._damped_model(e)
-        return self._aba_point(m, d, q, v, tau)
+        return self._aba_point(m, d, q, v, tau).tolist()
 
     def _damped_model(self, e):
         """The cached Pinocchio model (and data) with ``e`` added to the armature (``e`` compared by identity, then value)."""

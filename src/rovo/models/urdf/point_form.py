@@ -31,32 +31,38 @@ class UrdfPointForm(UnknownPointForm):
         known = p.matrix[:, p.known_index] @ model.theta[p.known_index]
         self.n_unknown = len(p.unknown)
         self._pi_known = known[rows]
-        self._T = p.matrix[rows, p.unknown_index]
+        T = p.matrix[rows, p.unknown_index]
+        # the identity where the payload link is the joint's own body (the default, the last joint's child link)
+        self._T = None if np.array_equal(T, np.eye(10)) else T
         self._rows = rows
         self._arm, self._pin, self._joint = model, model._pin, joint
         self._m = model.pinocchio_model.copy()
         self._d = self._m.createData()
+        self._inertias, self._D = self._m.inertias, self._d.D  # views into the model and its data, read per sample
+        self._q = np.zeros(model.n_dof)  # scratch of inertia_positive
         self._inertia = None  # the inertia body j has in self._m
 
     def _use(self, c) -> None:
         if c is not self._inertia:
-            self._m.inertias[self._joint] = c
+            self._inertias[self._joint] = c
             self._inertia = c
 
     def coefficients(self, a):
         r"""The Pinocchio inertia of the payload's body, :math:`\pi_{j,k} + T a`."""
-        return _inertia(self._pin, self._pi_known + self._T @ np.asarray(a, dtype=float))
+        return _inertia(self._pin, self._pi_known + (a if self._T is None else self._T @ np.asarray(a, dtype=float)))
 
-    def fdyn(self, c, q, v, tau) -> list[float]:
-        """Forward dynamics (3.1) by ``pin.aba`` with the payload's body of :meth:`coefficients` ``c``."""
+    def psi_and_regressor(self, c, q, x, tau) -> tuple[list[float], np.ndarray]:
+        r""":math:`\hat\psi` by ``pin.aba``, and :math:`Y_u(q, x, \hat\psi)` of shape ``(n, 10)``.
+
+        :math:`Y_u` is the payload body's ten columns of
+        ``pin.computeJointTorqueRegressor`` (on the arrays ``pin.aba`` ran
+        on), times :math:`T`.
+        """
         self._use(c)
-        return self._arm._aba_point(self._m, self._d, q, v, tau)
-
-    def unknown_regressor(self, q, x, a) -> np.ndarray:
-        r""":math:`Y_u(q, x, a)`, shape ``(n, 10)``: the payload body's columns of the joint-torque regressor, times :math:`T`."""
-        Y = self._pin.computeJointTorqueRegressor(self._m, self._d, np.array(q, dtype=float), np.array(x, dtype=float),
-                                                  np.array(a, dtype=float))
-        return Y[:, self._rows] @ self._T
+        arm = self._arm
+        psi = arm._aba_point(self._m, self._d, q, x, tau)
+        Y = self._pin.computeJointTorqueRegressor(self._m, self._d, arm._qa, arm._va, psi)[:, self._rows]
+        return psi.tolist(), (Y if self._T is None else Y @ self._T)
 
     def regressor_product(self, Y, w) -> list[float]:
         """:math:`Y^T w`."""
@@ -65,6 +71,8 @@ class UrdfPointForm(UnknownPointForm):
     def inertia_positive(self, c, q) -> bool:
         r"""True if :math:`\hat H(q) \succ 0`: every pivot of the :math:`UDU^T` factorisation of ``pin.crba`` is > 0 (NaN is not)."""
         self._use(c)
-        self._pin.crba(self._m, self._d, np.array(q, dtype=float))
+        qa = self._q
+        qa[:] = q
+        self._pin.crba(self._m, self._d, qa)
         self._pin.cholesky.decompose(self._m, self._d)
-        return bool(self._d.D.min() > 0.0)
+        return all(map((0.0).__lt__, self._D.tolist()))
