@@ -71,8 +71,8 @@ def stream_against_functional(model, K, gamma, q, tau, dts, *, bounds=None, a0=N
                               discretisation="auto", v0=None) -> int:
     """Run ``AdaptiveObserver.update`` and ``AdaptiveReducedOrder.step`` over a log and assert they agree to 1e-12.
 
-    Also compares the streaming state every 97 samples (reading it must not
-    disturb the run). Returns the number of samples where â did not move
+    Also compares the streaming state and full estimate every 97 samples
+    (reading them must not disturb the run). Returns the number of samples where â did not move
     at all: where no box holds it, the projection's rejections.
     """
     assert model.unknown_point_form is not None  # the float path is what this compares
@@ -89,7 +89,7 @@ def stream_against_functional(model, K, gamma, q, tau, dts, *, bounds=None, a0=N
         np.testing.assert_allclose(obs.a_hat, est.a_hat, rtol=0, atol=1e-12)
         kept += bool(np.array_equal(est.a_hat, a_prev))
         if i % 97 == 0:
-            for mine, theirs in zip(obs.state, state):
+            for mine, theirs in zip((*obs.state, *obs.estimate), (*state, *est)):
                 np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-12)
     return kept
 

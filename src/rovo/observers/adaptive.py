@@ -61,6 +61,7 @@ whose numbers match Table 4.1) or the raw measurement.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import ClassVar, NamedTuple
 
@@ -331,7 +332,8 @@ class AdaptiveObserver(StreamingEstimator):
         self._point = model.unknown_point_form
         ad = self.estimator.adaptation
         self._gamma = ad.gamma.tolist()
-        self._box = None if ad.bounds is None else (ad.bounds[0].tolist(), ad.bounds[1].tolist())
+        p_u = len(self._gamma)
+        self._box = ([-math.inf] * p_u, [math.inf] * p_u) if ad.bounds is None else tuple(b.tolist() for b in ad.bounds)
         self._decorrelated = law == "decorrelated"
         self._coef_dt = None
         self._fast = None  # (x̂, q, â, coefficients of â, t, Y_obs or None) while the one-sample path runs
@@ -368,7 +370,10 @@ class AdaptiveObserver(StreamingEstimator):
 
     @property
     def estimate(self) -> AdaptiveEstimate | None:
-        state = self.state
+        if self._fast is not None:
+            x, q, a = self._fast[:3]
+            return AdaptiveEstimate(np.array(x), np.array(a), np.array(q))
+        state = self._state
         return None if state is None else AdaptiveEstimate(state.x_hat, state.a_hat, state.q_prev)
 
     def reset(self, q0, v0=None) -> np.ndarray:
@@ -407,14 +412,13 @@ class AdaptiveObserver(StreamingEstimator):
         point = self._point
         x1, q1, a1, c1, t_prev, y_prev = self._fast
         psi, y_obs = point.psi_and_regressor(c1, q1, x1, tau)
-        dq = [qi - qj for qi, qj in zip(q, q1)]
-        x_hat = [a * x + b_psi * p + b_q * d for (a, b_psi, b_q), x, p, d in zip(coef, x1, psi, dq)]
+        x_hat = [a * x + b_psi * p + b_q * (qi - qj) for (a, b_psi, b_q), x, p, qi, qj in zip(coef, x1, psi, q, q1)]
         check_finite_estimate(x_hat, self._count)
         ya = y_prev if self._decorrelated and y_prev is not None else y_obs
-        drive = point.regressor_product(ya, [dt * x - d for x, d in zip(x1, dq)])
-        a_new = [a + g * r for a, g, r in zip(a1, self._gamma, drive)]
-        if self._box is not None:
-            a_new = [min(max(a, lo), hi) for a, lo, hi in zip(a_new, *self._box)]
+        drive = point.regressor_product(ya, [dt * x - (qi - qj) for x, qi, qj in zip(x1, q, q1)])
+        # a + Γ Yᵀw clipped to the box as np.clip does (NaN stays NaN)
+        a_new = [hi if (v := a + g * r) > hi else lo if v < lo else v
+                 for a, g, r, lo, hi in zip(a1, self._gamma, drive, *self._box)]
         c = point.coefficients(a_new)
         if not point.inertia_positive(c, q):
             a_new, c = a1, c1
