@@ -1,18 +1,19 @@
 """Cost of one streaming update of the reduced-order observer, as ratios against named peers.
 
 For the PUMA 2-DOF (analytic) and the UR5 (URDF, Pinocchio) it prints the
-median time of one ``ReducedOrderObserver.update`` (the fast single-sample
-path), of the generic :class:`~rovo.observers.streaming.StreamingEstimator`
-over the same functional :class:`~rovo.observers.ReducedOrder` (the path
-every other estimator takes), and of one bare ``model.fdyn_point`` call, with
-the ratios update / fdyn_point and generic / fast. The first ratio is what
-the contract costs on top of the model; the second is why the observer keeps
-its own streaming class. Last, per case, the adaptive observer's update
-against the reduced-order observer's on the same arm, gains and period, as
-the ratio adaptive / reduced-order (target 3 or less): the PUMA 2-DOF with
-its payload mass unknown (4.4.1), the two-link point-mass arm of 2.2 with its
-five lumped parameters unknown, and the UR5 with its ten payload parameters
-unknown.
+time of one ``ReducedOrderObserver.update`` (the fast single-sample path), of
+the generic :class:`~rovo.observers.streaming.StreamingEstimator` over the
+same functional :class:`~rovo.observers.ReducedOrder` (the path every other
+estimator takes), and of one bare ``model.fdyn_point`` call, with the ratios
+update / fdyn_point and generic / fast. The first ratio is what the contract
+costs on top of the model; the second is why the observer keeps its own
+streaming class. Last, per case, the adaptive observer's update against the
+reduced-order observer's on the same arm, gains and period (the two timed in
+alternating rounds), as the ratio adaptive / reduced-order (target 3 or
+less): the PUMA 2-DOF with its payload mass unknown (4.4.1), the two-link
+point-mass arm of 2.2 with its five lumped parameters unknown, and the UR5
+with its ten payload parameters unknown. Every time is the best over 15
+rounds of the mean CPU time of one call (:func:`median_call_us`).
 
 Run: ``python benchmarks/bench_streaming.py``.
 """
@@ -20,6 +21,7 @@ Run: ``python benchmarks/bench_streaming.py``.
 from __future__ import annotations
 
 import math
+import time
 import timeit
 
 import numpy as np
@@ -29,8 +31,12 @@ from rovo.observers import ReducedOrder, StreamingEstimator
 
 
 def median_call_us(fn, number: int = 2000, repeat: int = 15) -> float:
-    """Best over ``repeat`` rounds of the mean time of one call (µs): the least disturbed by other load."""
-    return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
+    """Best over ``repeat`` rounds of the mean CPU time of one call (µs): the least disturbed by other load.
+
+    CPU time of this process (``time.process_time``), so that the time
+    slices other jobs of a shared machine take do not count.
+    """
+    return min(timeit.repeat(fn, number=number, repeat=repeat, timer=time.process_time)) / number * 1e6
 
 
 def arms():
@@ -63,7 +69,7 @@ def best_alternating_us(fns, number: int = 2000, repeat: int = 15) -> list[float
     best = [math.inf] * len(fns)
     for _ in range(repeat):
         for k, fn in enumerate(fns):
-            best[k] = min(best[k], timeit.timeit(fn, number=number))
+            best[k] = min(best[k], timeit.Timer(fn, timer=time.process_time).timeit(number))
     return [b / number * 1e6 for b in best]
 
 
