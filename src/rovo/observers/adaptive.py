@@ -331,9 +331,9 @@ class AdaptiveObserver(StreamingEstimator):
         )
         self._point = model.unknown_point_form
         ad = self.estimator.adaptation
-        self._gamma = ad.gamma.tolist()
-        p_u = len(self._gamma)
-        self._box = ([-math.inf] * p_u, [math.inf] * p_u) if ad.bounds is None else tuple(b.tolist() for b in ad.bounds)
+        p_u = ad.gamma.size
+        lo, hi = ([-math.inf] * p_u, [math.inf] * p_u) if ad.bounds is None else (b.tolist() for b in ad.bounds)
+        self._law = list(zip(ad.gamma.tolist(), lo, hi))  # (Γ, lo, hi) per parameter; no box is ±inf
         self._decorrelated = law == "decorrelated"
         self._coef_dt = None
         self._fast = None  # (x̂, q, â, coefficients of â, t, Y_obs or None) while the one-sample path runs
@@ -417,8 +417,7 @@ class AdaptiveObserver(StreamingEstimator):
         ya = y_prev if self._decorrelated and y_prev is not None else y_obs
         drive = point.regressor_product(ya, [dt * x - (qi - qj) for x, qi, qj in zip(x1, q, q1)])
         # a + Γ Yᵀw clipped to the box as np.clip does (NaN stays NaN)
-        a_new = [hi if (v := a + g * r) > hi else lo if v < lo else v
-                 for a, g, r, lo, hi in zip(a1, self._gamma, drive, *self._box)]
+        a_new = [hi if (v := a + g * r) > hi else lo if v < lo else v for a, r, (g, lo, hi) in zip(a1, drive, self._law)]
         c = point.coefficients(a_new)
         if not point.inertia_positive(c, q):
             a_new, c = a1, c1
