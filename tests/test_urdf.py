@@ -217,7 +217,10 @@ def test_payload_parameters_reproduce_a_payload_link():
 
 @needs_erd
 def test_streaming_adaptive_observer_on_a_urdf_arm_equals_functional_form():
-    """The UR5's one-sample adaptive path (Pinocchio on floats) is the functional step: both laws with a box, and without one where updates are rejected."""
+    """The UR5's one-sample adaptive path (Pinocchio on floats) is the functional step.
+
+    Both laws with a box; without one, where updates are rejected; payloads away from the joint's frame and mid-chain.
+    """
     from test_adaptive import moving_log, stream_against_functional
 
     ur5 = from_urdf(example_robot("ur5"))
