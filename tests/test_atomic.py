@@ -165,29 +165,28 @@ def test_a_folder_that_becomes_foreign_meanwhile_is_kept_and_the_new_one_dropped
     assert _names(out) == ["theirs.txt"] and _names(tmp_path) == ["a"]
 
 
-def test_a_signal_during_the_swap_of_folders_acts_after_it():
-    # Python's own SIGINT handler, as in a terminal (a job started in the background of a shell has SIGINT ignored)
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    done = []
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            with _signals_held():
-                os.kill(os.getpid(), signal.SIGINT)
-                done.append("swap finished")
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    assert done == ["swap finished"]
-
-
-def test_a_signal_the_process_ignores_stays_ignored_after_the_swap():
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    done = []
+def _swap_interrupted(sigint_handler, done: list) -> None:
+    """A swap during which SIGINT arrives, with ``sigint_handler`` installed around it; ``done`` gets what it finished."""
+    previous = signal.signal(signal.SIGINT, sigint_handler)
     try:
         with _signals_held():
             os.kill(os.getpid(), signal.SIGINT)
             done.append("swap finished")
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+def test_a_signal_during_the_swap_of_folders_acts_after_it():
+    # Python's own SIGINT handler, as in a terminal (a job started in the background of a shell has SIGINT ignored)
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        _swap_interrupted(signal.default_int_handler, done)
+    assert done == ["swap finished"]
+
+
+def test_a_signal_the_process_ignores_stays_ignored_after_the_swap():
+    done = []
+    _swap_interrupted(signal.SIG_IGN, done)
     assert done == ["swap finished"]
 
 
