@@ -11,7 +11,10 @@
    batches, where the crossover lies.
 3. The ``tracking`` study (both methods) for 1,000 seeds as one batched run,
    beside a Python loop of single-seed runs (a sample of the loop is timed
-   and scaled to 1,000).
+   and scaled to 1,000), and the batch's forward dynamics: its calls
+   (counted), their cost at the batch's size, and the cost of their four
+   trigonometric calls alone — what the SPEC's eight RK4 sub-steps cost
+   whatever the rest of the loop does.
 
 Run: ``python benchmarks/bench_core.py [--seeds 1000] [--loop-sample 10] [--dynamics-only]``.
 """
@@ -26,8 +29,8 @@ import timeit
 import numpy as np
 
 import rovo
-from rovo.experiments import tracking
-from rovo.models import componentwise
+from rovo.experiments import chapter3, tracking
+from rovo.models import componentwise, load
 from rovo.models.base import ArmModel
 
 
@@ -115,9 +118,44 @@ def bench_batched(n_seeds: int, loop_sample: int) -> None:
         tracking.run([s])
     t_loop = (time.perf_counter() - t0) / loop_sample * n_seeds
     print(f"tracking study, {n_seeds} seeds (both methods)")
-    print(f"  one batched run             : {t_batch:7.2f} s    (target <= 10 s)")
+    print(f"  one batched run             : {t_batch:7.2f} s    (target <= 3 s)")
     print(f"  loop of single runs (scaled): {t_loop:7.1f} s    from {loop_sample} runs")
     print(f"  speed-up batched/loop       : {t_loop / t_batch:7.1f} x  (target >= 50 x)")
+    bench_batch_dynamics(n_seeds, t_batch)
+
+
+def count_fdyn_calls(run) -> int:
+    """Calls of the tracking model's ``fdyn`` during ``run()``, counted on its class."""
+    cls = type(load(chapter3.MODEL))
+    original, calls = cls.fdyn, 0
+
+    def counted(self, *args, **kwargs):
+        nonlocal calls
+        calls += 1
+        return original(self, *args, **kwargs)
+
+    cls.fdyn = counted
+    try:
+        run()
+    finally:
+        cls.fdyn = original
+    return calls
+
+
+def bench_batch_dynamics(n_seeds: int, t_batch: float) -> None:
+    """The batch's forward dynamics: calls x one batched call, and x the four trigonometric calls inside it."""
+    calls = count_fdyn_calls(lambda: tracking.run([0]))  # the count does not depend on the seeds
+    model = load(chapter3.MODEL)
+    rng = np.random.default_rng(0)
+    q, v, tau = rng.uniform(-np.pi, np.pi, (n_seeds, 2)), rng.uniform(-3, 3, (n_seeds, 2)), rng.uniform(-50, 50, (n_seeds, 2))
+    q1, q2 = q[:, 0], q[:, 1]
+    t_fdyn, t_trig = paired_us(lambda: model.fdyn(q, v, tau),
+                               lambda: (np.cos(q2), np.sin(q2), np.cos(q1 + q2), np.cos(q1)), 200)
+    print(f"  its forward dynamics        : {calls} calls (counted on one seed; the count does not depend on the seeds)")
+    print(f"    {f'x one call at B = {n_seeds}':26s}: {calls * t_fdyn * 1e-6:7.2f} s    "
+          f"({t_fdyn:.1f} us a call, {calls * t_fdyn * 1e-6 / t_batch:.0%} of the batch)")
+    print(f"    {'x its 4 trig calls alone':26s}: {calls * t_trig * 1e-6:7.2f} s    "
+          f"({t_trig:.1f} us a call: np.cos, np.sin of {n_seeds} values, the floor of any NumPy closed form)")
 
 
 def main() -> None:
