@@ -192,15 +192,17 @@ def test_a_payload_the_model_cannot_take_is_a_one_line_error(payload_run, tmp_pa
 def locked_run(folder):
     """The UR5 with its elbow locked (at 0): a 2 s log of the five other joints, and the same log with all six columns."""
     pytest.importorskip("pinocchio")
+    from rovo.models import urdf
+
     try:
-        path = rovo.models.urdf.example_robot("ur5")
+        path = urdf.example_robot("ur5")
     except ImportError:
         pytest.skip("example-robot-data is not installed")
     arm = rovo.models.from_urdf(path, locked_joints=["elbow_joint"], damping=5.0, armature=0.5)
     (syn,) = synthesize_logs(arm, duration=2.0, seed=3)
     five, six = folder / "ur5-five.csv", folder / "ur5-six.csv"
     write_log(five, syn.log)
-    index = rovo.models.urdf.moving_joint_names(path).index("elbow_joint")
+    index = urdf.moving_joint_names(path).index("elbow_joint")
     q, tau = (np.insert(x, index, value, axis=1) for x, value in ((syn.log.q, 0.0), (syn.log.tau, 123.0)))
     write_log(six, Log(syn.log.t, q, tau))
     return path, five, six, syn
@@ -245,6 +247,19 @@ def test_bad_locked_joints_are_a_one_line_error(locked_run, tmp_path, one_line_e
     urdf, five, _, _ = locked_run
     out = tmp_path / "v.csv"
     one_line_error(estimate(five, "--urdf", urdf, "--armature", 0.5, "--K", 20, *args, "-o", out), words)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--damping", "1,2"], "--damping must have 5 entries (one per joint), got shape (2,)"),
+    (["--armature", "0.1,0.2,0.3"], "--armature must have 5 entries (one per joint), got shape (3,)"),
+    (["--armature", "-1"], "--armature must be finite and >= 0 on every joint"),
+    (["--damping", "nan"], "--damping must be finite and >= 0 on every joint"),
+])
+def test_bad_damping_or_armature_is_an_error_naming_the_option(locked_run, tmp_path, one_line_error, args, words):
+    urdf, five, _, _ = locked_run
+    out = tmp_path / "v.csv"
+    one_line_error(estimate(five, "--urdf", urdf, "--locked-joints", "elbow_joint", "--K", 20, *args, "-o", out), words)
     assert not out.exists()
 
 

@@ -352,7 +352,7 @@ def load_arm(model: str | None, urdf: Path | None, damping: str | None, armature
         warn_without_armature(armature, model, urdf)
         return arm
     except (ValueError, ImportError) as exc:
-        fail(in_option_terms(str(exc), {"locked_joints": "--locked-joints"}))
+        fail(in_option_terms(str(exc), {"locked_joints": "--locked-joints", "damping": "--damping", "armature": "--armature"}))
 
 
 def parse_names(text: str | None, option: str) -> list[str] | None:
