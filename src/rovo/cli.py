@@ -368,6 +368,18 @@ def parse_names(text: str | None, option: str) -> list[str] | None:
     return names
 
 
+def parse_candidates(text: str | None) -> list[str] | None:
+    """``--candidates``: registered estimators, comma-separated (``None``: the selection's default)."""
+    from .observers import REGISTRY
+
+    names = parse_names(text, "--candidates")
+    unknown = [name for name in names or () if name not in REGISTRY]
+    if unknown:
+        fail(f"--candidates: {', '.join(unknown)} {'is not a registered estimator' if len(unknown) == 1 else 'are not registered estimators'}"
+             f" (registered: {', '.join(REGISTRY)})")
+    return names
+
+
 def read_input(path: Path, arm, topic: str | None, joints: str | None, all_joints: tuple[str, ...] | None = None):
     """A log of any kind (CSV, ROS bag) for ``arm``; ``--joints`` names the joints of a bag in the model's order.
 
@@ -383,7 +395,7 @@ def read_input(path: Path, arm, topic: str | None, joints: str | None, all_joint
 
     target = arm
     if joints is not None:
-        target = [j.strip() for j in joints.split(",")]
+        target = parse_names(joints, "--joints")
         if len(target) != arm.n_dof:
             fail(f"--joints must name {arm.n_dof} joints (the model's), got {len(target)}: {joints!r}")
     if all_joints is None or is_bag(path):
@@ -641,7 +653,7 @@ def estimate_auto(log: Path, output: Path, arm, topic, joints, repair: bool, exp
         data = read_input(log, arm, topic, joints, all_joints)
         if repair:
             data = report_repair(data)
-        methods = None if candidates is None else [m.strip() for m in candidates.split(",") if m.strip()]
+        methods = parse_candidates(candidates)
         sel = select_estimator(arm, data, n_trials=trials, methods=methods)
         v = sel.estimate(data)
         write_velocities(output, data.t, v)
@@ -693,7 +705,7 @@ def inspect_command(
     given = model is not None or urdf is not None or model_file is not None
     arm = load_model_file(model_file, model, urdf, damping, armature) if given else None
     try:
-        names = None if joints is None else [j.strip() for j in joints.split(",")]
+        names = parse_names(joints, "--joints")
         if arm is not None:
             data = read_input(log, arm, topic, joints)
         else:
