@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import numpy as np
 
 from fabricated import N_SEEDS, fabricated_comparison, fabricated_sweep
 from rovo.experiments import adaptive_noise, fair_comparison
@@ -61,6 +62,15 @@ def test_a_diverged_run_has_no_objective_in_the_findings_or_the_tables():
     header = all_metrics_table(result).header
     diverged = rows["adaptive/observer-published/thesis"]
     assert diverged[header.index("objective")] == "—" and diverged[header.index("diverged")] == "1"
+
+
+def test_the_all_metrics_table_heads_its_columns_with_labels_and_units():
+    from rovo.experiments.tables import all_metrics_table
+
+    metrics = {"pos_err_mean_deg": np.array([[0.5, 0.3]]), "chatter_nm": np.array([[1.0, 2.0]]), "new_metric": np.array([[1.0]])}
+    table = all_metrics_table(ExperimentResult("x", "t", [0], {}, {"ct": metrics}))
+    assert table.header == ("method", "mean |q − q_d| (deg)", "chatter (N m)", "new_metric")
+    assert table.rows == (("ct", "0.5, 0.3", "1, 2", "1"),)
 
 
 def test_objectives_figure_draws_no_bar_for_a_diverged_run():

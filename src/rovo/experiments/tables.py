@@ -107,13 +107,13 @@ def summary_table(result, metrics: Sequence[str] | None = None, title: str = "Su
 
 
 def all_metrics_table(result) -> Table:
-    """One row per method, one column per metric (median over the seeds where defined)."""
+    """One row per method, one column per metric (median over the seeds where defined), headed by :func:`label`."""
     metrics = list(dict.fromkeys(m for table in result.metrics.values() for m in table))
     rows = tuple(
         (method, *(cell(result.finite_median(method, m)) if m in table else "" for m in metrics))
         for method, table in result.metrics.items()
     )
-    return Table("All metrics", ("method", *metrics), rows, "Medians over seeds, one value per joint; per-seed values in metrics.json.")
+    return Table("All metrics", ("method", *map(label, metrics)), rows, "Medians over seeds, one value per joint; per-seed values in metrics.json.")
 
 
 def tables_of(result) -> list[Table]:
