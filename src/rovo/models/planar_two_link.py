@@ -53,6 +53,26 @@ def _fdyn_components(c, q1, q2, v1, v2, t1, t2, cos, sin):
     return (epsilon * r1 - h12 * r2) / det, (h11 * r2 - h12 * r1) / det
 
 
+def _inertia_components(c, q1, q2, cos, sin):
+    """:math:`H(q)`, row-major; works on floats or arrays."""
+    alpha, beta, delta, epsilon = c[:4]
+    c2 = cos(q2)
+    h12 = delta + beta * c2
+    return alpha + 2.0 * beta * c2, h12, h12, epsilon
+
+
+def _coriolis_components(c, q1, q2, v1, v2, cos, sin):
+    r""":math:`C(q, v) = \beta s_2 \begin{bmatrix}-v_2 & -(v_1 + v_2)\\ v_1 & 0\end{bmatrix}`, row-major; floats or arrays."""
+    bs2 = c[1] * sin(q2)
+    return -bs2 * v2, -bs2 * (v1 + v2), bs2 * v1, 0.0
+
+
+def _gravity_components(c, q1, q2, cos, sin):
+    """:math:`g(q)`; works on floats or arrays."""
+    gc12 = c[7] * cos(q1 + q2)
+    return c[6] * cos(q1) + gc12, gc12
+
+
 def _coefficient_rows(q1, q2, x1, x2, a1, a2, xi1, xi2, cos, sin):
     """The two rows of the coefficient regressor :math:`Y_c` (module docstring); floats or arrays."""
     c1, c2, s2, c12 = cos(q1), cos(q2), sin(q2), cos(q1 + q2)
@@ -210,27 +230,13 @@ class PlanarTwoLink(Parameterised, ArmModel):
         return self._tau_max
 
     def H(self, q):
-        q = np.asarray(q, dtype=float)
-        alpha, beta, delta, epsilon = self._c[:4]
-        c2 = np.cos(q[..., 1])
-        h11 = alpha + 2.0 * beta * c2
-        h12 = delta + beta * c2
-        h22 = np.broadcast_to(epsilon, h12.shape)
-        return np.stack((np.stack((h11, h12), -1), np.stack((h12, h22), -1)), -2)
+        return self._evaluate(_inertia_components, (2, 2), q)
 
     def C(self, q, v):
-        q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
-        bs2 = self._c[1] * np.sin(q[..., 1])
-        v1, v2 = v[..., 0], v[..., 1]
-        zero = np.zeros(np.broadcast_shapes(bs2.shape, v1.shape))
-        return bs2[..., None, None] * np.stack(
-            (np.stack((-v2 + zero, -(v1 + v2) + zero), -1), np.stack((v1 + zero, zero), -1)), -2
-        )
+        return self._evaluate(_coriolis_components, (2, 2), q, v)
 
     def g(self, q):
-        q = np.asarray(q, dtype=float)
-        gc12 = self._c[7] * np.cos(q[..., 0] + q[..., 1])
-        return np.stack((self._c[6] * np.cos(q[..., 0]) + gc12, gc12), -1)
+        return self._evaluate(_gravity_components, (2,), q)
 
     def bias(self, q, v):
         q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
@@ -240,9 +246,13 @@ class PlanarTwoLink(Parameterised, ArmModel):
 
     def fdyn(self, q, v, tau):
         """Forward dynamics (3.1) by the closed-form 2x2 inverse; a small batch sample by sample on floats (module docstring)."""
+        return self._evaluate(_fdyn_components, (2,), q, v, tau)
+
+    def _evaluate(self, fn, trailing: tuple, *arrays) -> np.ndarray:
+        """The closed form ``fn`` on this arm's coefficients (:func:`~rovo.models.componentwise.evaluate`)."""
         if self._c_point is None:  # batched parameters
-            return evaluate(_fdyn_components, self._c, (2,), q, v, tau, batched_constants=True)
-        return evaluate(_fdyn_components, self._c_point, (2,), q, v, tau)
+            return evaluate(fn, self._c, trailing, *arrays, batched_constants=True)
+        return evaluate(fn, self._c_point, trailing, *arrays)
 
     def fdyn_point(self, q, v, tau):
         if self._c_point is None:
