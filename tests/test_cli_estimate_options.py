@@ -107,21 +107,13 @@ def test_one_v0_value_is_every_joints(folder, payload_run):
     (["--K", "20", "--v0", "fast"], "--v0 must be comma-separated numbers"),
     (["--K", "20", "--v0", "nan,0"], "--v0 must be finite"),
     (["--method", "auto", "--v0", "1"], "--v0 applies to a named --method, not to auto"),
-])
-def test_bad_v0_is_a_one_line_error_and_writes_nothing(payload_run, tmp_path, one_line_error, args, words):
-    out = tmp_path / "v.csv"
-    one_line_error(estimate(payload_run[0], "--model", "puma560-2dof", *args, "-o", out), words)
-    assert not out.exists()
-
-
-@pytest.mark.parametrize("args, words", [
     (["--method", "auto", "--candidates", "difference,,kalman-ca"], "--candidates must be names, comma-separated"),
     (["--method", "auto", "--candidates", "difference,difference"], "--candidates names difference more than once"),
     (["--method", "auto", "--candidates", "difference,nope"], "--candidates: nope is not a registered estimator (registered: observer,"),
     (["--K", "20", "--joints", "j1,,j2"], "--joints must be names, comma-separated"),
     (["--K", "20", "--joints", "j1,j1"], "--joints names j1 more than once"),
 ])
-def test_bad_candidates_or_joints_are_a_one_line_error_naming_the_option(payload_run, tmp_path, one_line_error, args, words):
+def test_bad_v0_candidates_or_joints_are_a_one_line_error_and_write_nothing(payload_run, tmp_path, one_line_error, args, words):
     out = tmp_path / "v.csv"
     one_line_error(estimate(payload_run[0], "--model", "puma560-2dof", *args, "-o", out), words)
     assert not out.exists()
