@@ -153,6 +153,51 @@ def test_several_joint_state_topics_need_a_topic(tmp_path):
         read_any(bag, JOINTS, topic="/c")
 
 
+def joint_state(typestore, stamp: int, names, position, effort):
+    """One ROS 2 JointState message stamped ``stamp`` (ns)."""
+    types = typestore.types
+    header = types["std_msgs/msg/Header"](stamp=types["builtin_interfaces/msg/Time"](sec=stamp // 10**9, nanosec=stamp % 10**9),
+                                          frame_id="")
+    return types["sensor_msgs/msg/JointState"](header=header, name=list(names), position=np.asarray(position, dtype=float),
+                                                velocity=np.array([], dtype=float), effort=np.asarray(effort, dtype=float))
+
+
+def write_with_a_gripper_publisher(path: Path, log: Log, ns, arm_joints=JOINTS) -> Path:
+    """``log``'s arm on /joint_states, with a gripper driver's messages (its one joint) between every fourth pair."""
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    with Writer2(path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        conn = writer.add_connection("/joint_states", "sensor_msgs/msg/JointState", typestore=store)
+        for i, stamp in enumerate(ns.tolist()):
+            arm = joint_state(store, stamp, arm_joints, log.q[i, :len(arm_joints)], log.tau[i, :len(arm_joints)])
+            writer.write(conn, stamp, store.serialize_cdr(arm, conn.msgtype))
+            if i % 4 == 0:
+                gripper = joint_state(store, stamp + 1_000_000, ("gripper",), [0.02], [1.5])
+                writer.write(conn, stamp + 1_000_000, store.serialize_cdr(gripper, conn.msgtype))
+    return path
+
+
+def test_messages_of_another_publisher_on_the_topic_are_skipped(tmp_path):
+    log, ns = make_log(40)
+    bag = write_with_a_gripper_publisher(tmp_path / "gripper", log, ns)
+    read = read_any(bag, JOINTS)
+    np.testing.assert_array_equal(read.q, log.q)
+    np.testing.assert_array_equal(read.tau, log.tau)
+    np.testing.assert_allclose(read.t, log.t, rtol=0, atol=1e-12)
+    gripper = read_any(bag, ("gripper",))
+    assert len(gripper.t) == 10 and np.all(gripper.q == 0.02)
+    with pytest.raises(LogError, match="topic /joint_states has 1 message with the joints gripper; need at least 2"):
+        read_any(write_with_a_gripper_publisher(tmp_path / "short", Log(log.t[:4], log.q[:4], log.tau[:4]), ns[:4]), ("gripper",))
+
+
+def test_a_message_with_only_some_of_the_joints_is_an_error(tmp_path):
+    log, ns = make_log(20)
+    bag = write_with_a_gripper_publisher(tmp_path / "half", log, ns, arm_joints=JOINTS[:1])
+    with pytest.raises(LogError, match="joint 'elbow' is missing from message 1 of /joint_states"):
+        read_any(bag, JOINTS)
+    with pytest.raises(LogError, match=r"no message of /joint_states names the joints wrist_pitch \(its messages name: shoulder, gripper\)"):
+        read_any(bag, ("wrist_pitch",))
+
+
 def test_messages_without_effort_are_an_error(tmp_path):
     log, ns = make_log(20)
     bag = write_ros2(tmp_path / "noeffort", log, ns, StoragePlugin.SQLITE3, effort=False)

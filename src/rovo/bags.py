@@ -15,10 +15,13 @@ here with the pure-Python ``rosbags`` package into a :class:`~rovo.logs.Log`:
   being taken, like a CSV log's torque, as the torque applied from
   :math:`t_i` to :math:`t_{i+1}`;
 * joints are matched **by name** to the names asked for (a URDF model's
-  ``joint_names``), in any order and with extra joints ignored; a joint that
-  a message lacks is an error naming it. Without names (the analytic models)
-  every message must have exactly the model's number of joints, taken in
-  the message's order.
+  ``joint_names``), in any order and with extra joints ignored; a message
+  that names none of them is another publisher's on the same topic (a
+  gripper's driver beside the arm's) and is skipped; a message that holds
+  some of them but lacks one is an error naming it (joints split across
+  messages are not merged). Without names (the analytic models) every
+  message must have exactly the model's number of joints, taken in the
+  message's order.
 
 The topic is the bag's only ``JointState`` topic unless ``topic`` names one.
 Every problem raises :class:`~rovo.logs.LogError` naming the bag: a missing
@@ -79,8 +82,8 @@ def _topic(path: Path, connections, topic: str | None):
     return topic
 
 
-def _columns(path: Path, topic: str, k: int, names: list[str], joint_names, n_dof: int | None) -> list[int]:
-    """Indices into a message's arrays of the wanted joints."""
+def _columns(path: Path, topic: str, k: int, names: list[str], joint_names, n_dof: int | None) -> list[int] | None:
+    """Indices into a message's arrays of the wanted joints; ``None`` for a message that names none of them."""
     if joint_names is None:
         if names and len(names) != n_dof:
             raise LogError(
@@ -89,6 +92,8 @@ def _columns(path: Path, topic: str, k: int, names: list[str], joint_names, n_do
         return list(range(n_dof))
     index = {name: j for j, name in enumerate(names)}
     missing = [name for name in joint_names if name not in index]
+    if len(missing) == len(joint_names) and names:
+        return None
     if missing:
         raise LogError(f"{path}: joint {missing[0]!r} is missing from message {k} of {topic} "
                        f"(its joints: {', '.join(names) or 'none'})")
@@ -156,11 +161,14 @@ def read_bag(path, joint_names=None, *, n_dof: int | None = None, topic: str | N
     path = Path(path)
     stamps, received, q, tau = [], [], [], []
     with _messages(path, topic) as (chosen, messages):
-        last_names, cols = None, None
+        last_names, cols, skipped = None, None, {}
         for k, msg, timestamp in messages:
             names = list(msg.name)
             if names != last_names:
                 cols, last_names = _columns(path, chosen, k, names, joint_names, n_dof), names
+            if cols is None:  # another publisher's joints
+                skipped.update(dict.fromkeys(names))
+                continue
             position, effort = np.asarray(msg.position, dtype=float), np.asarray(msg.effort, dtype=float)
             width = len(names) if names else len(position)
             for label, arr in (("position", position), ("effort", effort)):
@@ -178,8 +186,13 @@ def read_bag(path, joint_names=None, *, n_dof: int | None = None, topic: str | N
             received.append(timestamp)
             q.append(row_q)
             tau.append(row_tau)
+    if not stamps and skipped:
+        raise LogError(f"{path}: no message of {chosen} names the joints {', '.join(joint_names)} "
+                       f"(its messages name: {', '.join(skipped)})")
     if len(stamps) < 2:
-        raise LogError(f"{path}: topic {chosen} has {len(stamps)} message{'' if len(stamps) == 1 else 's'}; need at least 2")
+        holding = "" if joint_names is None else f" with the joints {', '.join(joint_names)}"
+        raise LogError(f"{path}: topic {chosen} has {len(stamps)} message{'' if len(stamps) == 1 else 's'}{holding}; "
+                       "need at least 2")
     ns = np.array(received if not any(stamps) else stamps, dtype=np.int64)
     step = np.diff(ns)
     if np.any(step <= 0):
