@@ -12,7 +12,9 @@ reduced-order observer's on the same arm, gains and period (the two timed in
 alternating rounds), as the ratio adaptive / reduced-order (target 3 or
 less): the PUMA 2-DOF with its payload mass unknown (4.4.1), the two-link
 point-mass arm of 2.2 with its five lumped parameters unknown, and the UR5
-with its ten payload parameters unknown. Every time is the best over 15
+and the xArm7 with their ten payload parameters unknown (the xArm7's damped
+light wrist is stiff: both observers take the semi-implicit update there).
+Every time is the best over 15
 rounds of the mean CPU time of one call (:func:`median_call_us`).
 
 Run: ``python benchmarks/bench_streaming.py``.
@@ -84,6 +86,8 @@ def adaptive_cases():
         return
     lo = np.array([0.0, -0.5, -0.5, -0.5] + [-0.2] * 6)
     yield "UR5 payload", from_urdf(example_robot("ur5")), 10.0, 0.5, 0.002, (lo, -lo + np.r_[5.0, [0.0] * 9]), None
+    # the URDF's joint damping makes the light wrist stiff: both observers take the semi-implicit update
+    yield "xArm7 payload", from_urdf(example_robot("xarm7")), 10.0, 0.5, 0.002, (lo, -lo + np.r_[5.0, [0.0] * 9]), None
 
 
 def bench_adaptive() -> None:

@@ -115,13 +115,21 @@ def test_streaming_adaptive_observer_with_five_unknowns_and_rejected_updates():
 
 
 def test_streaming_adaptive_observer_across_a_period_that_needs_the_stiff_update(model):
-    """A long period (semi-implicit there) takes the generic path and the next short one the float path again, seamlessly."""
+    """A long period (semi-implicit there) between short ones (ZOH): the rule switches on the float path, seamlessly."""
     n = 600
     dts = np.where(np.arange(n) % 50 == 25, 0.15, 0.004)
     obs = rovo.AdaptiveObserver(model, [30, 20], 5.0, 0.004)
     assert (obs.estimator.resolved(0.15), obs.estimator.resolved(0.004)) == ("semi-implicit", "zoh")
     q, tau = moving_log(model, n, 0.004, 1e-3)
     stream_against_functional(model, [30, 20], 5.0, q, tau, dts, bounds=(0.0, 5.0))
+
+
+def test_streaming_adaptive_observer_semi_implicit_equals_functional_form(model):
+    """The semi-implicit rule on floats (the closed-form damped solve of the estimated model, the PUMA's viscous friction
+    taken at the new estimate) is the functional step."""
+    q, tau = moving_log(model, 1200, 0.004, 1e-3)
+    stream_against_functional(model, [30, 20], 5.0, q, tau, np.full(1200, 0.004), bounds=(0.0, 5.0),
+                              discretisation="semi-implicit")
 
 
 def test_observer_controller_euler_law_is_the_derived_discrete_form(model):

@@ -238,6 +238,22 @@ def test_streaming_adaptive_observer_on_a_urdf_arm_equals_functional_form():
 
 
 @needs_erd
+@pytest.mark.parametrize("coulomb", [False, True])
+def test_streaming_adaptive_observer_on_a_stiff_urdf_arm_equals_functional_form(coulomb):
+    """A damped UR5 at 500 Hz is stiff ("auto" resolves to semi-implicit): its float path, with the damped solve
+    of the estimated model on Pinocchio, is the functional step, with linear friction and with a Coulomb term whose
+    slope moves with the estimate."""
+    from test_adaptive import moving_log, stream_against_functional
+
+    ur5 = from_urdf(example_robot("ur5"), damping=20.0, armature=0.05, coulomb=np.full(6, 2.0) if coulomb else False)
+    assert rovo.AdaptiveObserver(ur5, 10.0, 0.1, 0.002).estimator.resolved(0.002) == "semi-implicit"
+    q, tau = moving_log(ur5, 300, 0.002, 1e-3)
+    gamma = np.array([2.0, 0.5, 0.5, 0.5] + [0.05] * 6)
+    lo = np.array([0.0, -0.5, -0.5, -0.5] + [-0.2] * 6)
+    stream_against_functional(ur5, 10.0, gamma, q, tau, np.full(300, 0.002), bounds=(lo, -lo + np.r_[5.0, [0.0] * 9]))
+
+
+@needs_erd
 def test_adaptive_observer_controller_estimates_an_unknown_payload():
     """4.2-4.12 on a URDF arm: the payload mass is estimated through the regressor while tracking."""
     from rovo.control import AdaptiveTracking, ModelBasedTracking

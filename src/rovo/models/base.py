@@ -269,9 +269,11 @@ class UnknownPointForm(ABC):
     What one update of (4.9)–(4.10) asks of the model, on plain sequences of
     floats: :math:`\hat\psi` at the estimated parameters with the unknown
     columns :math:`Y_u` of the regressor (2.14a) there, the product
-    :math:`Y_u^T w` and the projection's test :math:`\hat H(q) \succ 0`.
-    The parameters enter through :meth:`coefficients`, computed once per
-    accepted estimate and reused by every call until the next one.
+    :math:`Y_u^T w` and the projection's test :math:`\hat H(q) \succ 0`;
+    where the update is semi-implicit (a stiff arm), the friction's slope and
+    the damped solve as well. The parameters enter through
+    :meth:`coefficients`, computed once per accepted estimate and reused by
+    every call until the next one.
     """
 
     n_unknown: int
@@ -297,3 +299,15 @@ class UnknownPointForm(ABC):
     @abstractmethod
     def inertia_positive(self, c, q) -> bool:
         r"""True if :math:`\hat H(q) \succ 0` with the model of :meth:`coefficients` ``c`` (False if not finite)."""
+
+    @abstractmethod
+    def friction_slope(self, c, x) -> list[float]:
+        r"""Diagonal of :math:`\partial(\text{friction})/\partial v` at ``x`` with the model of ``c``: :math:`S` of the semi-implicit update."""
+
+    @abstractmethod
+    def damped_psi(self, c, q, x, tau, e) -> list[float]:
+        r""":math:`(\hat H(q) + \mathrm{diag}(e))^{-1}[\tau - \hat b(q, x)]` with the model of ``c``: the solve of the semi-implicit update.
+
+        The estimated model's ``fdyn_damped_point``
+        (:func:`~rovo.observers.reduced_order.semi_implicit_point`).
+        """

@@ -41,16 +41,22 @@ COEFFICIENTS = ("alpha", "beta", "delta", "epsilon", "f1", "f2", "gamma1", "gamm
 
 def _fdyn_components(c, q1, q2, v1, v2, t1, t2, cos, sin):
     """Forward dynamics by the closed-form 2x2 inverse; works on floats or arrays."""
+    return _fdyn_damped_components(c, q1, q2, v1, v2, t1, t2, 0.0, 0.0, cos, sin)
+
+
+def _fdyn_damped_components(c, q1, q2, v1, v2, t1, t2, e1, e2, cos, sin):
+    r""":math:`(H + \mathrm{diag}(e))^{-1}[\tau - C(q, v)v - Fv - g]` by the closed-form 2x2 inverse; floats or arrays."""
     alpha, beta, delta, epsilon, f1, f2, gamma1, gamma2 = c
     c2 = cos(q2)
     bs2 = beta * sin(q2)
     gc12 = gamma2 * cos(q1 + q2)
-    h11 = alpha + 2.0 * beta * c2
+    h11 = alpha + 2.0 * beta * c2 + e1
     h12 = delta + beta * c2
+    h22 = epsilon + e2
     r1 = t1 + bs2 * (v2 * v1 + (v1 + v2) * v2) - f1 * v1 - gamma1 * cos(q1) - gc12
     r2 = t2 - bs2 * v1 * v1 - f2 * v2 - gc12
-    det = h11 * epsilon - h12 * h12
-    return (epsilon * r1 - h12 * r2) / det, (h11 * r2 - h12 * r1) / det
+    det = h11 * h22 - h12 * h12
+    return (h22 * r1 - h12 * r2) / det, (h11 * r2 - h12 * r1) / det
 
 
 def _inertia_components(c, q1, q2, cos, sin):
@@ -121,6 +127,14 @@ class PlanarPointForm(UnknownPointForm):
         """:math:`Y^T w` of two rows."""
         w1, w2 = w
         return [r1 * w1 + r2 * w2 for r1, r2 in zip(*Y)]
+
+    def friction_slope(self, c, x) -> list[float]:
+        """The viscous coefficients :math:`f_1, f_2` of ``c``: the friction is linear."""
+        return [c[4], c[5]]
+
+    def damped_psi(self, c, q, x, tau, e) -> list[float]:
+        r""":math:`(\hat H + \mathrm{diag}(e))^{-1}[\tau - \hat b]` in closed form with coefficients ``c``."""
+        return list(_fdyn_damped_components(c, q[0], q[1], x[0], x[1], tau[0], tau[1], e[0], e[1], math.cos, math.sin))
 
     def inertia_positive(self, c, q) -> bool:
         r"""True if :math:`H(q) \succ 0` with coefficients ``c``: :math:`H_{11} > 0` and :math:`\det H > 0`."""
@@ -253,6 +267,16 @@ class PlanarTwoLink(Parameterised, ArmModel):
         if self._c_point is None:  # batched parameters
             return evaluate(fn, self._c, trailing, *arrays, batched_constants=True)
         return evaluate(fn, self._c_point, trailing, *arrays)
+
+    def fdyn_damped(self, q, v, tau, e):
+        """:meth:`~rovo.models.base.ArmModel.fdyn_damped` by the closed-form 2x2 inverse."""
+        return self._evaluate(_fdyn_damped_components, (2,), q, v, tau, e)
+
+    def fdyn_damped_point(self, q, v, tau, e):
+        if self._c_point is None:
+            return super().fdyn_damped_point(q, v, tau, e)
+        return list(_fdyn_damped_components(self._c_point, q[0], q[1], v[0], v[1], tau[0], tau[1], e[0], e[1], math.cos,
+                                            math.sin))
 
     def fdyn_point(self, q, v, tau):
         if self._c_point is None:

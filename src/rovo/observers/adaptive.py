@@ -78,6 +78,8 @@ from .reduced_order import (
     ObserverRules,
     initial_velocity,
     observer_update,
+    semi_implicit_coefficients,
+    semi_implicit_point,
     update_coefficients,
 )
 from .streaming import StreamingEstimator, check_finite_estimate, overflow_error
@@ -319,10 +321,12 @@ class AdaptiveObserver(StreamingEstimator):
     projection on plain floats, and the model's coefficients of â are
     computed once per accepted estimate: the projection's test
     :math:`\hat H(q(i)) \succ 0` and the next sample's :math:`\hat\psi` use
-    the same. It agrees with :class:`AdaptiveReducedOrder` to rounding
+    the same; where the rule is ``"semi-implicit"`` (a stiff arm), the
+    friction is taken at the new estimate through the estimated model's
+    damped solve (:func:`~rovo.observers.reduced_order.semi_implicit_point`).
+    It agrees with :class:`AdaptiveReducedOrder` to rounding
     (``benchmarks/bench_streaming.py`` measures it against the
-    reduced-order observer). At a period where the rule is
-    ``"semi-implicit"``, and on other models, it takes the generic path.
+    reduced-order observer). Other models take the generic path.
     """
 
     def __init__(self, model: ArmModel, K, gamma, dt: float, *, law: str = "decorrelated",
@@ -343,7 +347,9 @@ class AdaptiveObserver(StreamingEstimator):
         if self._coef_dt is None or abs(dt - self._coef_dt) > 1e-9 * dt:
             self.estimator.check_dt(dt)
             self._rule = self.estimator.resolved(dt)
-            self._coef = list(zip(*(c.tolist() for c in update_coefficients(self.estimator.K, dt, self._rule))))
+            K = self.estimator.K
+            self._coef = (semi_implicit_coefficients(K, dt) if self._rule == "semi-implicit"
+                          else list(zip(*(c.tolist() for c in update_coefficients(K, dt, self._rule)))))
             self._coef_dt = dt
         return self._coef
 
@@ -387,10 +393,6 @@ class AdaptiveObserver(StreamingEstimator):
             return super().update(q, tau_prev, f_ext, dt=dt)
         q, tau_prev, dt = self._check_update(q, tau_prev, dt, f_ext)
         coef = self._coefficients(dt)
-        if self._rule == "semi-implicit":
-            if self._fast is not None:
-                self._state, self._fast = self._fast_state(), None
-            return self._step(q, tau_prev, dt)
         if self._fast is None:
             st = self._state
             a = st.a_hat.tolist()
@@ -413,7 +415,11 @@ class AdaptiveObserver(StreamingEstimator):
         point = self._point
         x1, q1, a1, c1, t_prev, y_prev = self._fast
         psi, y_obs = point.psi_and_regressor(c1, q1, x1, tau)
-        x_hat = [a * x + b_psi * p + b_q * (qi - qj) for (a, b_psi, b_q), x, p, qi, qj in zip(coef, x1, psi, q, q1)]
+        if self._rule == "semi-implicit":  # the friction at the new estimate, with the estimated model's solve
+            e = [mu * s for (mu, _), s in zip(coef, point.friction_slope(c1, x1))]
+            x_hat = semi_implicit_point(coef, x1, q1, q, tau, dt, e, lambda q, x, t, e: point.damped_psi(c1, q, x, t, e))
+        else:
+            x_hat = [a * x + b_psi * p + b_q * (qi - qj) for (a, b_psi, b_q), x, p, qi, qj in zip(coef, x1, psi, q, q1)]
         check_finite_estimate(x_hat, self._count)
         ya = y_prev if self._decorrelated and y_prev is not None else y_obs
         drive = point.regressor_product(ya, [dt * x - (qi - qj) for x, qi, qj in zip(x1, q, q1)])

@@ -181,6 +181,29 @@ def semi_implicit_update(model: ArmModel, K, q_prev, x_prev, tau_prev, q, dt: fl
     return x_prev + mu * (psi + K * w)
 
 
+def semi_implicit_coefficients(K, dt: float) -> list[tuple[float, float]]:
+    r"""``[(mu_j, k_j)]`` of the ``"semi-implicit"`` update on floats: :math:`\mu_j = \Delta\varphi_j` and the gain."""
+    K = np.asarray(K, dtype=float)
+    return list(zip((dt * zoh_factor(K * dt)).tolist(), K.tolist()))
+
+
+def semi_implicit_point(coef, x_prev, q_prev, q, tau_prev, dt: float, e, solve) -> list[float]:
+    r"""The ``"semi-implicit"`` update (module docstring) of one sample on plain floats: x̂(i) as a list.
+
+    ``coef`` is :func:`semi_implicit_coefficients`, ``e`` the list
+    :math:`\mu \odot S(\hat x(i-1))` and ``solve(q, x, tau, e)`` the
+    damped forward dynamics :math:`(H(q) + \mathrm{diag}(e))^{-1}[\tau -
+    b(q, x)]` of the model used (``ArmModel.fdyn_damped_point``, or an
+    estimated model's). A caller whose ``e`` is constant may pass the same
+    list every time.
+    """
+    inv_dt = 1.0 / dt
+    w = [(qi - qpi) * inv_dt - xi for qi, qpi, xi in zip(q, q_prev, x_prev)]
+    tau_e = [t - ej * k * wj for t, ej, (_, k), wj in zip(tau_prev, e, coef, w)]
+    psi = solve(q_prev, x_prev, tau_e, e)
+    return [xi + mu * (p + k * wj) for xi, (mu, k), p, wj in zip(x_prev, coef, psi, w)]
+
+
 def observer_update(model: ArmModel, K, rule: str, q_prev, x_prev, tau_prev, q, dt: float) -> np.ndarray:
     """One update of the velocity estimate by ``rule`` (resolved), batched: x̂(i)."""
     if rule == "semi-implicit":
@@ -345,14 +368,11 @@ class ReducedOrderObserver(StreamingEstimator):
             self.estimator.check_dt(dt)
             self._rule = self.estimator.resolved(dt)
             if self._rule == "semi-implicit":
-                mu = dt * zoh_factor(np.asarray(self._K) * dt)
-                self._coef = list(zip(mu.tolist(), self._K))
+                self._coef = semi_implicit_coefficients(self._K, dt)
                 model = self.estimator.model
-                if model.friction_is_linear:  # E and E K constant while dt is
-                    self._e = (mu * model.friction_slope(np.zeros(self.n_dof))).tolist()
-                    self._ek = [e * k for e, k in zip(self._e, self._K)]
-                else:
-                    self._e = self._ek = None
+                # E constant while dt is: the same list every update
+                self._e = ([mu * s for (mu, _), s in zip(self._coef, model.friction_slope_point([0.0] * self.n_dof))]
+                           if model.friction_is_linear else None)
             else:
                 a, b_psi, b_q = update_coefficients(self._K, dt, self._rule)
                 self._coef = list(zip(a.tolist(), b_psi.tolist(), b_q.tolist()))
@@ -360,17 +380,10 @@ class ReducedOrderObserver(StreamingEstimator):
         return self._coef
 
     def _semi_implicit(self, model, q, tau_prev, dt):
-        """One ``"semi-implicit"`` update on plain floats (module docstring)."""
-        coef, x, qp = self._coefficients(dt), self._x, self._q
-        inv_dt = 1.0 / dt
-        w = [(qi - qpi) * inv_dt - xi for qi, qpi, xi in zip(q, qp, x)]
-        e, ek = self._e, self._ek
-        if e is None:
-            e = [mu * s for (mu, _), s in zip(coef, model.friction_slope_point(x))]
-            ek = [ej * k for ej, (_, k) in zip(e, coef)]
-        tau_e = [t - c * wj for t, c, wj in zip(tau_prev, ek, w)]
-        psi = model.fdyn_damped_point(qp, x, tau_e, e)
-        return [xi + mu * (p + k * wj) for xi, (mu, k), p, wj in zip(x, coef, psi, w)]
+        """One ``"semi-implicit"`` update on plain floats (:func:`semi_implicit_point`)."""
+        coef, x = self._coefficients(dt), self._x
+        e = self._e if self._e is not None else [mu * s for (mu, _), s in zip(coef, model.friction_slope_point(x))]
+        return semi_implicit_point(coef, x, self._q, q, tau_prev, dt, e, model.fdyn_damped_point)
 
     def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
         q, tau_prev, dt = self._check_update(q, tau_prev, dt, f_ext)
@@ -408,6 +421,8 @@ __all__ = [
     "initial_velocity",
     "observer_update",
     "resolve_discretisation",
+    "semi_implicit_coefficients",
+    "semi_implicit_point",
     "semi_implicit_update",
     "stiffness",
     "update_coefficients",

@@ -21,7 +21,8 @@ class UrdfPointForm(UnknownPointForm):
     the ten columns of body :math:`j` of ``pin.computeJointTorqueRegressor``
     times :math:`T` for :math:`Y_u`, and ``pin.crba`` with Pinocchio's
     :math:`UDU^T` factorisation for the test :math:`\hat H(q) \succ 0`
-    (every pivot of :math:`D` > 0).
+    (every pivot of :math:`D` > 0). The semi-implicit update's solve runs
+    ``pin.aba`` on a second copy whose armature also holds :math:`e`.
     """
 
     def __init__(self, model):
@@ -41,6 +42,7 @@ class UrdfPointForm(UnknownPointForm):
         self._inertias, self._D = self._m.inertias, self._d.D  # views into the model and its data, read per sample
         self._q = np.zeros(model.n_dof)  # scratch of inertia_positive
         self._inertia = None  # the inertia body j has in self._m
+        self._damped = None  # [model, data, inertia of body j, e] of damped_psi, made on its first call
 
     def _use(self, c) -> None:
         if c is not self._inertia:
@@ -67,6 +69,25 @@ class UrdfPointForm(UnknownPointForm):
     def regressor_product(self, Y, w) -> list[float]:
         """:math:`Y^T w`."""
         return np.dot(w, Y).tolist()
+
+    def friction_slope(self, c, x) -> list[float]:
+        """The arm's own friction slope: the payload carries no friction."""
+        return self._arm.friction_slope_point(x)
+
+    def damped_psi(self, c, q, x, tau, e) -> list[float]:
+        r""":math:`(\hat H(q) + \mathrm{diag}(e))^{-1}[\tau - \hat b(q, x)]`: ``pin.aba`` on the copy with body :math:`j` at ``c`` and ``e`` added to the armature."""
+        if self._damped is None:
+            m = self._m.copy()
+            self._damped = [m, m.createData(), None, None]
+        damped = self._damped
+        m = damped[0]
+        if c is not damped[2]:
+            m.inertias[self._joint] = c
+            damped[2] = c
+        if e != damped[3]:
+            m.armature = self._arm._armature + np.asarray(e, dtype=float)
+            damped[3] = list(e)
+        return self._arm._aba_point(m, damped[1], q, x, tau).tolist()
 
     def inertia_positive(self, c, q) -> bool:
         r"""True if :math:`\hat H(q) \succ 0`: every pivot of the :math:`UDU^T` factorisation of ``pin.crba`` is > 0 (NaN is not)."""
