@@ -220,6 +220,14 @@ def test_a_users_estimator_registers_runs_streams_and_tunes(user_estimator, mode
         register("ema-difference", ExponentialDifference, "twice")
 
 
+def test_more_tuning_trials_extend_fewer_and_never_end_worse(model, run):
+    """A tuning of n trials is the first n trials of a longer one with the same seed (a start independent of the budget)."""
+    log, v_true = run
+    short, long = (tune_estimator("observer-dob", model, [(log, v_true)], n_trials=n, seed=3) for n in (7, 14))
+    assert long.trials[:7] == short.trials and len(long.trials) == 14
+    assert long.score <= short.score == min(value for _, value in short.trials)
+
+
 def test_tuning_respects_the_explicit_limit(model, run):
     """The filter (3.11c) is explicit in K_f: the search never leaves K_f * dt below the limit."""
     from rovo.tuning.estimators import search_space

@@ -75,6 +75,10 @@ class StudyConfig:
         Length of every log (s).
     n_trials : int
         Optuna trials per method and scenario (the same for every method).
+        Forty: from twenty to forty the methods with two parameters still
+        gain up to 15 % on the test log (the disturbance observer on the
+        UR5 with model error 3.30 -> 2.90 deg/s, Savitzky-Golay on the PUMA
+        3.98 -> 3.47).
     sweep_arm, sweep_rate : str, float
         Where the two sweeps run (every level with ``sweep_trials``, so that a
         curve has one budget, even at the levels of the main conditions).
@@ -99,12 +103,12 @@ class StudyConfig:
     conditions: tuple[str, ...] = tuple(CONDITIONS)
     rates: tuple[float, ...] = (250.0, 1000.0)
     duration: float = 5.0
-    n_trials: int = 20
+    n_trials: int = 40
     sweep_arm: str = "puma560-2dof"
     sweep_rate: float = 250.0
     noise_sweep_deg: tuple[float, ...] = (0.01, 0.03, 0.0818, 0.1, 0.3)
     error_sweep: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0)
-    sweep_trials: int = 10
+    sweep_trials: int = 20
     max_cost_ratio: float = 50.0
     cost_updates: int = 300
     max_lag: float = 0.2
@@ -119,7 +123,7 @@ class StudyConfig:
             raise ValueError("n_trials and sweep_trials must be >= 1")
 
 
-#: ``rovo run estimators``: four arms, five conditions, two rates, 20 trials; sweeps on the PUMA at 250 Hz.
+#: ``rovo run estimators``: four arms, five conditions, two rates, 40 trials (20 a sweep level); sweeps on the PUMA at 250 Hz.
 FULL = StudyConfig()
 #: The reduced study of the tests: the PUMA at 250 Hz, exact model and model error, 4 s logs, 12 trials, two levels per sweep.
 QUICK = StudyConfig(arms=("puma560-2dof",), conditions=("exact", "model-error"), rates=(250.0,), duration=4.0,

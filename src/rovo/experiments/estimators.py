@@ -53,7 +53,7 @@ from .result import ExperimentResult, FigureSpec
 NAME = "estimators"
 TITLE = "Estimator benchmark: every registered estimator tuned alike, on exact and wrong models"
 #: Wall-time budget of the full study (s); a larger projection is warned about before the run.
-BUDGET_S = 20 * 60.0
+BUDGET_S = 30 * 60.0
 
 
 def _key(kind: str, arm: str, cond: str, rate: float, row: str) -> str:

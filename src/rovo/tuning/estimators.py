@@ -19,6 +19,12 @@ Parameters declared ``tuned=False`` (a sensor's noise level or encoder
 step) are not searched: give them in ``fixed`` (from the log's inspection or
 a data sheet), else they keep their typical value.
 
+**Budget.** The sampler's random start is :data:`STARTUP_TRIALS` whatever
+the budget, so a tuning of *n* trials is the first *n* trials of any longer
+one with the same seed: more trials never end at a worse score. After it,
+TPE models the parameters jointly (``multivariate``): two gains of one
+estimator interact (the disturbance observer's ``K`` and ``K_d``).
+
 **Score.** The default is :func:`median_joint_rms`: per joint the RMS error
 after a warm-up (1 s), then the median over joints (rad/s). A trial whose
 estimator is refused or diverges scores :data:`FAILED_SCORE`.
@@ -41,6 +47,11 @@ FAILED_SCORE = 1.0e6
 
 #: Seconds at the start of a log left out of the score (the estimators' transients).
 WARMUP_S = 1.0
+
+#: Random trials before TPE models the results, whatever ``n_trials`` (Optuna's default). When it grew
+#: with the budget (a quarter of it), a 20-trial tuning of the disturbance observer on the PUMA ended at
+#: 3.35 deg/s where 10 trials of the same seed had found 1.90; with five, 40 trials missed that mode too.
+STARTUP_TRIALS = 10
 
 
 def rms_per_joint(v_hat: np.ndarray, v_true: np.ndarray, t: np.ndarray, warmup: float = WARMUP_S) -> np.ndarray:
@@ -177,7 +188,7 @@ def tune_estimator(
         return EstimatorTuning(method, keywords, value, 0, [(keywords, value)])
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=min(10, max(2, n_trials // 4)))
+    sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=STARTUP_TRIALS, multivariate=True)
     study = optuna.create_study(direction="minimize", sampler=sampler, storage=storage, study_name=study_name,
                                 load_if_exists=storage is not None)
     spec = get(method)
@@ -195,5 +206,5 @@ def tune_estimator(
     return EstimatorTuning(method, best, float(study.best_value), len(study.trials), trials)
 
 
-__all__ = ["FAILED_SCORE", "WARMUP_S", "Dimension", "EstimatorTuning", "keywords_from", "median_joint_rms",
+__all__ = ["FAILED_SCORE", "STARTUP_TRIALS", "WARMUP_S", "Dimension", "EstimatorTuning", "keywords_from", "median_joint_rms",
            "rms_per_joint", "score_estimator", "search_space", "tune_estimator"]
