@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from rovo.benchmark.conditions import CONDITIONS, Artefacts, Condition, get_condition
-from rovo.benchmark.protocol import MethodScore, score, tune_and_score
+from rovo.benchmark.protocol import FULL, MethodScore, score, tune_and_score
 from rovo.benchmark.simulation import bench_log
 from rovo.benchmark.arms import get_arm
 
@@ -138,7 +138,7 @@ def main():
     ap.add_argument("--conditions", default="real-log,quantised-16bit",
                     help="real-log, or conditions of the benchmark (exact, model-error, logging-artefacts, ...)")
     ap.add_argument("--duration", type=float, default=5.0, help="length of each log (s), the benchmark's 5 s")
-    ap.add_argument("--trials", type=int, default=20, help="truth-tuning trials per method (the benchmark's 20)")
+    ap.add_argument("--trials", type=int, default=FULL.n_trials, help=f"truth-tuning trials per method (the benchmark's {FULL.n_trials})")
     ap.add_argument("--auto-trials", type=int, default=15, help="--method auto's trials per method (its default)")
     ap.add_argument("--excitation", type=float, default=30.0,
                     help="length of the identification's excitation log (s): the same robot, no collision")
