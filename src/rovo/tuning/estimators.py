@@ -148,6 +148,7 @@ def tune_estimator(
     storage: str | None = None,
     study_name: str | None = None,
     timeout: float | None = None,
+    startup_trials: int = STARTUP_TRIALS,
 ) -> EstimatorTuning:
     """Tune the parameters of ``method`` on ``logs`` (pairs of a log and its true velocity).
 
@@ -174,6 +175,9 @@ def tune_estimator(
         default an in-memory study.
     timeout : float, optional
         Stop starting new trials after this many seconds (at least one trial runs).
+    startup_trials : int
+        Random trials before TPE (module docstring): a caller's constant, not
+        a share of ``n_trials``.
     """
     import optuna
 
@@ -188,7 +192,7 @@ def tune_estimator(
         return EstimatorTuning(method, keywords, value, 0, [(keywords, value)])
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=STARTUP_TRIALS, multivariate=True)
+    sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=startup_trials, multivariate=True)
     study = optuna.create_study(direction="minimize", sampler=sampler, storage=storage, study_name=study_name,
                                 load_if_exists=storage is not None)
     spec = get(method)

@@ -91,6 +91,11 @@ __all__ = ["Reference", "JointChoice", "Selection", "forward_reference", "select
 #: an order of magnitude slower per sample.
 DEFAULT_EXCLUDED = ("adaptive",)
 
+#: Random trials of each candidate's tuning before TPE: a third of the default 15 trials. With the
+#: truth tuning's ten, TPE had five trials left, and on the benchmark's Panda log with model error and
+#: logging artefacts the selection's median-joint error rose from 52.2 to 59.5 mrad/s.
+SELECTION_STARTUP_TRIALS = 5
+
 #: Horizons tried for the reference (s), ratio about 1.4.
 HORIZONS = (0.016, 0.024, 0.034, 0.048, 0.068, 0.096, 0.136, 0.19, 0.27, 0.38)
 #: Degrees tried for the reference's polynomial.
@@ -492,7 +497,8 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
             return float(np.mean(np.log(np.maximum(ms, 1e-30))))
 
         tuning = tune_estimator(m, model, [(log, ref.v)], n_trials=n_trials, seed=seed,
-                                fixed=noise_keywords(m, noise), score=score, timeout=seconds_per_method)
+                                fixed=noise_keywords(m, noise), score=score, timeout=seconds_per_method,
+                                startup_trials=SELECTION_STARTUP_TRIALS)
         scored = [tr for tr in tuning.trials if tr[1] != FAILED_SCORE]  # the trials that reached the score, in order
         pairs = [(kw, ms) for (kw, _), ms in zip(scored, records) if ms is not None]
         if pairs:
