@@ -419,7 +419,7 @@ def projected_cpu(tasks) -> float:
     :data:`LOOP_S`), for every trial plus the test log; plus the simulation
     of the tuning and test logs (:data:`SIMULATION_S` per sample). A plan for
     the budget: with the full study every microsecond of per-update cost of
-    one method costs about 2.8 s of CPU time.
+    one method costs about 5.4 s of CPU time (5.4 million updates at 40 trials).
     """
     total = 0.0
     for task in tasks:
