@@ -90,6 +90,21 @@ def test_rk4_plant_servo_constant_torque_closed_form():
     np.testing.assert_allclose(np.array(qs)[:, 0], q_exact, rtol=0, atol=1e-10)
 
 
+def test_rk4_plant_takes_more_steps_where_the_friction_is_stiff():
+    """A servo with b/m = 10,000 1/s at 4 ms: 8 sub-steps (h b/m = 5) would diverge; the plant takes 40, and tracks the closed form."""
+    m, b, u = 0.005, 50.0, 7.5
+    plant = rovo.RK4Plant(LinearServo(ServoParams(m=m, b=b)), substeps=8)
+    dt = 0.004
+    assert plant.steps(dt) == 40 and rovo.RK4Plant(LinearServo(ServoParams(m=1.0, b=10.0))).steps(dt) == 8
+    q, v = np.array([0.0]), np.array([2.0])
+    for _ in range(100):
+        q, v = plant.advance(q, v, np.array([u]), dt)
+    t = 100 * dt
+    v_inf = u / b
+    np.testing.assert_allclose(v, v_inf + (2.0 - v_inf) * np.exp(-b * t / m), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(q, v_inf * t + (2.0 - v_inf) * (m / b) * (1 - np.exp(-b * t / m)), rtol=0, atol=1e-9)
+
+
 def test_rk4_plant_is_fourth_order():
     """Halving the sub-step cuts the error ~16x (checked against the servo's closed form)."""
     m, b, u = 1.0, 10.0, 3.0

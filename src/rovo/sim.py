@@ -11,6 +11,7 @@ as one vectorised simulation.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,7 +24,7 @@ from .noise import PositionSensor
 
 @dataclass
 class RK4Plant:
-    """The "true" robot: fixed-step RK4 of the model with the torque held over each period.
+    r"""The "true" robot: fixed-step RK4 of the model with the torque held over each period.
 
     Parameters
     ----------
@@ -31,7 +32,11 @@ class RK4Plant:
         Dynamics integrated (may differ from the controller's model).
     substeps : int
         RK4 steps per sampling period (at least 8, SPEC 0; more where a
-        contact is stiff).
+        contact is stiff). Where the arm's friction is stiffer still, more
+        are taken: at least :math:`\Delta\rho(H^{-1}F)` (the model's
+        ``damping_rate``), so that every step's :math:`h\rho \le 1`, well
+        inside RK4's stability limit of about 2.8 (a damped light wrist, such
+        as the xArm7's, needs 59 at 4 ms).
     environment : object, optional
         A contact (e.g. :class:`~rovo.environment.Wall`); its force enters as
         :math:`-J^T F_{ext}` (the model needs kinematics).
@@ -44,6 +49,13 @@ class RK4Plant:
     def __post_init__(self):
         if int(self.substeps) != self.substeps or self.substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {self.substeps!r}")
+        self._damping_rate = None
+
+    def steps(self, dt: float) -> int:
+        """RK4 steps over a period ``dt``: ``substeps``, or more where the friction is stiff (class notes)."""
+        if self._damping_rate is None:
+            self._damping_rate = _damping_rate(self.model)
+        return max(int(self.substeps), math.ceil(dt * self._damping_rate))
 
     def advance(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, dt: float):
         r"""State after ``dt`` seconds under constant ``tau``: ``(q, v)``.
@@ -53,7 +65,8 @@ class RK4Plant:
         weighted sums taken as :math:`k_1 + k_4 + 2(k_2 + k_3)` and every
         :math:`y + ck` formed in place on the product (:func:`_step`).
         """
-        h = dt / self.substeps
+        n_steps = self.steps(dt)
+        h = dt / n_steps
         half, sixth = 0.5 * h, h / 6.0
         q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
         if q.shape != v.shape:
@@ -64,7 +77,7 @@ class RK4Plant:
 
             def f(q, v, tau):
                 return model.fdyn(q, v, tau - contact_torque(model, env, q))
-        for _ in range(self.substeps):
+        for _ in range(n_steps):
             a1 = f(q, v, tau)
             v2 = _step(v, half, a1)
             a2 = f(_step(q, half, v), v2, tau)
@@ -75,6 +88,14 @@ class RK4Plant:
             q = _step(q, sixth, _rk4_sum(v, v2, v3, v4))
             v = _step(v, sixth, _rk4_sum(a1, a2, a3, a4))
         return q, v
+
+
+def _damping_rate(model: ArmModel) -> float:
+    """The model's ``damping_rate`` (1/s); 0 for a model with batched parameters, which has no single one."""
+    try:
+        return model.damping_rate
+    except ValueError:  # F of a batched-parameter model
+        return 0.0
 
 
 def _step(y: np.ndarray, c: float, k: np.ndarray) -> np.ndarray:
