@@ -159,10 +159,6 @@ class StreamingEstimator:
         full estimate is :attr:`estimate`.
         """
         q, tau_prev, dt = self._check_update(q, tau_prev, dt, f_ext)
-        return self._step(q, tau_prev, dt, f_ext)
-
-    def _step(self, q: list[float], tau_prev: list[float], dt: float, f_ext=None) -> np.ndarray:
-        """The functional estimator's step on a checked sample (:meth:`_check_update`): state advanced, estimate checked."""
         self.estimator.check_dt(dt)
         extra = {} if f_ext is None else {"f_ext": finite_array(f_ext, "f_ext")}
         with np.errstate(all="ignore"):
