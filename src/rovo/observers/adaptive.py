@@ -79,6 +79,7 @@ from .reduced_order import (
     initial_velocity,
     observer_update,
     semi_implicit_coefficients,
+    semi_implicit_damping,
     semi_implicit_point,
     update_coefficients,
 )
@@ -416,7 +417,7 @@ class AdaptiveObserver(StreamingEstimator):
         x1, q1, a1, c1, t_prev, y_prev = self._fast
         psi, y_obs = point.psi_and_regressor(c1, q1, x1, tau)
         if self._rule == "semi-implicit":  # the friction at the new estimate, with the estimated model's solve
-            e = [mu * s for (mu, _), s in zip(coef, point.friction_slope(c1, x1))]
+            e = semi_implicit_damping(coef, point.friction_slope(c1, x1))
             x_hat = semi_implicit_point(coef, x1, q1, q, tau, dt, e, lambda q, x, t, e: point.damped_psi(c1, q, x, t, e))
         else:
             x_hat = [a * x + b_psi * p + b_q * (qi - qj) for (a, b_psi, b_q), x, p, qi, qj in zip(coef, x1, psi, q, q1)]

@@ -187,14 +187,19 @@ def semi_implicit_coefficients(K, dt: float) -> list[tuple[float, float]]:
     return list(zip((dt * zoh_factor(K * dt)).tolist(), K.tolist()))
 
 
+def semi_implicit_damping(coef, slope) -> list[float]:
+    r""":math:`e = \mu \odot S`: the implicit friction term of :func:`semi_implicit_point`, from :func:`semi_implicit_coefficients` and the friction slope :math:`S`."""
+    return [mu * s for (mu, _), s in zip(coef, slope)]
+
+
 def semi_implicit_point(coef, x_prev, q_prev, q, tau_prev, dt: float, e, solve) -> list[float]:
     r"""The ``"semi-implicit"`` update (module docstring) of one sample on plain floats: x̂(i) as a list.
 
     ``coef`` is :func:`semi_implicit_coefficients`, ``e`` the list
-    :math:`\mu \odot S(\hat x(i-1))` and ``solve(q, x, tau, e)`` the
-    damped forward dynamics :math:`(H(q) + \mathrm{diag}(e))^{-1}[\tau -
-    b(q, x)]` of the model used (``ArmModel.fdyn_damped_point``, or an
-    estimated model's). A caller whose ``e`` is constant may pass the same
+    :math:`\mu \odot S(\hat x(i-1))` (:func:`semi_implicit_damping`) and
+    ``solve(q, x, tau, e)`` the damped forward dynamics
+    :math:`(H(q) + \mathrm{diag}(e))^{-1}[\tau - b(q, x)]` of the model used
+    (``ArmModel.fdyn_damped_point``, or an estimated model's). A caller whose ``e`` is constant may pass the same
     list every time.
     """
     inv_dt = 1.0 / dt
@@ -371,7 +376,7 @@ class ReducedOrderObserver(StreamingEstimator):
                 self._coef = semi_implicit_coefficients(self._K, dt)
                 model = self.estimator.model
                 # E constant while dt is: the same list every update
-                self._e = ([mu * s for (mu, _), s in zip(self._coef, model.friction_slope_point([0.0] * self.n_dof))]
+                self._e = (semi_implicit_damping(self._coef, model.friction_slope_point([0.0] * self.n_dof))
                            if model.friction_is_linear else None)
             else:
                 a, b_psi, b_q = update_coefficients(self._K, dt, self._rule)
@@ -382,7 +387,7 @@ class ReducedOrderObserver(StreamingEstimator):
     def _semi_implicit(self, model, q, tau_prev, dt):
         """One ``"semi-implicit"`` update on plain floats (:func:`semi_implicit_point`)."""
         coef, x = self._coefficients(dt), self._x
-        e = self._e if self._e is not None else [mu * s for (mu, _), s in zip(coef, model.friction_slope_point(x))]
+        e = self._e if self._e is not None else semi_implicit_damping(coef, model.friction_slope_point(x))
         return semi_implicit_point(coef, x, self._q, q, tau_prev, dt, e, model.fdyn_damped_point)
 
     def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
@@ -422,6 +427,7 @@ __all__ = [
     "observer_update",
     "resolve_discretisation",
     "semi_implicit_coefficients",
+    "semi_implicit_damping",
     "semi_implicit_point",
     "semi_implicit_update",
     "stiffness",
