@@ -49,12 +49,10 @@ class RK4Plant:
     def __post_init__(self):
         if int(self.substeps) != self.substeps or self.substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {self.substeps!r}")
-        self._damping_rate = None
+        self._damping_rate = _damping_rate(self.model)
 
     def steps(self, dt: float) -> int:
         """RK4 steps over a period ``dt``: ``substeps``, or more where the friction is stiff (class notes)."""
-        if self._damping_rate is None:
-            self._damping_rate = _damping_rate(self.model)
         return max(int(self.substeps), math.ceil(dt * self._damping_rate))
 
     def advance(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, dt: float):
