@@ -47,6 +47,8 @@ def _fdyn_components(c, q1, q2, v1, v2, t1, t2, cos, sin):
 def _fdyn_damped_components(c, q1, q2, v1, v2, t1, t2, e1, e2, cos, sin):
     r""":math:`(H + \mathrm{diag}(e))^{-1}[\tau - C(q, v)v - Fv - g]` by the closed-form 2x2 inverse; floats or arrays."""
     alpha, beta, delta, epsilon, f1, f2, gamma1, gamma2 = c
+    # H + diag(e) written out rather than through _inertia_entries: this is every observer's and the plant's
+    # forward dynamics, and the call would cost a fifth of the one-sample path (0.65 -> 0.79 us)
     c2 = cos(q2)
     bs2 = beta * sin(q2)
     gc12 = gamma2 * cos(q1 + q2)
@@ -59,12 +61,17 @@ def _fdyn_damped_components(c, q1, q2, v1, v2, t1, t2, e1, e2, cos, sin):
     return (h22 * r1 - h12 * r2) / det, (h11 * r2 - h12 * r1) / det
 
 
+def _inertia_entries(c, c2):
+    r""":math:`H_{11} = \alpha + 2\beta c_2`, :math:`H_{12} = \delta + \beta c_2`, :math:`H_{22} = \varepsilon` from :math:`c_2 = \cos q_2`; floats or arrays."""
+    alpha, beta, delta, epsilon = c[:4]
+    bc2 = beta * c2
+    return alpha + 2.0 * bc2, delta + bc2, epsilon
+
+
 def _inertia_components(c, q1, q2, cos, sin):
     """:math:`H(q)`, row-major; works on floats or arrays."""
-    alpha, beta, delta, epsilon = c[:4]
-    c2 = cos(q2)
-    h12 = delta + beta * c2
-    return alpha + 2.0 * beta * c2, h12, h12, epsilon
+    h11, h12, h22 = _inertia_entries(c, cos(q2))
+    return h11, h12, h12, h22
 
 
 def _coriolis_components(c, q1, q2, v1, v2, cos, sin):
@@ -138,18 +145,14 @@ class PlanarPointForm(UnknownPointForm):
 
     def inertia_positive(self, c, q) -> bool:
         r"""True if :math:`H(q) \succ 0` with coefficients ``c``: :math:`H_{11} > 0` and :math:`\det H > 0`."""
-        alpha, beta, delta, epsilon = c[:4]
-        c2 = math.cos(q[1])
-        h11, h12 = alpha + 2.0 * beta * c2, delta + beta * c2
-        return h11 > 0.0 and h11 * epsilon - h12 * h12 > 0.0
+        h11, h12, h22 = _inertia_entries(c, math.cos(q[1]))
+        return h11 > 0.0 and h11 * h22 - h12 * h12 > 0.0
 
 
 def _inertia_product_components(c, q2, a1, a2, cos):
     """:math:`H(q)a` component by component; works on floats or arrays."""
-    alpha, beta, delta, epsilon = c[:4]
-    c2 = cos(q2)
-    h12 = delta + beta * c2
-    return (alpha + 2.0 * beta * c2) * a1 + h12 * a2, h12 * a1 + epsilon * a2
+    h11, h12, h22 = _inertia_entries(c, cos(q2))
+    return h11 * a1 + h12 * a2, h12 * a1 + h22 * a2
 
 
 def _damped_derivative_components(c, q1, q2, v1, v2, t1, t2, e1, e2, cos, sin):
@@ -158,12 +161,11 @@ def _damped_derivative_components(c, q1, q2, v1, v2, t1, t2, e1, e2, cos, sin):
     Returns ``(a1, a2)``, then the row-major entries of ``dq``, ``dv`` and
     ``dtau`` (4 each); works on floats or arrays.
     """
-    alpha, beta, delta, epsilon, f1, f2, gamma1, gamma2 = c
+    beta, f1, f2, gamma1, gamma2 = c[1], c[4], c[5], c[6], c[7]
     c2, s2 = cos(q2), sin(q2)
     gc12, gs12 = gamma2 * cos(q1 + q2), gamma2 * sin(q1 + q2)
-    h11 = alpha + 2.0 * beta * c2 + e1
-    h12 = delta + beta * c2
-    h22 = epsilon + e2
+    h11, h12, h22 = _inertia_entries(c, c2)
+    h11, h22 = h11 + e1, h22 + e2
     det = h11 * h22 - h12 * h12
     i11, i12, i22 = h22 / det, -h12 / det, h11 / det  # (H + E)^{-1}
     bs2, bc2 = beta * s2, beta * c2
