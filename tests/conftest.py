@@ -30,3 +30,45 @@ def must_not_run(monkeypatch):
 
     monkeypatch.setattr(rovo.experiments.get("tracking"), "run", work)
     monkeypatch.setattr(rovo.tuning, "tune", work)
+
+
+def rovo_command() -> list[str]:
+    """The installed ``rovo`` entry point (the console script beside this interpreter, else ``python -m rovo``)."""
+    import shutil
+    import sys
+    from pathlib import Path
+
+    script = Path(sys.executable).parent / "rovo"
+    if script.is_file():
+        return [str(script)]
+    found = shutil.which("rovo")
+    return [found] if found else [sys.executable, "-m", "rovo"]
+
+
+@pytest.fixture(scope="session")
+def rovo_cli():
+    """``rovo_cli(*args, cwd=None, timeout=300)``: run the real ``rovo`` entry point in a subprocess; a CompletedProcess (text)."""
+    import subprocess
+
+    command = rovo_command()
+
+    def run(*args, cwd=None, timeout=300, stdin=None):
+        return subprocess.run([*command, *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=timeout,
+                              stdin=subprocess.DEVNULL if stdin is None else stdin)
+
+    return run
+
+
+@pytest.fixture
+def cli_error():
+    """``check(proc, *words)``: a subprocess of rovo ended with exit code 2 and one ``error:`` line holding ``words``."""
+
+    def check(proc, *words):
+        assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
+        lines = [line for line in proc.stderr.splitlines() if not line.startswith("warning:")]
+        assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
+        assert "Traceback" not in proc.stderr
+        for w in words:
+            assert w in lines[0], lines[0]
+
+    return check

@@ -13,6 +13,7 @@ import functools
 import inspect
 import json
 import math
+import os
 import re
 import shutil
 import sys
@@ -26,7 +27,7 @@ from rich.table import Table
 from rich.text import Text
 
 from . import strict_json
-from .atomic import OutputError, atomic_directory, check_not_input, check_output_path, write_text
+from .atomic import OutputError, atomic_directory, check_not_input, check_output_path, output_kind, write_text
 
 # plain (Click) help: brackets stay literal ("rovo[urdf]", which Rich markup would eat), and the help starts in a
 # third of the time of Rich's formatting
@@ -100,15 +101,33 @@ def require_logs(logs, synthesis_options: dict) -> None:
         fail("give at least one LOG file (or --synthesize --out DIR)")
 
 
-FORCE_HELP = "Replace a read-only output, or a symbolic link given as the output (the link itself, not what it points to)."
+FORCE_HELP = ("Replace a read-only output, or a symbolic link given as the output (the link itself, not what it points "
+              "to). A FIFO or device (/dev/null, /dev/stdout) is written into directly, without --force; a socket or "
+              "block device is refused.")
 
 
 def _files(values) -> list[Path]:
-    """The paths among parameter values that are a path, a list of paths or ``None``."""
+    """The paths occupied by the inputs among parameter values that are a path, a list of paths or ``None``.
+
+    A ROS 2 bag's storage file brings its folder (:func:`rovo.readers.footprint`).
+    """
+    from .readers import footprint
+
     out = []
     for value in values:
-        out += [] if value is None else list(value) if isinstance(value, (list, tuple)) else [value]
+        for path in [] if value is None else list(value) if isinstance(value, (list, tuple)) else [value]:
+            out += footprint(path)
     return out
+
+
+def _status_to_stderr_if_stdout(path: Path) -> None:
+    """Send the command's status lines to stderr when its output is the process's standard output."""
+    try:
+        same = os.path.samestat(os.stat(path), os.fstat(sys.stdout.fileno()))
+    except (OSError, ValueError, AttributeError):
+        return
+    if same:
+        console.file = sys.stderr
 
 
 def writes_output(option: str, *, inputs: tuple[str, ...] = (), folder: bool = False):
@@ -139,8 +158,10 @@ def writes_output(option: str, *, inputs: tuple[str, ...] = (), folder: bool = F
         def wrapper(*args, force: bool = False, **kwargs):
             try:
                 if kwargs.get(option) is not None:
-                    check_output_path(kwargs[option], _files(kwargs.get(name) for name in inputs),
-                                      force=force, directory=folder)
+                    path = check_output_path(kwargs[option], _files(kwargs.get(name) for name in inputs),
+                                             force=force, directory=folder)
+                    if output_kind(path) == "stream":
+                        _status_to_stderr_if_stdout(path)
                 return command(*args, **kwargs)
             except OutputError as exc:
                 fail(str(exc))
@@ -510,7 +531,7 @@ def estimate(
     K: str = typer.Option(None, "--K", help="Alias of --param K=...: observer gains, 1 or n values (1/s)."),
     K_f: str = typer.Option(None, "--Kf", help="Alias of --param K_f=...: filter gains, 1 or n values (1/s)."),
     discretisation: str = typer.Option(None, help="Alias of --param discretisation=...: auto | zoh | semi-implicit | euler."),
-    output: Path = typer.Option(None, "-o", "--output", help="Output CSV t,v1..vn (rad/s)."),
+    output: Path = typer.Option(None, "-o", "--output", help="Output CSV t,v1..vn (rad/s), written atomically; a FIFO or device (/dev/stdout, /dev/null) is written into directly."),
     list_methods: bool = typer.Option(False, "--list-methods", help="List the registered estimators and their parameters, and exit."),
     topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
     joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read, in the model's order (default the URDF's joint names)."),
@@ -691,7 +712,7 @@ def inspect_command(
     topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
     joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read (default the model's, else every joint of the first message)."),
     repair: bool = typer.Option(False, "--repair", help="Also repair the log (repeated samples dropped, timestamps snapped to the tick grid) and report every change."),
-    output: Path = typer.Option(None, "-o", "--output", help="--repair: write the repaired log here (CSV t,q1..qn,tau1..taun)."),
+    output: Path = typer.Option(None, "-o", "--output", help="--repair: write the repaired log here (CSV t,q1..qn,tau1..taun), atomically; a FIFO or device (/dev/stdout) is written into directly."),
     as_json: bool = typer.Option(False, "--json", help="Print the findings as one JSON object only."),
 ) -> None:
     """Report a log's rate, jitter, repeated and dropped samples, encoder step, noise, torque range and (given a model) torque residual."""

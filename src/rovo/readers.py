@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import csv
 import re
+from pathlib import Path
 
 from .bags import bag_joint_names, is_bag, read_bag
 from .logs import Log, LogError, read_log
 
-__all__ = ["joint_names_of", "log_joint_names", "read_any"]
+__all__ = ["footprint", "joint_names_of", "log_joint_names", "read_any"]
 
 
 def joint_names_of(model_or_joint_names) -> tuple[tuple[str, ...] | None, int]:
@@ -77,6 +78,19 @@ def read_any(path, model_or_joint_names, *, topic: str | None = None) -> Log:
     if topic is not None:
         raise ValueError(f"topic applies to ROS bags only, but {path} is read as a CSV log")
     return read_log(path, n)
+
+
+def footprint(path) -> list[Path]:
+    """The paths a log occupies, which no output may replace or land in: the file, and for a ROS 2 bag its folder.
+
+    A ROS 2 bag is a folder (``metadata.yaml`` and its storage files); given
+    by one of its storage files (``.db3``, ``.mcap``), the folder is part of
+    the log too.
+    """
+    path = Path(path)
+    if path.suffix.lower() in (".db3", ".mcap") and (path.parent / "metadata.yaml").is_file():
+        return [path, path.parent]
+    return [path]
 
 
 def log_joint_names(path, *, topic: str | None = None) -> tuple[str, ...]:
