@@ -258,8 +258,11 @@ def test_bad_locked_joints_are_a_one_line_error(locked_run, tmp_path, one_line_e
 @pytest.mark.parametrize("args, words", [
     (["--damping", "1,2"], "--damping must have 5 entries (one per joint), got shape (2,)"),
     (["--armature", "0.1,0.2,0.3"], "--armature must have 5 entries (one per joint), got shape (3,)"),
-    (["--armature", "-1"], "--armature must be finite and >= 0 on every joint"),
-    (["--damping", "nan"], "--damping must be finite and >= 0 on every joint"),
+    (["--armature", "-1"], "--armature must be >= 0 and at most 1e+06 on every joint"),
+    (["--damping", "nan"], "--damping must be finite numbers"),
+    (["--damping", "1e308"], "--damping must be >= 0 and at most 1e+06 on every joint"),
+    (["--damping", "٥"], "--damping must be comma-separated numbers (in ASCII decimal or scientific notation)"),
+    (["--armature", "５"], "--armature must be comma-separated numbers (in ASCII decimal or scientific notation)"),
 ])
 def test_bad_damping_or_armature_is_an_error_naming_the_option(locked_run, tmp_path, one_line_error, args, words):
     urdf, five, _, _ = locked_run

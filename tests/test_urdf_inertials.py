@@ -28,7 +28,7 @@ def _inertial(mass="5.62", ixx="0.2", iyy="0.2", izz="0.2", ixy="0", xyz="0.15 0
 @pytest.mark.parametrize(
     "inertial, words",
     [
-        (_inertial(mass="abc"), "<mass value> must be a number, got 'abc'"),
+        (_inertial(mass="abc"), "<mass value> must be a number in ASCII decimal or scientific notation, got 'abc'"),
         (_inertial(mass="-1"), "mass must be > 0 kg"),
         (_inertial(mass="0"), "mass must be > 0 kg"),  # a zero mass with an inertia
         (_inertial(mass="nan"), "<mass value> must be finite"),

@@ -7,7 +7,51 @@ a NaN surface later from deep inside the numerics.
 
 from __future__ import annotations
 
+import math
+import re
+from numbers import Real
+
 import numpy as np
+
+#: A number as rovo reads it from text (logs, options, URDF attributes): ASCII decimal or scientific notation.
+#: Python's ``float`` also takes ``1_0``, Arabic-Indic and fullwidth digits, which rovo does not.
+NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+#: An integer as rovo reads it from text: ASCII digits.
+INTEGER = re.compile(r"[+-]?[0-9]+")
+#: The words for non-finite numbers that ``float`` reads.
+NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+#: White space allowed around a number.
+ASCII_SPACE = " \t\r\n\f\v"
+
+
+def number_from_text(text, name: str) -> float:
+    """The finite number in ``text`` (ASCII decimal or scientific notation), or a ``ValueError`` naming ``name``."""
+    raw = text.strip(ASCII_SPACE) if isinstance(text, str) else None
+    if raw is None or not (NUMBER.fullmatch(raw) or NON_FINITE.fullmatch(raw)):
+        raise ValueError(f"{name} must be a number in ASCII decimal or scientific notation, got {text!r}")
+    x = float(raw)
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {text!r}")
+    return x
+
+
+def integer_from_text(text, name: str) -> int:
+    """The integer in ``text`` (ASCII digits), or a ``ValueError`` naming ``name``."""
+    raw = text.strip(ASCII_SPACE) if isinstance(text, str) else None
+    if raw is None or not INTEGER.fullmatch(raw):
+        raise ValueError(f"{name} must be an integer in ASCII digits, got {text!r}")
+    return int(raw)
+
+
+def _not_a_number(value) -> bool:
+    """Text, a boolean or a complex number, which NumPy would turn into a float silently."""
+    if isinstance(value, (str, bytes, bool, np.bool_, complex, np.complexfloating)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind not in "fiu" and (value.dtype.kind != "O" or any(map(_not_a_number, value.flat)))
+    if isinstance(value, (list, tuple)):
+        return any(_not_a_number(v) for v in value)
+    return not isinstance(value, Real) and not hasattr(value, "__array__")
 
 
 def finite_array(value, name: str, *, last_dim: int | None = None, shape: tuple | None = None) -> np.ndarray:
@@ -24,6 +68,8 @@ def finite_array(value, name: str, *, last_dim: int | None = None, shape: tuple 
     shape : tuple, optional
         Required exact shape, if any.
     """
+    if _not_a_number(value):
+        raise ValueError(f"{name} must be a real number or an array of real numbers, got {value!r}")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -64,6 +110,8 @@ def positive_gain(value, name: str, n: int) -> np.ndarray:
 
 def positive_scalar(value, name: str) -> float:
     """Return ``value`` as a finite float > 0, or raise naming ``name``."""
+    if _not_a_number(value) or np.ndim(value) != 0:
+        raise ValueError(f"{name} must be a number, got {value!r}")
     try:
         x = float(value)
     except (TypeError, ValueError) as exc:

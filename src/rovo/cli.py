@@ -27,6 +27,7 @@ from rich.table import Table
 from rich.text import Text
 
 from . import strict_json
+from ._checks import integer_from_text, number_from_text
 from .atomic import OutputError, atomic_directory, check_not_input, check_output_path, output_kind, write_text
 
 # plain (Click) help: brackets stay literal ("rovo[urdf]", which Rich markup would eat), and the help starts in a
@@ -83,13 +84,25 @@ def warn_without_armature(armature: str | None, model: str | None, urdf: Path | 
 
 
 def parse_floats(text: str | None, option: str) -> list[float] | None:
-    """``"20,20"`` -> ``[20.0, 20.0]``; an error naming ``option`` otherwise."""
+    """``"20,20"`` -> ``[20.0, 20.0]`` (ASCII decimal or scientific notation, finite); an error naming ``option`` otherwise."""
     if text is None:
         return None
     try:
-        return [float(x) for x in text.split(",")]
-    except ValueError:
-        fail(f"{option} must be comma-separated numbers, got {text!r}")
+        return [number_from_text(x, option) for x in text.split(",")]
+    except ValueError as exc:
+        if "must be finite" in str(exc):
+            fail(f"{option} must be finite numbers, got {text!r}")
+        fail(f"{option} must be comma-separated numbers (in ASCII decimal or scientific notation), got {text!r}")
+
+
+def ascii_int(text: str) -> int:
+    """An integer option's value: ASCII digits only (``int`` also reads ``1_0`` and other scripts' digits)."""
+    return text if isinstance(text, int) else integer_from_text(text, "the value")
+
+
+def ascii_float(text: str) -> float:
+    """A number option's value: ASCII decimal or scientific notation, finite."""
+    return text if isinstance(text, float) else number_from_text(text, "the value")
 
 
 def require_logs(logs, synthesis_options: dict) -> None:
@@ -296,12 +309,12 @@ def _json_payload(results, seeds: list[int]) -> dict:
 @writes_output("out", folder=True)
 def run(
     name: str = typer.Argument(..., help="Experiment name (see `rovo list`) or 'all'."),
-    seed: int = typer.Option(None, help="Noise seed (default 0)."),
+    seed: int = typer.Option(None, parser=ascii_int, help="Noise seed (default 0)."),
     seeds: str = typer.Option(None, "--seeds", help="Noise seeds, ranges and commas: 0-19 or 0,3,5; tables give medians over them."),
     out: Path = typer.Option(None, help="Run folder (default runs/NAME-seedN-TIME)."),
     as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON only (the run folder is written only with --out)."),
     quick: bool = typer.Option(False, "--quick", help="A first look in about a minute: the slow studies on fewer seeds, trials and sub-steps."),
-    jobs: int = typer.Option(None, "--jobs", help="Experiments run at once, each in its own process (default: the cores available)."),
+    jobs: int = typer.Option(None, "--jobs", parser=ascii_int, help="Experiments run at once, each in its own process (default: the cores available)."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr."),
 ) -> None:
     """Run an experiment (or all) and write its tables, figures and report."""
@@ -537,7 +550,7 @@ def estimate(
     joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read, in the model's order (default the URDF's joint names)."),
     repair: bool = typer.Option(False, "--repair", help="Drop repeated samples and snap the timestamps to the tick grid where the jitter is the logger's; the changes are reported."),
     explain: bool = typer.Option(False, "--explain", help="--method auto: print, per joint, every method's truth-free estimated RMS error, best first."),
-    trials: int = typer.Option(15, "--trials", help="--method auto: tuning trials per method."),
+    trials: int = typer.Option(15, "--trials", parser=ascii_int, help="--method auto: tuning trials per method."),
     candidates: str = typer.Option(None, "--candidates", help="--method auto: the methods to choose from, comma-separated (default every registered one but adaptive)."),
     v0: str = typer.Option(None, "--v0", help="Initial velocity estimate, 1 or n values (rad/s; default 0), for the methods that start from one (see --list-methods)."),
     payload: str = typer.Option(None, "--payload", help="MASS[,CX,CY,CZ]: a point payload added to the model (kg; with --urdf at CX,CY,CZ m in the payload link's frame, default its origin). --urdf arms and puma560-2dof-payload."),
@@ -789,12 +802,12 @@ def noise(
     as_json: bool = typer.Option(False, "--json", help="Print the results as one JSON object only."),
     out: Path = typer.Option(None, help="Folder for the figures and noise.json (with --synthesize: for the logs)."),
     synthesize: bool = typer.Option(False, "--synthesize", help="Write synthetic logs (smooth motion + white noise) to --out instead."),
-    sigma_deg: float = typer.Option(None, "--sigma-deg", help="--synthesize: per-sample noise sigma (deg) (default 0.0818)."),
-    ensembles: int = typer.Option(None, help="--synthesize: number of logs (default 20)."),
-    rate: float = typer.Option(None, help="--synthesize: sampling rate (Hz) (default 150)."),
-    duration: float = typer.Option(None, help="--synthesize: length of each log (s) (default 11)."),
-    seed: int = typer.Option(None, help="--synthesize: random seed (default 0)."),
-    joints: int = typer.Option(None, help="--synthesize: number of joints (default 2)."),
+    sigma_deg: float = typer.Option(None, "--sigma-deg", parser=ascii_float, help="--synthesize: per-sample noise sigma (deg) (default 0.0818)."),
+    ensembles: int = typer.Option(None, parser=ascii_int, help="--synthesize: number of logs (default 20)."),
+    rate: float = typer.Option(None, parser=ascii_float, help="--synthesize: sampling rate (Hz) (default 150)."),
+    duration: float = typer.Option(None, parser=ascii_float, help="--synthesize: length of each log (s) (default 11)."),
+    seed: int = typer.Option(None, parser=ascii_int, help="--synthesize: random seed (default 0)."),
+    joints: int = typer.Option(None, parser=ascii_int, help="--synthesize: number of joints (default 2)."),
 ) -> None:
     """Characterise position-measurement noise (thesis Appendix A), or synthesize logs to try it on."""
     from .analysis import noise_characterisation as nc
@@ -873,21 +886,21 @@ def noise(
 @app.command()
 def stability(
     model: str = typer.Option(..., "--model", help="Model name (see rovo.models.load)."),
-    theorem: int = typer.Option(..., "--theorem", help="Theorem of the thesis, 1-6 (6 needs a model with kinematics, e.g. puma560-3dof-planar)."),
+    theorem: int = typer.Option(..., "--theorem", parser=ascii_int, help="Theorem of the thesis, 1-6 (6 needs a model with kinematics, e.g. puma560-3dof-planar)."),
     K: str = typer.Option(..., "--K", help="Observer gains, comma-separated, 1 or n values (1/s)."),
     K_p: str = typer.Option(None, "--Kp", help="Position gains for theorems 2, 3, 5 (N m/rad); for theorem 6 the Cartesian G of (5.6) (N/m, N/m, N m/rad)."),
     K_d: str = typer.Option(None, "--Kd", help="Velocity gains for theorems 2, 3, 5 (N m s/rad); for theorem 6 the Cartesian B of (5.6) (N s/m, N s/m, N m s/rad); the theorems assume equal entries."),
-    vmax: float = typer.Option(None, "--vmax", help="Velocity bound: m_v >= |qdot| for theorems 1, 4; m_d >= |qdot_d| for 3, 5 (rad/s); m_d >= |xdot_v| (Cartesian, m/s and rad/s) for 6."),
+    vmax: float = typer.Option(None, "--vmax", parser=ascii_float, help="Velocity bound: m_v >= |qdot| for theorems 1, 4; m_d >= |qdot_d| for 3, 5 (rad/s); m_d >= |xdot_v| (Cartesian, m/s and rad/s) for 6."),
     gamma: str = typer.Option(None, "--gamma", help="Adaptation gains (diagonal of Gamma) for theorems 4, 5 (default 5)."),
-    beta: float = typer.Option(1e-6, "--beta", help="The theorems' arbitrary constant beta > 0 (theorem 6 has none)."),
+    beta: float = typer.Option(1e-6, "--beta", parser=ascii_float, help="The theorems' arbitrary constant beta > 0 (theorem 6 has none)."),
     strict_kd: bool = typer.Option(False, "--strict-kd", help="Reject unequal Kd instead of using the diagonal generalisation."),
     printed_constants: bool = typer.Option(False, "--printed-constants", help="Theorem 5 with the printed a, b, c (4.14b-d)."),
     empirical: bool = typer.Option(False, "--empirical", help="Also measure the region of attraction by simulation (theorems 1-5; 4-5 need unknown parameters, e.g. puma560-2dof-payload)."),
-    directions: int = typer.Option(16, help="Random directions of e(0) for --empirical."),
-    horizon: float = typer.Option(5.0, help="Length of each simulated run for --empirical (s)."),
-    dt: float = typer.Option(0.001, help="Sampling period of the simulated loop for --empirical (s)."),
-    seed: int = typer.Option(0, help="Seed of the directions for --empirical."),
-    r_max: float = typer.Option(1000.0, "--r-max", help="Largest norm of e(0) tried by --empirical."),
+    directions: int = typer.Option(16, parser=ascii_int, help="Random directions of e(0) for --empirical."),
+    horizon: float = typer.Option(5.0, parser=ascii_float, help="Length of each simulated run for --empirical (s)."),
+    dt: float = typer.Option(0.001, parser=ascii_float, help="Sampling period of the simulated loop for --empirical (s)."),
+    seed: int = typer.Option(0, parser=ascii_int, help="Seed of the directions for --empirical."),
+    r_max: float = typer.Option(1000.0, "--r-max", parser=ascii_float, help="Largest norm of e(0) tried by --empirical."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr (--empirical)."),
 ) -> None:
@@ -984,12 +997,12 @@ def _stability_verdict(result) -> str:
 def tune(
     experiment: str = typer.Argument(..., help="tracking | pd-step | adaptive | force."),
     method: str = typer.Option(..., "--method", help="Method of the experiment whose gains are tuned."),
-    n_trials: int = typer.Option(30, "--n-trials", help="Trials this worker adds to the study."),
-    seeds: int = typer.Option(4, "--seeds", help="Noise seeds 0..S-1 every trial is averaged over."),
+    n_trials: int = typer.Option(30, "--n-trials", parser=ascii_int, help="Trials this worker adds to the study."),
+    seeds: int = typer.Option(4, "--seeds", parser=ascii_int, help="Noise seeds 0..S-1 every trial is averaged over."),
     storage: str = typer.Option(None, "--storage", help="Optuna storage URL (default: SQLite in the run folder)."),
     study: str = typer.Option(None, "--study", help="Study name (default EXPERIMENT-METHOD); workers sharing it cooperate."),
     out: Path = typer.Option(None, "--out", help="Run folder (default runs/tune-EXPERIMENT-METHOD-TIME)."),
-    sampler_seed: int = typer.Option(None, "--sampler-seed", help="TPE seed (default random, as parallel workers need)."),
+    sampler_seed: int = typer.Option(None, "--sampler-seed", parser=ascii_int, help="TPE seed (default random, as parallel workers need)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr."),
 ) -> None:
@@ -1054,9 +1067,9 @@ def _parse_settings(text: str | None, arm) -> dict[str, float]:
         if not sep or name not in arm.param_names:
             fail(f"--set must be NAME=VALUE,... with names of {arm.name!r} ({', '.join(arm.param_names)}), got {item!r}")
         try:
-            out[name] = float(value)
-        except ValueError:
-            fail(f"--set: {name} must be a number, got {value!r}")
+            out[name] = number_from_text(value, f"--set {name}")
+        except ValueError as exc:
+            fail(str(exc))
     return out
 
 
@@ -1068,19 +1081,19 @@ def identify_command(
     urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (needs Pinocchio, the urdf extra)."),
     params: str = typer.Option(None, "--params", help="Parameters to estimate: model names, comma-separated, or base / payload / all."),
     method: str = typer.Option("batch", "--method", help="batch | recursive."),
-    forgetting: float = typer.Option(None, "--forgetting", help="--method recursive: forgetting factor in (0, 1] (default 1)."),
-    cutoff: float = typer.Option(None, "--cutoff", help="Low-pass cut-off (Hz); default chosen from the data."),
+    forgetting: float = typer.Option(None, "--forgetting", parser=ascii_float, help="--method recursive: forgetting factor in (0, 1] (default 1)."),
+    cutoff: float = typer.Option(None, "--cutoff", parser=ascii_float, help="Low-pass cut-off (Hz); default chosen from the data."),
     damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
     armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
     holdout: list[Path] = typer.Option(None, "--holdout", help="Further logs to predict with the estimates (not used to estimate)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object only (files only with --out)."),
     out: Path = typer.Option(None, "--out", help="Folder for model.json, identification.json and the figures (default runs/identify-...); with --synthesize: for the logs."),
     synthesize: bool = typer.Option(False, "--synthesize", help="Write simulated excitation logs (sum of sines, chapter-3 noise) to --out instead."),
-    n_logs: int = typer.Option(None, "--logs", help="--synthesize: number of logs (default 2)."),
-    duration: float = typer.Option(None, "--duration", help="--synthesize: length of each log (s) (default 30)."),
-    rate: float = typer.Option(None, "--rate", help="--synthesize: sampling rate (Hz) (default 250)."),
-    sigma_deg: float = typer.Option(None, "--sigma-deg", help="--synthesize: position-noise sigma (deg) (default 0.0818)."),
-    seed: int = typer.Option(None, "--seed", help="--synthesize: seed of the phases and noise (default 0)."),
+    n_logs: int = typer.Option(None, "--logs", parser=ascii_int, help="--synthesize: number of logs (default 2)."),
+    duration: float = typer.Option(None, "--duration", parser=ascii_float, help="--synthesize: length of each log (s) (default 30)."),
+    rate: float = typer.Option(None, "--rate", parser=ascii_float, help="--synthesize: sampling rate (Hz) (default 250)."),
+    sigma_deg: float = typer.Option(None, "--sigma-deg", parser=ascii_float, help="--synthesize: position-noise sigma (deg) (default 0.0818)."),
+    seed: int = typer.Option(None, "--seed", parser=ascii_int, help="--synthesize: seed of the phases and noise (default 0)."),
     set_: str = typer.Option(None, "--set", help="--synthesize: true parameter values NAME=VALUE,... (default the model's)."),
     topic: str = typer.Option(None, "--topic", help="Bags: the JointState topic (default the only one)."),
     joints: str = typer.Option(None, "--joints", help="Bags: the joint names to read, in the model's order (default the URDF's)."),

@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from . import atomic
+from ._checks import ASCII_SPACE, NON_FINITE, NUMBER
 
 __all__ = ["Log", "LogError", "read_log", "read_velocities", "write_log", "write_velocities"]
 
@@ -109,11 +110,6 @@ class Log:
 
 
 _JOINT_COLUMN = re.compile(r"^([A-Za-z_]+?)(\d+)$")
-# ASCII decimal or scientific notation only: Python's float() also takes "1_0",
-# Arabic-Indic and fullwidth digits, which a CSV of numbers should not hold.
-_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
-_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
-_ASCII_SPACE = " \t\r\n\f\v"
 
 
 def _n_dof(n_dof) -> int:
@@ -203,11 +199,11 @@ def read_table(path, prefixes: tuple[str, ...], n: int) -> tuple[np.ndarray, np.
                     raise LogError(f"{path}: {where} has {len(fields)} fields but the header has {width}")
                 values = []
                 for name, j in zip(names, cols):
-                    raw = fields[j].strip(_ASCII_SPACE)
-                    x = float(raw) if _NUMBER.fullmatch(raw) else None
+                    raw = fields[j].strip(ASCII_SPACE)
+                    x = float(raw) if NUMBER.fullmatch(raw) else None
                     if x is None or not math.isfinite(x):  # not a number, or one beyond the doubles (1e999)
                         shown = ("an empty value" if not raw else f"non-finite value {raw!r}"
-                                 if x is not None or _NON_FINITE.fullmatch(raw) else f"non-numeric value {raw!r}")
+                                 if x is not None or NON_FINITE.fullmatch(raw) else f"non-numeric value {raw!r}")
                         raise LogError(f"{path}: {where}, column {name}: {shown}")
                     values.append(x)
                 if rows and not values[0] > rows[-1][0]:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .._checks import number_from_text
 from .base import Estimator, Option, Parameter, joint_count
 from .streaming import StreamingEstimator
 
@@ -103,9 +104,10 @@ class EstimatorSpec:
         for p in self.parameters:
             if p.name == name:
                 try:
-                    values = [float(x) for x in text.split(",")]
+                    values = [number_from_text(x, label) for x in text.split(",")]
                 except ValueError:
-                    raise ValueError(f"{label} must be comma-separated numbers ({p.unit or 'no unit'}), got {text!r}") from None
+                    raise ValueError(f"{label} must be comma-separated numbers ({p.unit or 'no unit'}; finite, in ASCII "
+                                     f"decimal or scientific notation), got {text!r}") from None
                 return values[0] if len(values) == 1 else values
         for o in self.options:
             if o.name == name:

@@ -9,15 +9,17 @@ from pathlib import Path
 
 import numpy as np
 
+from ..._checks import number_from_text
+
 _MOVING = ("revolute", "continuous", "prismatic")
 
 
-def _floats(text, default, n=3):
+def _floats(text, default, n=3, what: str = "a URDF attribute"):
     if text is None:
         return np.array(default, dtype=float)
-    vals = np.array([float(x) for x in text.split()], dtype=float)
+    vals = np.array([number_from_text(x, what) for x in text.split()], dtype=float)
     if vals.shape != (n,):
-        raise ValueError(f"expected {n} numbers, got {text!r}")
+        raise ValueError(f"{what}: expected {n} numbers, got {text!r}")
     return vals
 
 
@@ -62,7 +64,10 @@ class _Joint:
 def _joint_info(el) -> _Joint:
     limit, dyn, mimic = el.find("limit"), el.find("dynamics"), el.find("mimic")
     jtype = el.get("type", "")
-    get = lambda e, k, d: float(e.get(k, d)) if e is not None and e.get(k) is not None else d  # noqa: E731
+    def get(element, key, default):
+        text = None if element is None else element.get(key)
+        return default if text is None else number_from_text(text, f"joint {el.get('name')!r}: <{element.tag} {key}>")
+
     lower, upper = get(limit, "lower", 0.0), get(limit, "upper", 0.0)
     if jtype == "continuous" or (jtype in ("revolute", "prismatic") and lower >= upper):
         lower, upper = -math.inf, math.inf
@@ -112,21 +117,46 @@ def _read_urdf(path) -> ET.Element:
         raise ValueError(f"path: {p} is not valid XML ({exc})") from exc
     if root.tag != "robot":
         raise ValueError(f"path: {p} is not a URDF file (root element <{root.tag}>, expected <robot>)")
+    _check_numbers(root, p)
     return root
+
+
+#: The URDF attributes that hold numbers, by element (``None``: any element), read strictly (:func:`number_from_text`)
+#: before Pinocchio and MuJoCo parse them their own ways.
+NUMERIC_ATTRIBUTES = {
+    None: ("xyz", "rpy"),
+    "limit": ("lower", "upper", "effort", "velocity"),
+    "dynamics": ("damping", "friction"),
+    "mass": ("value",),
+    "inertia": ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
+    "mimic": ("multiplier", "offset"),
+    "safety_controller": ("soft_lower_limit", "soft_upper_limit", "k_position", "k_velocity"),
+    "calibration": ("rising", "falling"),
+    "box": ("size",),
+    "cylinder": ("radius", "length"),
+    "sphere": ("radius",),
+    "mesh": ("scale",),
+}
+
+
+def _check_numbers(root: ET.Element, path: Path) -> None:
+    """Every numeric attribute of the URDF is ASCII decimal or scientific notation; ``ValueError`` naming its link or joint."""
+    parents = {child: parent for parent in root.iter() for child in parent}
+    for el in root.iter():
+        for key in NUMERIC_ATTRIBUTES[None] + NUMERIC_ATTRIBUTES.get(el.tag, ()):
+            text = el.get(key)
+            if text is None:
+                continue
+            owner = el
+            while owner is not None and owner.get("name") is None:
+                owner = parents.get(owner)
+            named = "" if owner is None else f" {owner.tag} {owner.get('name')!r} of"
+            for token in text.split():
+                number_from_text(token, f"path:{named} {path}: <{el.tag} {key}>")
 
 
 #: Relative tolerance of the inertia checks (of the largest principal moment): URDFs print rounded values.
 INERTIA_TOLERANCE = 1e-6
-
-
-def _number(text, what: str) -> float:
-    try:
-        x = float(text)
-    except (TypeError, ValueError):
-        raise ValueError(f"{what} must be a number, got {text!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{what} must be finite, got {text!r}")
-    return x
 
 
 def _link_mass(link, path) -> float:
@@ -151,11 +181,11 @@ def _link_mass(link, path) -> float:
             if len(values) != 3:
                 raise ValueError(f"{where}: <inertial><origin {key}> must be 3 numbers, got {text!r}")
             for v in values:
-                _number(v, f"{where}: <inertial><origin {key}>")
+                number_from_text(v, f"{where}: <inertial><origin {key}>")
     mass_el = el.find("mass")
     if mass_el is None or mass_el.get("value") is None:
         raise ValueError(f"{where}: <inertial> has no <mass value=...>")
-    mass = _number(mass_el.get("value"), f"{where}: <mass value>")
+    mass = number_from_text(mass_el.get("value"), f"{where}: <mass value>")
     inertia_el = el.find("inertia")
     if inertia_el is None:
         raise ValueError(f"{where}: <inertial> has no <inertia>")
@@ -163,7 +193,7 @@ def _link_mass(link, path) -> float:
     for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
         if inertia_el.get(key) is None:
             raise ValueError(f"{where}: <inertia> has no {key}")
-        I[key] = _number(inertia_el.get(key), f"{where}: <inertia {key}>")
+        I[key] = number_from_text(inertia_el.get(key), f"{where}: <inertia {key}>")
     matrix = np.array([[I["ixx"], I["ixy"], I["ixz"]], [I["ixy"], I["iyy"], I["iyz"]], [I["ixz"], I["iyz"], I["izz"]]])
     if mass < 0 or (mass == 0 and np.any(matrix != 0)):
         raise ValueError(f"{where}: mass must be > 0 kg (or 0 with a zero inertia, for a massless frame), got {mass:g}")

@@ -6,23 +6,30 @@ import math
 
 import numpy as np
 
+from ..._checks import finite_array
 from .description import _describe
 from .model import UrdfModel, _import_pinocchio, pinocchio_model
 
 
+#: Largest admitted damping (N·m·s/rad), armature (kg·m²) or Coulomb level (N·m) of a joint: beyond any arm's,
+#: and far enough from the doubles' range that the dynamics stay finite.
+PHYSICAL_LIMIT = 1e6
+
+
 def _per_joint(value, name: str, n: int, default: np.ndarray, *, allow_negative=False) -> np.ndarray:
-    if value is None:
-        return np.asarray(default, dtype=float).copy()
+    if value is None:  # the URDF's own values, checked alike
+        value, name = np.asarray(default, dtype=float).copy(), f"{name} (as the URDF gives it)"
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a number or {n} numbers (one per joint), got {value!r}") from exc
+        arr = finite_array(value, name)
+    except ValueError:
+        raise ValueError(f"{name} must be a finite number or {n} finite numbers (one per joint), got {value!r}") from None
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
         raise ValueError(f"{name} must have {n} entries (one per joint), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)) or (not allow_negative and np.any(arr < 0)):
-        raise ValueError(f"{name} must be finite and >= 0 on every joint, got {arr.tolist()}")
+    if not allow_negative and (np.any(arr < 0) or np.any(arr > PHYSICAL_LIMIT)):
+        raise ValueError(f"{name} must be >= 0 and at most {PHYSICAL_LIMIT:g} on every joint (beyond any arm's), "
+                         f"got {arr.tolist()}")
     return arr
 
 
