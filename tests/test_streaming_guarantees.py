@@ -34,13 +34,14 @@ def test_a_diverging_update_raises_and_keeps_the_last_good_state():
 
 
 @pytest.mark.parametrize("name", ["observer", "filtered-difference", "difference"])
-def test_huge_finite_inputs_raise_instead_of_returning_inf(name):
+def test_huge_finite_inputs_are_refused_before_the_state_changes(name):
     spec = get(name)
     obs = spec.stream(PUMA, dt=0.004, **{p.name: p.typical for p in spec.parameters})
     obs.reset([0.0, 0.0])
-    with pytest.raises(FloatingPointError, match="non-finite"):  # the filter sees a sample one update late
-        for _ in range(2):
-            obs.update([1e308, -1e308], [1e308, 1e308])
+    for q, tau, argument in (([1e308, -1e308], [1.0, 1.0], "q"), ([0.0, 0.0], [1e308, 1e308], "tau_prev")):
+        with pytest.raises(ValueError, match=f"^{argument} must be within"):
+            obs.update(q, tau)
+        np.testing.assert_array_equal(obs.state[0], [0.0, 0.0])
 
 
 def test_a_subnormal_gain_with_zoh_is_finite():

@@ -124,6 +124,9 @@ def estimate_log(model: ArmModel | None, log: Log, method: str, *, v0=None, **pa
             except FloatingPointError as exc:
                 i = start + k
                 raise FloatingPointError(f"the {method} estimate became non-finite at sample {i} (t = {t[i]:.6g} s)") from exc
+            except ValueError as exc:
+                i = start + k
+                raise ValueError(f"sample {i} (t = {t[i]:.6g} s): {exc}") from None
             if reports_more:
                 record(start + k, est.estimate)
         v_hat[start:stop] = chunk

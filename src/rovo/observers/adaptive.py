@@ -251,6 +251,13 @@ class AdaptiveReducedOrder(ObserverRules, ModelBasedEstimator):
     def initial_estimate(self, state: AdaptiveState, v0) -> AdaptiveEstimate:
         return AdaptiveEstimate(state.x_hat, state.a_hat, state.q_prev)
 
+    def state_problem(self, state: AdaptiveState) -> str | None:
+        """The state must be finite but for the regressors, NaN until the first sample (:meth:`init`)."""
+        for name in ("x_hat", "q_prev", "a_hat", "t_prev"):
+            if not np.all(np.isfinite(getattr(state, name))):
+                return f"not finite ({name})"
+        return None
+
     def step(self, state: AdaptiveState, q, tau_prev, dt: float, f_ext=None):
         """One sample: returns ``(new_state, AdaptiveEstimate)``."""
         self.check_dt(dt)

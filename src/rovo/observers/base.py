@@ -159,6 +159,19 @@ class Estimator(ABC):
     def step(self, state, q, tau_prev, dt: float, f_ext=None) -> tuple[Any, Estimate]:
         """One sample: returns ``(new_state, Estimate)``."""
 
+    def state_problem(self, state) -> str | None:
+        """What makes ``state`` unusable (``"not finite"``, a negative variance), or ``None``.
+
+        The streaming form refuses an update that would leave such a state
+        (:mod:`rovo.observers.streaming`). By default every entry of every
+        field must be finite; estimators with a covariance or fields that are
+        NaN by design override it.
+        """
+        for field, value in zip(getattr(state, "_fields", ()), state):
+            if not np.all(np.isfinite(value)):
+                return f"not finite ({field})"
+        return None
+
     def explicit_gains(self) -> dict[str, np.ndarray]:
         r"""Gains (1/s) of an explicit update, whose :math:`k\Delta` must stay below :data:`EXPLICIT_LIMIT`."""
         return {}
@@ -194,6 +207,15 @@ class ModelBasedEstimator(Estimator):
         return self.model.n_dof
 
 
+def covariance_problem(x, P) -> str | None:
+    """What makes a Kalman filter's mean ``x`` and covariance ``P`` unusable (non-finite entries, a negative variance), or ``None``."""
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(P))):
+        return "not finite"
+    if np.any(np.diagonal(P, axis1=-2, axis2=-1) < 0):
+        return "with a negative variance in its covariance"
+    return None
+
+
 def joint_count(model_or_n) -> int:
     """``n_dof`` of a model, or a positive int itself (the first argument of a model-free estimator)."""
     if isinstance(model_or_n, (int, np.integer)) and not isinstance(model_or_n, bool):
@@ -206,4 +228,5 @@ def joint_count(model_or_n) -> int:
     return int(n)
 
 
-__all__ = ["EXPLICIT_LIMIT", "Estimate", "Estimator", "ModelBasedEstimator", "Option", "Parameter", "joint_count"]
+__all__ = ["EXPLICIT_LIMIT", "Estimate", "Estimator", "ModelBasedEstimator", "Option", "Parameter", "covariance_problem",
+           "joint_count"]

@@ -97,7 +97,7 @@ import numpy as np
 
 from .._checks import choice, finite_array, per_joint
 from .base import Estimate, Option, Parameter
-from .streaming import point
+from .streaming import TORQUE_LIMIT, broken_state, check_finite_estimate, point
 from .reduced_order import (
     ReducedOrder,
     ReducedOrderObserver,
@@ -290,17 +290,23 @@ class DisturbanceObserver(ReducedOrderObserver):
             raise RuntimeError("call reset(q0) before update()")
         model, x_prev, q_prev, d = self.estimator.model, self._x, self._q, self._d
         if tau_prev is not None:
-            tau_prev = point(tau_prev, "tau_prev", self.n_dof)
+            tau_prev = point(tau_prev, "tau_prev", self.n_dof, TORQUE_LIMIT)
             held = d if self._torque_form else model.inertia_product_point(q_prev, d)
             tau_prev = np.array([t + h for t, h in zip(tau_prev, held)])  # an array: checked again on the fast path
         v_hat = super().update(q, tau_prev, f_ext, dt=dt)  # checks q, dt; updates self._x, self._q
         dt = self.dt if dt is None else float(dt)
         inv_dt = 1.0 / dt
-        increment = [kd * (dt * k * ((qi - qp) * inv_dt - xp) - r * (xi - xp))
-                     for kd, k, qi, qp, xp, r, xi in zip(self._K_d, self._K, self._q, q_prev, x_prev, self._rho(dt), self._x)]
-        if self._torque_form:
-            increment = model.inertia_product_point(q_prev, increment)
-        self._d = [di + inc for di, inc in zip(d, increment)]
+        try:
+            increment = [kd * (dt * k * ((qi - qp) * inv_dt - xp) - r * (xi - xp)) for kd, k, qi, qp, xp, r, xi
+                         in zip(self._K_d, self._K, self._q, q_prev, x_prev, self._rho(dt), self._x)]
+            if self._torque_form:
+                increment = model.inertia_product_point(q_prev, increment)
+            d_new = [di + inc for di, inc in zip(d, increment)]
+            check_finite_estimate(d_new, self._count)
+        except (ArithmeticError, FloatingPointError):  # the disturbance would break: the sample is undone
+            self._x, self._q = x_prev, q_prev
+            raise broken_state(self._count, "not finite (d_hat)") from None
+        self._d = d_new
         return v_hat
 
 

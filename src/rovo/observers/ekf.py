@@ -85,9 +85,9 @@ from scipy.linalg import lapack
 
 from .._checks import finite_array, per_joint
 from ..models.base import ArmModel
-from .base import ModelBasedEstimator, Parameter
+from .base import ModelBasedEstimator, Parameter, covariance_problem
 from .reduced_order import initial_velocity
-from .streaming import StreamingEstimator, check_finite_estimate
+from .streaming import StreamingEstimator, broken_state, check_finite_estimate
 
 #: 0.0818°, the position noise of the thesis's chapters 3–4, in rad.
 THESIS_SIGMA_Q = float(np.deg2rad(0.0818))
@@ -218,6 +218,9 @@ class ExtendedKalman(ModelBasedEstimator):
     def initial_estimate(self, state: EkfState, v0):
         est = self._estimate(*state)
         return est._replace(v_hat=np.asarray(v0, dtype=float))
+
+    def state_problem(self, state: EkfState) -> str | None:
+        return covariance_problem(state.x, state.P)
 
     def step(self, state: EkfState, q, tau_prev, dt: float, f_ext=None):
         """Predict over ``dt`` with ``tau_prev`` held, then update with the measured ``q``; returns ``(state, estimate)``."""
@@ -388,7 +391,11 @@ class ExtendedKalmanFilter(StreamingEstimator):
             np.matmul(Pp[:, :n], gain_t, out=C)
             np.subtract(Pp, C, out=C)
             C *= 0.5
-            np.add(C, C.T, out=self._P)
+            np.add(C, C.T, out=Pp)  # P, committed below only if it is usable
+            problem = covariance_problem(x_new, Pp)
+            if problem is not None:
+                raise broken_state(self._count, problem)
+            self._P[:] = Pp
         self._x = x_new
         return x_new[n:2 * n].copy()
 

@@ -80,7 +80,7 @@ import numpy as np
 
 from .._checks import positive_gain
 from ._kinematic import nonnegative_per_joint, taylor_matrix
-from .base import Estimator, Parameter, joint_count
+from .base import Estimator, Parameter, covariance_problem, joint_count
 
 #: Standard deviation (rad/s) of the initial velocity guess: broad, so the first samples decide.
 INITIAL_VELOCITY_STD = 10.0
@@ -191,6 +191,9 @@ class _KinematicKalman(Estimator):
 
     def _estimate(self, state: KalmanState):
         return KalmanCVEstimate(state.x[..., 1], state.P[..., 1, 1])
+
+    def state_problem(self, state: KalmanState) -> str | None:
+        return covariance_problem(state.x, state.P)
 
     def initial_estimate(self, state: KalmanState, v0):
         return self._estimate(state)

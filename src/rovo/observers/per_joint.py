@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .streaming import period, point
+from .streaming import POSITION_LIMIT, TORQUE_LIMIT, period, point
 
 __all__ = ["PerJointEstimator"]
 
@@ -62,12 +62,18 @@ class PerJointEstimator:
 
     def reset(self, q0, v0=None) -> np.ndarray:
         """Start every part from ``q0`` (rad) and ``v0`` (rad/s, default 0); returns ``v0``."""
-        q0 = point(q0, "q0", self.n_dof)
+        q0 = point(q0, "q0", self.n_dof, POSITION_LIMIT)
         return self._compose([est.reset(q0, v0) for est, _ in self.parts])
 
     def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
-        """One sample for every part; returns v̂ (rad/s), each joint's entry from its estimator."""
-        dt = self.dt if dt is None else dt
+        """One sample for every part; returns v̂ (rad/s), each joint's entry from its estimator.
+
+        The sample is checked once, before any part takes it, so that a refused sample leaves every part as it was.
+        """
+        dt = self.dt if dt is None else period(dt)
+        q = point(q, "q", self.n_dof, POSITION_LIMIT)
+        if tau_prev is not None:
+            tau_prev = point(tau_prev, "tau_prev", self.n_dof, TORQUE_LIMIT)
         values = []
         for est, _ in self.parts:
             extra = {"f_ext": f_ext} if f_ext is not None and est.estimator.accepts_f_ext else {}

@@ -7,12 +7,17 @@ control loop wants an object: ``reset(q0, v0=None)``, then one
 Estimators with a measured faster single-sample path subclass it and
 override :meth:`~StreamingEstimator.update` (the reduced-order observer).
 
-Inputs are checked strictly: a sample is a sequence (or 1-D array) of ``n``
-real numbers — not a string, a mapping, booleans or complex numbers — and
-the period a real number > 0. Outputs are checked too: a non-finite estimate
-raises ``FloatingPointError`` naming the sample, and the estimator keeps the
-last good state (:attr:`StreamingEstimator.state`) so a caller can inspect
-it or ``reset``.
+Inputs are checked strictly, before the state changes: a sample is a
+sequence (or 1-D array) of ``n`` real numbers — not a string, a mapping,
+booleans or complex numbers —, finite and within what an arm can report
+(:data:`POSITION_LIMIT`, :data:`TORQUE_LIMIT`), and the period a real number
+in :data:`PERIOD_RANGE`; a sample outside them raises ``ValueError`` naming
+the argument, and the state is the one before it. Outputs are checked too:
+an update whose estimate or new state is not finite (or whose covariance
+would lose its positive variances) raises ``FloatingPointError`` naming the
+sample, and the estimator keeps the last good state
+(:attr:`StreamingEstimator.state`), so the next valid sample continues
+from it as if the refused one had not been given.
 """
 
 from __future__ import annotations
@@ -26,8 +31,21 @@ from .._checks import finite_array, positive_scalar
 from .base import Estimate
 
 
-def point(value, name: str, n: int) -> list[float]:
-    """One sample of ``n`` finite real numbers as a list, or a ``ValueError`` naming ``name``."""
+#: Shortest and longest period of one update (s): below 1 ns (the resolution of ROS time) two samples are one;
+#: beyond 1e6 s (11.6 days) a state carries nothing over, and the covariance algebra loses its precision.
+PERIOD_RANGE = (1e-9, 1e6)
+#: Largest magnitude of a position (rad, or m): beyond it a float's resolution of the position is coarser than
+#: 1e-10, and no encoder reports it.
+POSITION_LIMIT = 1e6
+#: Largest magnitude of a torque (N·m) or velocity guess (rad/s) accepted from a caller.
+TORQUE_LIMIT = 1e9
+
+
+def point(value, name: str, n: int, limit: float | None = None) -> list[float]:
+    """One sample of ``n`` finite real numbers as a list, or a ``ValueError`` naming ``name``.
+
+    ``limit``: the largest magnitude admitted (:data:`POSITION_LIMIT`, :data:`TORQUE_LIMIT`).
+    """
     kind = type(value)
     if kind is list or kind is tuple:
         for x in value:
@@ -47,16 +65,23 @@ def point(value, name: str, n: int) -> list[float]:
         raise ValueError(f"{name} must have {n} entries (one per joint), got {len(out)}")
     if not all(map(math.isfinite, out)):
         raise ValueError(f"{name} must be finite, got {out}")
+    if limit is not None and not all(-limit <= x <= limit for x in out):
+        raise ValueError(f"{name} must be within ±{limit:g} on every joint (beyond what an arm reports), got {out}")
     return out
 
 
 def period(value, name: str = "dt") -> float:
-    """A sampling period: a real number (not a bool or a string), finite and > 0."""
-    if type(value) is float and 0.0 < value < math.inf:  # the common case, checked cheaply
+    """A sampling period: a real number (not a bool or a string) in :data:`PERIOD_RANGE` (s)."""
+    lo, hi = PERIOD_RANGE
+    if type(value) is float and lo <= value <= hi:  # the common case, checked cheaply
         return value
     if not isinstance(value, Real) or isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{name} must be a number of seconds, got {value!r}")
-    return positive_scalar(value, name)
+    value = positive_scalar(value, name)
+    if not lo <= value <= hi:
+        raise ValueError(f"{name} must be between {lo:g} s and {hi:g} s, got {value!r} s (timestamps that close are one "
+                         "sample; a gap that long is a new log)")
+    return value
 
 
 def check_finite_estimate(v_hat, count: int) -> None:
@@ -72,6 +97,14 @@ def check_finite_estimate(v_hat, count: int) -> None:
             "(a gain, a period or a speed beyond what its update holds on this arm); its last good state is kept "
             "(.state), reset() to start again"
         )
+
+
+def broken_state(count: int, what: str = "not finite") -> FloatingPointError:
+    """The ``FloatingPointError`` of an update whose new state would be ``what``; the last good state is kept."""
+    return FloatingPointError(
+        f"update {count} would leave the estimator's state {what} (a period, a gain or a speed beyond what its update "
+        "holds); the sample is refused and the last good state is kept (.state)"
+    )
 
 
 def overflow_error(exc: ArithmeticError, count: int) -> FloatingPointError:
@@ -127,8 +160,8 @@ class StreamingEstimator:
         Returns the estimate of the first sample (``v0``).
         """
         n = self.n_dof
-        q0 = np.array(point(q0, "q0", n))
-        v0 = np.zeros(n) if v0 is None else np.array(point(v0, "v0", n))
+        q0 = np.array(point(q0, "q0", n, POSITION_LIMIT))
+        v0 = np.zeros(n) if v0 is None else np.array(point(v0, "v0", n, TORQUE_LIMIT))
         self._state = self.estimator.init(q0, v0)
         self._estimate = self.estimator.initial_estimate(self._state, v0)
         self._ready = True
@@ -138,13 +171,13 @@ class StreamingEstimator:
     def _check_update(self, q, tau_prev, dt, f_ext=None):
         if not self._ready:
             raise RuntimeError("call reset(q0) before update()")
-        q = point(q, "q", self.n_dof)
+        q = point(q, "q", self.n_dof, POSITION_LIMIT)
         if tau_prev is None:
             if self.needs_torque:
                 raise ValueError("tau_prev is required: this estimator uses the applied torque")
             tau_prev = [0.0] * self.n_dof
         else:
-            tau_prev = point(tau_prev, "tau_prev", self.n_dof)
+            tau_prev = point(tau_prev, "tau_prev", self.n_dof, TORQUE_LIMIT)
         if f_ext is not None and not self.estimator.accepts_f_ext:
             raise ValueError(f"f_ext is not used by {type(self.estimator).__name__}: it takes no contact force")
         dt = self.dt if dt is None else period(dt)
@@ -162,8 +195,15 @@ class StreamingEstimator:
         self.estimator.check_dt(dt)
         extra = {} if f_ext is None else {"f_ext": finite_array(f_ext, "f_ext")}
         with np.errstate(all="ignore"):
-            state, estimate = self.estimator.step(self._state, np.array(q), np.array(tau_prev), dt, **extra)
+            try:
+                state, estimate = self.estimator.step(self._state, np.array(q), np.array(tau_prev), dt, **extra)
+            except np.linalg.LinAlgError as exc:
+                raise ValueError(f"dt = {dt!r} s: update {self._count} cannot be computed with this sample's period "
+                                 f"({exc}); the sample is refused and the last good state is kept") from None
         v_hat = np.asarray(estimate.v_hat, dtype=float)
         check_finite_estimate(v_hat.tolist(), self._count)
+        problem = self.estimator.state_problem(state)
+        if problem is not None:
+            raise broken_state(self._count, problem)
         self._state, self._estimate = state, estimate
         return v_hat
