@@ -559,7 +559,7 @@ def estimate(
     """Estimate joint velocities from a logged run and write them as CSV."""
     from .logs import LogError, write_velocities
     from .observers import get
-    from .offline import estimate_log
+    from .offline import check_model_on_log, estimate_log
 
     if list_methods:
         print_methods()
@@ -594,6 +594,8 @@ def estimate(
         data = read_input(log, arm, topic, joints, all_joints)
         if repair:
             data = report_repair(data)
+        if spec.needs_model:
+            check_model_on_log(arm, data)
         result = estimate_log(arm, data, method, v0=start, **keywords)
         columns = parameter_columns(spec, arm, result.extras)
         write_velocities(output, data.t, result.v_hat, extra=columns)

@@ -39,7 +39,7 @@ from .models.base import ArmModel
 from .observers import REGISTRY, get
 from .observers.base import EXPLICIT_LIMIT
 
-__all__ = ["LogEstimate", "estimate", "estimate_log", "estimate_velocities"]
+__all__ = ["LogEstimate", "check_model_on_log", "estimate", "estimate_log", "estimate_velocities"]
 
 #: Rows converted to plain floats at a time (bounds the memory of a long log).
 CHUNK_ROWS = 4096
@@ -186,6 +186,26 @@ def estimate_velocities(model: ArmModel | None, log: Log, method: str, *, v0=Non
     return estimate_log(model, log, method, v0=v0, **params).v_hat
 
 
+def check_model_on_log(model: ArmModel, log: Log) -> None:
+    """Refuse a model whose mass matrix :math:`H(q)` is not positive definite at some row of ``log``.
+
+    Such a model is not an arm where the log went (wrong inertial parameters,
+    or positions outside where the model holds): a model-based estimator
+    would divide by it. ``ValueError`` naming the first such row.
+    """
+    with np.errstate(all="ignore"):
+        H = np.asarray(model.H(log.q), dtype=float)
+        finite = np.all(np.isfinite(H), axis=(-2, -1))
+        lowest = np.where(finite, np.linalg.eigvalsh(np.where(finite[:, None, None], H, np.eye(model.n_dof)))[:, 0], np.nan)
+    bad = ~(lowest > 0)
+    if np.any(bad):
+        i = int(np.argmax(bad))
+        raise ValueError(f"the model {model.name!r} is not physical along the log: its mass matrix H(q) is not positive "
+                         f"definite at row {i} (t = {log.t[i]:.6g} s, lowest eigenvalue {lowest[i]:.3g} kg m^2) and at "
+                         f"{int(bad.sum())} of {len(log)} rows; check the model (its inertial parameters, model.json) "
+                         "or use a model-free method")
+
+
 def as_log(log, model=None) -> Log:
     """A :class:`~rovo.logs.Log` from a log, a path (CSV or ROS bag, joints matched to ``model``) or arrays ``(t, q, tau)``."""
     if isinstance(log, Log):
@@ -216,4 +236,7 @@ def estimate(model, log, method: str = "observer", *, v0=None, **params) -> np.n
     >>> v.shape
     (5, 2)
     """
-    return estimate_velocities(model, as_log(log, model), method, v0=v0, **params)
+    log = as_log(log, model)
+    if get(method).needs_model and model is not None:
+        check_model_on_log(model, log)
+    return estimate_velocities(model, log, method, v0=v0, **params)

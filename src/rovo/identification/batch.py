@@ -123,6 +123,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy import optimize
 
 from ..logs import Log, read_log
 from .base_parameters import BaseParameters, base_parameters
@@ -276,18 +277,36 @@ def _scaled_rows(X, y, reference_rms, labels) -> _Scaled:
     return _Scaled(Z, yw, c, sigma, cond)
 
 
-def _solve(rows: _Scaled, method: str, forgetting: float, smoothed):
-    """``(beta, weights, history, history_t)``: the scaled estimate, the row weights, and the recursive history."""
+def _nonnegative_bounds(model, params, base) -> np.ndarray:
+    """Lower bound per base parameter: 0 for one that is a single parameter the model declares non-negative, else -inf."""
+    nonnegative = set(model.nonnegative)
+    return np.array([0.0 if params[k] in nonnegative and not (base.K.size and np.any(base.K[i])) else -np.inf
+                     for i, k in enumerate(base.independent)])
+
+
+def _solve(rows: _Scaled, method: str, forgetting: float, smoothed, lower: np.ndarray):
+    """``(beta, weights, history, history_t, held)``: the scaled estimate, the row weights, the recursive history.
+
+    The batch estimate keeps every parameter at or above ``lower`` (bounded
+    least squares, only where the unbounded one breaks a bound); ``held``
+    lists the indices held at their bound, with their unbounded values.
+    """
     N, _, r = rows.Z.shape
     if method == "batch":
-        beta = np.linalg.lstsq(rows.Z.reshape(-1, r), rows.z.reshape(-1), rcond=None)[0]
-        return beta, np.ones(N), None, None
+        Zf, zf = rows.Z.reshape(-1, r), rows.z.reshape(-1)
+        beta = np.linalg.lstsq(Zf, zf, rcond=None)[0]
+        held = {}
+        if np.any(beta < lower):
+            free = beta
+            beta = optimize.lsq_linear(Zf, zf, bounds=(lower, np.full(r, np.inf)), method="bvls").x
+            held = {k: float(free[k]) for k in range(r) if beta[k] <= lower[k] and free[k] < lower[k]}
+        return beta, np.ones(N), None, None, held
     weights = forgetting ** np.arange(N - 1, -1, -1, dtype=float)
     rls = RecursiveLeastSquares(r, forgetting=forgetting, P0=1e6 / N)
     history = np.empty((N, r))
     for i in range(N):
         history[i] = rls.update(rows.Z[i], rows.z[i])
-    return rls.theta.copy(), weights, history / rows.scale, np.concatenate([sm.t for sm in smoothed])
+    return rls.theta.copy(), weights, history / rows.scale, np.concatenate([sm.t for sm in smoothed]), {}
 
 
 def _covariance(rows: _Scaled, beta, weights, smoothed) -> np.ndarray:
@@ -408,8 +427,12 @@ def identify(
     X = np.concatenate([b[0] for b in blocks])  # (N, n, r)
     y = np.concatenate([b[1] for b in blocks])  # (N, n)
     rows = _scaled_rows(X, y, _reference_rms(model, cols.selected, base), labels_b)
-    beta, weights, history, history_t = _solve(rows, method, forgetting, smoothed)
+    beta, weights, history, history_t, held = _solve(rows, method, forgetting, smoothed,
+                                                     _nonnegative_bounds(model, params, base))
     estimate = beta / rows.scale
+    for k, free in held.items():
+        info.append(f"{labels_b[k]} held at 0, the least value a physical arm allows (unbounded least squares gave "
+                    f"{free / rows.scale[k]:.4g})")
     cov = _covariance(rows, beta, weights, smoothed)
     std_error = np.sqrt(np.maximum(np.diag(cov), 0.0)) / rows.scale
     excited, scale, more = _excitation(model, logs, smoothed, X, rows, cols, base, estimate, std_error, model_value,

@@ -115,6 +115,20 @@ class ArmModel(ABC):
     # --- capabilities (module docstring), with defaults -----------------------------
 
     @property
+    def unknown(self) -> tuple[str, ...]:
+        """Names of the parameters an adaptive law estimates (the known/unknown split of 2.2); none by default."""
+        return ()
+
+    @property
+    def nonnegative(self) -> tuple[str, ...]:
+        """Names of the parameters that are >= 0 in any physical arm (friction, motor inertia, masses); none by default.
+
+        Identification keeps them there, and :func:`rovo.models.load_identified`
+        refuses a model file that breaks it.
+        """
+        return ()
+
+    @property
     def q_reference(self) -> np.ndarray:
         """A representative configuration (rad): where rates are evaluated and motions are centred (default 0)."""
         return np.zeros(self.n_dof)

@@ -138,7 +138,12 @@ class FrictionOffset(ArmModel):
     @property
     def unknown(self) -> tuple[str, ...]:
         """The nominal model's unknown parameters (those an adaptive law estimates)."""
-        return tuple(getattr(self.nominal, "unknown", ()))
+        return self.nominal.unknown
+
+    @property
+    def nonnegative(self) -> tuple[str, ...]:
+        """The nominal model's, and the Coulomb levels added here."""
+        return self.nominal.nonnegative + (self.coulomb_names if self.own_coulomb else ())
 
     @property
     def theta(self) -> np.ndarray:

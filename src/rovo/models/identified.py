@@ -26,6 +26,7 @@ and offsets (:class:`~rovo.models.friction_offset.FrictionOffset`), sets
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +34,7 @@ import numpy as np
 from .base import ArmModel
 from .friction_offset import FrictionOffset
 
-__all__ = ["FORMAT", "build_nominal", "load_identified", "nominal_source"]
+__all__ = ["FORMAT", "build_nominal", "load_identified", "nominal_source", "physical_problems"]
 
 FORMAT = "rovo-identified-model/1"
 
@@ -79,8 +80,52 @@ def build_nominal(source: dict, where: str = "model.json") -> ArmModel:
                      name=source.get("name"), reference=source.get("reference"))
 
 
+def _strict_number(value, key: str, where: str) -> float:
+    """A JSON value that is a finite number (not a boolean, a string, a list or null), or a ``ValueError`` naming ``key``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{where}: {key} must be a number, got {json.dumps(value, ensure_ascii=False)}")
+    if not math.isfinite(value):
+        raise ValueError(f"{where}: {key} must be finite, got {value!r}")
+    return float(value)
+
+
+def _required(doc: dict, key: str, kind: type, where: str):
+    if key not in doc:
+        raise ValueError(f"{where}: the key {key!r} is missing (a model file written by rovo identify has it)")
+    if not isinstance(doc[key], kind):
+        raise ValueError(f"{where}: {key} must be a JSON {'object' if kind is dict else 'array'}, got "
+                         f"{json.dumps(doc[key], ensure_ascii=False)[:60]}")
+    return doc[key]
+
+
+def _refuse_non_finite(text: str):
+    raise ValueError(f"{text} is not a JSON number")
+
+
+def physical_problems(model: ArmModel) -> list[str]:
+    """What makes ``model`` physically impossible, naming its parameters: ``[]`` if nothing.
+
+    The mass matrix :math:`H(q)` must be positive definite at the model's
+    reference configuration, and every parameter the model declares
+    non-negative (:attr:`~rovo.models.base.ArmModel.nonnegative`: friction,
+    motor inertia, masses) must be >= 0.
+    """
+    problems = []
+    with np.errstate(all="ignore"):
+        H = np.asarray(model.H(model.q_reference), dtype=float)
+        lowest = float(np.linalg.eigvalsh(H)[0]) if np.all(np.isfinite(H)) else math.nan
+    if not lowest > 0:
+        problems.append(f"its mass matrix H(q) is not positive definite at the reference configuration (lowest "
+                        f"eigenvalue {lowest:.3g} kg m^2): its inertial parameters are not physical")
+    values = dict(zip(model.param_names, np.asarray(model.theta, dtype=float).tolist()))
+    negative = [f"{name} = {values[name]:.4g}" for name in model.nonnegative if values[name] < 0]
+    if negative:
+        problems.append(f"{', '.join(negative)} must be >= 0 (friction, motor inertia or mass)")
+    return problems
+
+
 def load_identified(path) -> FrictionOffset:
-    """The identified model of a ``model.json`` (module docstring).
+    """The identified model of a ``model.json`` (module docstring), checked.
 
     Parameters
     ----------
@@ -98,31 +143,53 @@ def load_identified(path) -> FrictionOffset:
     Raises
     ------
     ValueError
-        If the file is missing or not a rovo model file, its URDF file is
-        gone, or its parameters do not match the model's (the message names
-        the file).
+        Naming the file and the key: the file is missing or not a rovo model
+        file; a key is missing or of the wrong kind; a value in ``theta``,
+        ``coulomb_velocity`` or ``residual_covariance`` is not a finite
+        number (``NaN``, ``Infinity``, ``1e999``, ``null``, ``true``, a
+        string or a list); its URDF file is gone or its parameters do not
+        match the model's; the residual covariance is not symmetric positive
+        semi-definite; or the model is physically impossible
+        (:func:`physical_problems`).
     """
     path = Path(path)
     if path.is_dir():
         path = path / "model.json"
+    where = str(path)
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
+        doc = json.loads(path.read_text(encoding="utf-8"), parse_constant=_refuse_non_finite)
     except FileNotFoundError:
         raise ValueError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{path}: not a readable JSON file ({exc})") from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise ValueError(f"{path}: not a readable JSON file of finite numbers ({exc})") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise ValueError(f"{path}: not a rovo model file (format {FORMAT!r} expected)")
-    model = FrictionOffset(build_nominal(doc["nominal"], str(path)), coulomb_velocity=doc["coulomb_velocity"])
-    theta = doc["theta"]
-    missing = [n for n in model.param_names if n not in theta]
-    extra = [n for n in theta if n not in model.param_names]
+    nominal = _required(doc, "nominal", dict, where)
+    theta = _required(doc, "theta", dict, where)
+    cov = _required(doc, "residual_covariance", list, where)
+    if "coulomb_velocity" not in doc:
+        raise ValueError(f"{where}: the key 'coulomb_velocity' is missing (a model file written by rovo identify has it)")
+    coulomb_velocity = _strict_number(doc["coulomb_velocity"], "coulomb_velocity", where)
+    if coulomb_velocity <= 0:
+        raise ValueError(f"{where}: coulomb_velocity must be > 0 (rad/s), got {coulomb_velocity!r}")
+    values = {name: _strict_number(value, f"theta[{name!r}]", where) for name, value in theta.items()}
+    model = FrictionOffset(build_nominal(nominal, where), coulomb_velocity=coulomb_velocity)
+    missing = [n for n in model.param_names if n not in values]
+    extra = [n for n in values if n not in model.param_names]
     if missing or extra:
         raise ValueError(f"{path}: its parameters do not match the model's "
                          f"(missing {missing[:3]}, unknown {extra[:3]}); was the URDF file changed?")
-    model = model.with_theta(np.array([theta[n] for n in model.param_names], dtype=float))
-    cov = np.asarray(doc["residual_covariance"], dtype=float)
-    if cov.shape != (model.n_dof, model.n_dof) or not np.all(np.isfinite(cov)):
-        raise ValueError(f"{path}: residual_covariance must be a finite {model.n_dof}x{model.n_dof} matrix")
+    model = model.with_theta(np.array([values[n] for n in model.param_names], dtype=float))
+    problems = physical_problems(model)
+    if problems:
+        raise ValueError(f"{where}: theta describes an impossible arm: {'; '.join(problems)}; identify again "
+                         "(rovo identify keeps a model physical) or fix the file")
+    n = model.n_dof
+    if len(cov) != n or not all(isinstance(row, list) and len(row) == n for row in cov):
+        raise ValueError(f"{where}: residual_covariance must be a {n}x{n} matrix (a list of {n} lists of {n} numbers)")
+    cov = np.array([[_strict_number(x, f"residual_covariance[{i}][{j}]", where) for j, x in enumerate(row)]
+                    for i, row in enumerate(cov)])
+    if not np.allclose(cov, cov.T, rtol=1e-9, atol=0) or np.linalg.eigvalsh(cov)[0] < -1e-9 * max(np.abs(cov).max(), 1e-300):
+        raise ValueError(f"{where}: residual_covariance must be symmetric positive semi-definite (a covariance)")
     model.torque_noise_cov = cov
     return model

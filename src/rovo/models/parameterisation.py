@@ -36,6 +36,9 @@ class LinearParameterisation:
         Name of the parameter that is a point mass (kg) at a point the
         model fixes, so that a payload there adds its mass to it
         (:func:`rovo.models.add_payload`); ``None`` if there is none.
+    nonnegative : tuple of str
+        Names of the parameters that are >= 0 in any physical arm (masses,
+        friction coefficients, motor inertias).
     """
 
     names: tuple[str, ...]
@@ -43,6 +46,7 @@ class LinearParameterisation:
     matrix: np.ndarray
     unknown: tuple[str, ...] = ()
     payload_mass: str | None = None
+    nonnegative: tuple[str, ...] = ()
 
     def __post_init__(self):
         theta = np.asarray(self.theta, dtype=float)
@@ -51,9 +55,10 @@ class LinearParameterisation:
             raise ValueError(f"theta must have one entry per name ({len(self.names)}), got {theta.shape}")
         if matrix.ndim != 2 or matrix.shape[1] != len(self.names):
             raise ValueError(f"matrix must be (n_coef, {len(self.names)}), got {matrix.shape}")
-        missing = set(self.unknown) - set(self.names)
-        if missing:
-            raise ValueError(f"unknown names {sorted(missing)} are not parameters {self.names}")
+        for label, subset in (("unknown", self.unknown), ("nonnegative", self.nonnegative)):
+            missing = set(subset) - set(self.names)
+            if missing:
+                raise ValueError(f"{label} names {sorted(missing)} are not parameters {self.names}")
         if self.payload_mass is not None and self.payload_mass not in self.names:
             raise ValueError(f"payload_mass {self.payload_mass!r} is not a parameter {self.names}")
         object.__setattr__(self, "theta", theta)
@@ -111,6 +116,11 @@ class Parameterised(ABC):
     def unknown(self) -> tuple[str, ...]:
         """Names of the parameters an adaptive law estimates (the known/unknown split of 2.2)."""
         return self.parameterisation.unknown
+
+    @property
+    def nonnegative(self) -> tuple[str, ...]:
+        """Names of the parameters that are >= 0 in any physical arm (:attr:`LinearParameterisation.nonnegative`)."""
+        return self.parameterisation.nonnegative
 
     @property
     def parameter_groups(self) -> dict[str, tuple[str, ...]]:

@@ -58,5 +58,5 @@ def puma560_2dof(params: Puma560TwoDofParams = Puma560TwoDofParams()) -> PlanarT
     """
     p = params
     theta = np.array([p.h0 + p.i_m1, p.h1, p.h2, p.h2 + p.i_m2, p.f1, p.f2, p.g1, p.g2])
-    param = LinearParameterisation(PARAM_NAMES, theta, np.eye(8), unknown=("f1", "f2"))
+    param = LinearParameterisation(PARAM_NAMES, theta, np.eye(8), unknown=("f1", "f2"), nonnegative=("f1", "f2"))
     return PlanarTwoLink("puma560-2dof", param, p.tau_max, q_reference=np.deg2rad(p.q_reference_deg))

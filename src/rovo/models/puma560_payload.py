@@ -71,5 +71,6 @@ def puma560_payload(params: Puma560PayloadParams = Puma560PayloadParams()) -> Pl
     for row, (col, payload) in enumerate([(0, p.p1), (1, p.p2), (2, p.p3), (6, p.p3), (3, 0.0), (7, 0.0), (4, p.p4), (5, p.p5)]):
         matrix[row, col] = 1.0
         matrix[row, 8] = payload
-    param = LinearParameterisation(names, theta, matrix, unknown=("a9",), payload_mass="a9")
+    param = LinearParameterisation(names, theta, matrix, unknown=("a9",), payload_mass="a9",
+                                   nonnegative=("a4", "a8", "a9"))  # the viscous frictions and the payload mass
     return PlanarTwoLink("puma560-2dof-payload", param, p.tau_max, q_reference=np.deg2rad(p.q_reference_deg))

@@ -45,7 +45,7 @@ class LinearServo(Parameterised, ArmModel):
             raise ValueError(f"servo needs m > 0 and b >= 0, got m={params.m}, b={params.b}")
         self.params = params
         self.theta = np.array([params.m, params.b])
-        self.parameterisation = LinearParameterisation(("m", "b"), self.theta, np.eye(2))
+        self.parameterisation = LinearParameterisation(("m", "b"), self.theta, np.eye(2), nonnegative=("m", "b"))
 
     def with_theta(self, theta) -> "LinearServo":
         """The same servo with ``theta = (m, b)`` (one parameter set, shape ``(2,)``)."""

@@ -64,7 +64,7 @@ def two_link_point_mass(
         matrix[0, [0, 1, 2]] = 1.0  # alpha = a1 + a2 + a3
         matrix[1, 3] = matrix[2, 2] = matrix[3, 2] = 1.0  # beta = a4, delta = epsilon = a3
         matrix[6, 4] = matrix[7, 5] = 1.0  # gamma1 = a5, gamma2 = a6
-        param = LinearParameterisation(names, np.array(theta), matrix, unknown=names[1:])
+        param = LinearParameterisation(names, np.array(theta), matrix, unknown=names[1:], nonnegative=names)
     else:
         matrix = np.zeros((8, 2))
         matrix[0] = [l1**2, l1**2 + l2**2]
@@ -72,5 +72,5 @@ def two_link_point_mass(
         matrix[2, 1] = matrix[3, 1] = l2**2
         matrix[6] = [gr * l1, gr * l1]
         matrix[7, 1] = gr * l2
-        param = LinearParameterisation(("m1", "m2"), np.array([m1, m2]), matrix, unknown=("m2",))
+        param = LinearParameterisation(("m1", "m2"), np.array([m1, m2]), matrix, unknown=("m2",), nonnegative=("m1", "m2"))
     return PlanarTwoLink("two-link-point-mass", param, (np.inf, np.inf))

@@ -150,7 +150,9 @@ class ParameterAdaptation:
     def __post_init__(self):
         p_u = len(self.model.unknown)
         if p_u == 0:
-            raise ValueError(f"model {self.model.name!r} has no unknown parameters to adapt")
+            raise ValueError(f"model {self.model.name!r} has no unknown parameters to adapt: the adaptive observer "
+                             "estimates a model's unknown parameters (puma560-2dof-payload's payload mass, the "
+                             "two-link arm's masses, a URDF arm's payload)")
         object.__setattr__(self, "gamma", positive_gain(self.gamma, "gamma", p_u))
         if self.bounds is not None:
             lo, hi = (np.broadcast_to(finite_array(b, "bounds"), (p_u,)) for b in self.bounds)
@@ -211,7 +213,10 @@ class AdaptiveReducedOrder(ObserverRules, ModelBasedEstimator):
     parameter_estimate: ClassVar[str] = "a_hat"
 
     parameters = (GAIN_K, Parameter("gamma", "", "adaptation gain, one or one per unknown parameter",
-                                    low=1e-3, high=1e3, per_joint=False))
+                                    low=1e-3, high=1e3, per_joint=False),
+                  Parameter("a0", "", "initial estimate of the model's unknown parameters, one or one per unknown "
+                            "parameter (in the model's units)", default=0.0, low=-1e3, high=1e3, per_joint=False,
+                            log_scale=False, tuned=False))
     options = (Option("discretisation", DISCRETISATIONS, "auto", "update rule of the velocity estimate"),
                Option("law", LAWS, "decorrelated", "parameter update law"))
 
@@ -240,11 +245,20 @@ class AdaptiveReducedOrder(ObserverRules, ModelBasedEstimator):
         return self.adaptation.model
 
     def init(self, q0, v0=None) -> AdaptiveState:
+        """The state at ``q0``; ``ValueError`` if the initial estimate ``a0`` leaves :math:`\\hat H(q_0)` singular."""
         q0 = np.asarray(q0, dtype=float)
         x0 = initial_velocity(q0, v0)
         p_u = len(self.model.unknown)
-        a0 = np.zeros(p_u) if self.a0 is None else finite_array(self.a0, "a0", last_dim=p_u)
+        a0 = np.zeros(p_u) if self.a0 is None else finite_array(self.a0, "a0")
         a0 = np.broadcast_to(a0, q0.shape[:-1] + (p_u,)).copy()
+        H = self.adaptation.estimated_model(a0).H(q0)
+        if not np.all(np.linalg.eigvalsh(H)[..., 0] > 0):
+            values = dict(zip(self.model.param_names, np.asarray(self.model.theta, dtype=float).tolist()))
+            nominal = ", ".join(f"{name}={values[name]:.4g}" for name in self.model.unknown)
+            raise ValueError(f"a0 = {np.unique(a0).tolist() if a0.size else a0} leaves the estimated mass matrix of "
+                             f"{self.model.name!r} singular at q0, so the observer cannot start: give an initial "
+                             f"estimate of its unknown parameters {', '.join(self.model.unknown)} (a0; the model's "
+                             f"values are {nominal})")
         empty = np.full(q0.shape + (p_u,), np.nan)  # no regressor before the first sample
         return AdaptiveState(x0, q0.copy(), a0, np.zeros(q0.shape[:-1]), empty, empty.copy())
 

@@ -122,7 +122,7 @@ class EstimatorSpec:
         for p in self.parameters:
             default = "required" if p.required else f"default {p.default:g}"
             scope = "per joint" if p.per_joint else "scalar or vector"
-            search = f"tuned in [{p.low:g}, {p.high:g}]" if p.tuned else "set from the sensor, not tuned"
+            search = f"tuned in [{p.low:g}, {p.high:g}]" if p.tuned else "not tuned (set from the log or known)"
             lines.append(f"{p.name} [{p.unit or '-'}], {scope}, {default}, {search}: {p.doc}")
         for o in self.options:
             lines.append(f"{o.name} = {' | '.join(o.choices)} (default {o.default}): {o.doc}")

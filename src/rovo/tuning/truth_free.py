@@ -469,6 +469,10 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
     n = log.n_dof
     if model is not None and model.n_dof != n:
         raise ValueError(f"the log has {n} joints but the model has {model.n_dof}")
+    if model is not None:
+        from ..offline import check_model_on_log
+
+        check_model_on_log(model, log)
     start = time.perf_counter()
     rep = repeated_rows(log.q)
     clean_t, clean_q = np.delete(log.t, rep), np.delete(log.q, rep, axis=0)

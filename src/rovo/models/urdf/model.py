@@ -124,7 +124,9 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         T = np.stack([_transform_params(e, R, p) for e in np.eye(10)], axis=1)
         row = 10 * (self._payload_joint - 1)
         matrix[row:row + 10, n_coef:] = T
-        return LinearParameterisation(tuple(names), theta, matrix, tuple(f"payload.{p}" for p in INERTIAL_NAMES))
+        nonnegative = tuple(f"{j}.{p}" for j in self.joint_names for p in ("m", "damping", "coulomb", "armature"))
+        return LinearParameterisation(tuple(names), theta, matrix, tuple(f"payload.{p}" for p in INERTIAL_NAMES),
+                                      nonnegative=nonnegative + ("payload.m",))
 
     def _setup_models(self) -> None:
         pin, n = self._pin, self.n_dof
