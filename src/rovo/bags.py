@@ -10,7 +10,9 @@ here with the pure-Python ``rosbags`` package into a :class:`~rovo.logs.Log`:
   message's stamp: absolute ROS time (~1.7e9 s) in a double keeps only
   ~0.2 µs, too coarse to measure a logger's jitter, so the integer
   nanoseconds are differenced first. Publishers that leave the header empty
-  (every stamp zero) are timed by the recorder's receive time instead;
+  (every stamp zero) are timed by the recorder's receive time instead; a
+  few empty stamps among set ones cannot be timed and are dropped, with a
+  :class:`~rovo.logs.LogWarning`;
 * ``position`` is :math:`q` and ``effort`` is :math:`\tau`, row *i*'s effort
   being taken, like a CSV log's torque, as the torque applied from
   :math:`t_i` to :math:`t_{i+1}`;
@@ -26,18 +28,20 @@ here with the pure-Python ``rosbags`` package into a :class:`~rovo.logs.Log`:
 The topic is the bag's only ``JointState`` topic unless ``topic`` names one.
 Every problem raises :class:`~rovo.logs.LogError` naming the bag: a missing
 or unreadable file, no or several ``JointState`` topics, a message without
-effort, a missing joint, a non-finite value, stamps that do not strictly
-increase (message numbers count from 1 in the topic's order).
+effort, a missing joint or one named twice, a non-finite value, stamps that
+do not strictly increase, a corrupt file (message numbers count from 1 in
+the topic's order).
 """
 
 from __future__ import annotations
 
+import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
-from .logs import Log, LogError
+from .logs import Log, LogError, LogWarning
 
 __all__ = ["BAG_SUFFIXES", "JOINT_STATE", "bag_joint_names", "is_bag", "read_bag"]
 
@@ -90,6 +94,10 @@ def _columns(path: Path, topic: str, k: int, names: list[str], joint_names, n_do
                 f"{path}: message {k} of {topic} has {len(names)} joints ({', '.join(names)}) but the model has "
                 f"{n_dof}; name the joints to use (joint names of the model, or --joints)")
         return list(range(n_dof))
+    repeated = sorted({name for name in names if names.count(name) > 1})
+    if repeated:
+        raise LogError(f"{path}: message {k} of {topic} names {', '.join(repeated)} more than once "
+                       f"(its joints: {', '.join(names)}): which value is the joint's cannot be told")
     index = {name: j for j, name in enumerate(names)}
     missing = [name for name in joint_names if name not in index]
     if len(missing) == len(joint_names) and names:
@@ -112,6 +120,9 @@ def _messages(path: Path, topic: str | None):
                            for k, (conn, timestamp, raw) in enumerate(reader.messages(connections=conns), start=1))
     except LogError:
         raise
+    except MemoryError:  # a corrupt record length asks for more memory than there is
+        raise LogError(f"{path}: cannot read the bag: a record asks for more memory than there is, so the file is "
+                       "corrupt or truncated") from None
     except Exception as exc:  # rosbags raises its own error types for corrupt or unsupported bags
         raise LogError(f"{path}: cannot read the bag ({type(exc).__name__}: {exc})") from None
 
@@ -193,9 +204,18 @@ def read_bag(path, joint_names=None, *, n_dof: int | None = None, topic: str | N
         holding = "" if joint_names is None else f" with the joints {', '.join(joint_names)}"
         raise LogError(f"{path}: topic {chosen} has {len(stamps)} message{'' if len(stamps) == 1 else 's'}{holding}; "
                        "need at least 2")
+    unset = [k for k, stamp in enumerate(stamps) if stamp == 0]
+    if unset and len(unset) < len(stamps):  # a few messages without a stamp among stamped ones: not timed, dropped
+        warnings.warn(f"{path}: {len(unset)} message{'s' if len(unset) > 1 else ''} of {chosen} (the first is message "
+                      f"{unset[0] + 1} read) {'have' if len(unset) > 1 else 'has'} an empty header stamp (0) among "
+                      "stamped ones; dropped, since no time can be given to them", LogWarning, stacklevel=2)
+        keep = [k for k, stamp in enumerate(stamps) if stamp != 0]
+        stamps, received, q, tau = ([x[k] for k in keep] for x in (stamps, received, q, tau))
+        if len(stamps) < 2:
+            raise LogError(f"{path}: topic {chosen} has {len(stamps)} stamped message; need at least 2")
     ns = np.array(received if not any(stamps) else stamps, dtype=np.int64)
     step = np.diff(ns)
-    if np.any(step <= 0):
+    if np.any(step <= 0):  # integer nanoseconds: a positive step is at least MIN_INTERVAL
         i = int(np.argmax(step <= 0)) + 1
         raise LogError(f"{path}: message {i + 1} of {chosen}: time does not strictly increase "
                        f"(stamp {ns[i]} ns after {ns[i - 1]} ns)")

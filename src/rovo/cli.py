@@ -191,13 +191,6 @@ def non_negative(value: int | None, option: str) -> None:
         fail(f"{option} must be >= 0, got {value}")
 
 
-def main() -> None:
-    """The ``rovo`` script and ``python -m rovo``: the app, with Ctrl-C and SIGTERM ending in one line."""
-    from .interrupts import run as run_interruptible
-
-    run_interruptible(app)
-
-
 def _version(value: bool) -> None:
     if value:
         from . import __version__
@@ -213,19 +206,30 @@ def _root(
     pass
 
 
+#: Most seeds one run takes (each is a whole simulation of every method).
+MAX_SEEDS = 10_000
+
+
 def parse_seeds(text: str, option: str = "--seeds") -> list[int]:
-    """``"0-3,7"`` -> ``[0, 1, 2, 3, 7]``: comma-separated seeds and inclusive ranges; an error naming ``option`` otherwise."""
-    seeds = []
+    """``"0-3,7"`` -> ``[0, 1, 2, 3, 7]``: comma-separated seeds and inclusive ranges; an error naming ``option`` otherwise.
+
+    At most :data:`MAX_SEEDS` seeds.
+    """
+    ranges = []
     for item in text.split(","):
         lo, dash, hi = item.strip().partition("-")
         try:
-            first, last = int(lo), int(hi) if dash else int(lo)
+            first = integer_from_text(lo, option)
+            last = integer_from_text(hi, option) if dash else first
         except ValueError:
             fail(f"{option} must be seeds and ranges like 0-19 or 0,3,5, got {text!r}")
         if first < 0 or last < first:
             fail(f"{option}: a range must go up from a seed >= 0, got {item.strip()!r}")
-        seeds += [s for s in range(first, last + 1) if s not in seeds]
-    return seeds
+        ranges.append((first, last))
+    count = sum(last - first + 1 for first, last in ranges)
+    if count > MAX_SEEDS:
+        fail(f"{option} names {count:,} seeds; a run takes at most {MAX_SEEDS:,} (each seed is a whole simulation)")
+    return list(dict.fromkeys(s for first, last in ranges for s in range(first, last + 1)))
 
 
 def _rich_table(t) -> Table:
@@ -508,10 +512,13 @@ def estimator_keywords(method: str, params: list[str], aliases: dict[tuple[str, 
             fail(f"--param must be NAME=VALUE[,VALUE...], got {name + sep + value!r}")
     entries = [(n.strip(), f"--param {n.strip()}", v) for n, _, v in items]
     entries += [(name, option, v) for (name, option), v in aliases.items() if v is not None]
+    shown = {}  # keyword -> how it was given, for a repeat's message
     for name, label, value in entries:
+        text = f"{label}={value}" if label.startswith("--param") else f"{label} {value}"
         if name in given:
-            fail(f"{name} is given twice (by --param and its alias option)")
+            fail(f"{name} is given twice, as {shown[name]} and as {text}: give it once")
         given[name] = spec.parse(name, value, label)
+        shown[name] = text
     return given
 
 
@@ -794,6 +801,8 @@ def _print_inspection(payload: dict, found) -> None:
                   f"{drop['missing_ticks']} ticks in {drop['gaps']} gaps", highlight=False)
     if payload["torque_residual_note"]:
         console.print(f"  • no torque residual: {payload['torque_residual_note']}", highlight=False)
+    for line in payload["torque_residual_split"]:
+        console.print(f"  • torque residual: {line}", highlight=False)
 
 
 @app.command()

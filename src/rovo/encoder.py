@@ -69,6 +69,8 @@ LATTICE_TOL = 1e-3  # |index - round(index)| of a value on the lattice, in steps
 LATTICE_SHARE = 0.99  # distinct values that must lie on it
 MAX_COUNTS = 1e10  # lattices finer than range / 1e10 are below double precision
 MAX_ORDER = 5
+#: Fewest rows whose noise can be measured (a difference of the highest order, with a few of them to average).
+MIN_ROWS = MAX_ORDER + 3
 MAD_SCALE = 1.482602218505602  # 1 / Phi^-1(3/4): MAD -> sigma of a Gaussian
 CUT = 5.0  # differences beyond CUT robust scales are outliers (a Gaussian loses 2e-5 of its variance there)
 
@@ -150,8 +152,8 @@ def position_noise(q, ticks=None) -> PositionNoise:
     samples were dropped.
     """
     q = np.asarray(q, dtype=float)
-    if q.ndim != 2 or q.shape[0] < MAX_ORDER + 3:
-        raise ValueError(f"q must have shape (N, n) with N >= {MAX_ORDER + 3}, got shape {q.shape}")
+    if q.ndim != 2 or q.shape[0] < MIN_ROWS:
+        raise ValueError(f"q must have shape (N, n) with N >= {MIN_ROWS}, got shape {q.shape}")
     steps, totals, orders = [], [], []
     for x in q.T:
         steps.append(np.nan if (s := encoder_step(x)) is None else s)

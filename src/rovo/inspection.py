@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .encoder import PositionNoise, position_noise
+from .encoder import MIN_ROWS, PositionNoise, position_noise
 from .logs import Log
-from .timing import TickGrid, repeated_rows, tick_grid
+from .timing import TickGrid, tick_grid, without_repeats
 
 __all__ = ["Inspection", "inspect_log"]
 
@@ -56,6 +56,9 @@ class Inspection:
     residual_note : str or None
         Why there is no residual although a model was given (a log too short
         for the filter).
+    residual_split : tuple of str
+        Where the residual's filter was split at gaps, and the rows that
+        cost (:func:`~rovo.identification.filtering.smooth_segments`).
     """
 
     name: str
@@ -70,6 +73,7 @@ class Inspection:
     residual_rms: np.ndarray | None = None
     residual_relative: np.ndarray | None = None
     residual_note: str | None = None
+    residual_split: tuple = ()
 
     def to_json(self) -> dict:
         """JSON-friendly findings (rows count from 1, as in :mod:`rovo.logs` messages)."""
@@ -104,6 +108,7 @@ class Inspection:
                                 "rows_after_gap": (g.gap_rows + 1).tolist()},
             "joints": joints,
             "torque_residual_note": self.residual_note,
+            "torque_residual_split": list(self.residual_split),
         }
 
 
@@ -137,15 +142,15 @@ def inspect_log(log: Log, model=None, *, name: str = "log", joint_names=None) ->
         raise ValueError(f"{name}: has {n} joints but the model has {model.n_dof}")
     if joint_names is None:
         joint_names = getattr(model, "joint_names", None) or [f"q{k}" for k in range(1, n + 1)]
-    repeated = repeated_rows(log.q)
-    clean = Log(*(np.delete(x, repeated, axis=0) for x in (log.t, log.q, log.tau)))
+    clean, repeated = without_repeats(log, MIN_ROWS, "measure its position noise")
     rms = rel = note = None
+    split = ()
     if model is not None:
         try:
-            fit = torque_residual(model, clean, name=name).fit
-            rms, rel = fit.rms_error, fit.relative_rms_error
+            residual = torque_residual(model, clean, name=name)
+            rms, rel, split = residual.fit.rms_error, residual.fit.relative_rms_error, residual.notes
         except IdentificationError as exc:
             note = str(exc)
     noise = position_noise(clean.q, tick_grid(clean.t).ticks)
     return Inspection(name, tuple(joint_names), len(log), float(log.t[-1] - log.t[0]), tick_grid(log.t), repeated,
-                      noise, log.tau.min(axis=0), log.tau.max(axis=0), rms, rel, note)
+                      noise, log.tau.min(axis=0), log.tau.max(axis=0), rms, rel, note, split)

@@ -12,8 +12,13 @@ process with 130 or 143 (128 + the signal's number), without a traceback
 that no command handled (a full disk, say) ends with one line ``error: ...``
 and exit code 1.
 
-A signal that arrives while Python is still importing rovo, before
-:func:`run` is called, has its default effect.
+The command line (:mod:`rovo.__main__`) calls :func:`run` before it imports
+its modules, so a Ctrl-C while they load ends the same way. A signal that
+arrives while the interpreter itself is still starting (its ``site``
+imports), before any of rovo's code runs, has Python's default effect.
+
+While a command runs, Python's warnings are written as one line each,
+``warning: ...`` on stderr.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import warnings
 from collections.abc import Callable
 from typing import NoReturn
 
@@ -56,6 +62,7 @@ def run(main: Callable[[], object]) -> NoReturn:
 
     for s in EXIT_CODES:
         signal.signal(s, interrupt)
+    warnings.showwarning = _one_line
     outcome: SystemExit = SystemExit(0)
     try:
         main()
@@ -75,6 +82,12 @@ def run(main: Callable[[], object]) -> NoReturn:
         sys.stderr.write(MESSAGES[received[0]] + "\n")
         _exit_now(EXIT_CODES[received[0]])
     raise outcome
+
+
+def _one_line(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning as the command line shows it: ``warning: MESSAGE`` on one line of stderr."""
+    text = " ".join(str(message).split())
+    (file or sys.stderr).write(f"warning: {text}\n")
 
 
 def _exit_now(code: int) -> NoReturn:

@@ -46,11 +46,20 @@ import numpy as np
 from . import atomic
 from ._checks import ASCII_SPACE, NON_FINITE, NUMBER
 
-__all__ = ["Log", "LogError", "read_log", "read_velocities", "write_log", "write_velocities"]
+__all__ = ["Log", "LogError", "LogWarning", "read_log", "read_velocities", "write_log", "write_velocities"]
+
+
+#: Shortest interval between two rows (s): 1 ns, the resolution of ROS time. Rows closer than that are one sample
+#: written twice with rounded stamps, not two samples (and no estimator can divide by the interval).
+MIN_INTERVAL = 1e-9
 
 
 class LogError(ValueError):
     """A log or velocity file cannot be read or written; the message names the file."""
+
+
+class LogWarning(UserWarning):
+    """A log was read, but something in it was left out or may mislead; the message names the file."""
 
 
 @dataclass(frozen=True)
@@ -96,6 +105,10 @@ class Log:
         if N > 1 and not np.all(np.diff(t) > 0):
             i = int(np.argmax(np.diff(t) <= 0)) + 1
             raise ValueError(f"t must strictly increase, but t[{i}] = {t[i]!r} follows t[{i - 1}] = {t[i - 1]!r}")
+        if N > 1 and not np.all(np.diff(t) >= MIN_INTERVAL):
+            i = int(np.argmax(np.diff(t) < MIN_INTERVAL)) + 1
+            raise ValueError(f"t[{i}] = {t[i]!r} is only {t[i] - t[i - 1]:.3g} s after t[{i - 1}]: rows must be at least "
+                             f"{MIN_INTERVAL:g} s apart (the resolution of ROS time); closer ones are one sample")
         for name, arr in (("t", t), ("q", q), ("tau", tau)):
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
@@ -211,6 +224,10 @@ def read_table(path, prefixes: tuple[str, ...], n: int) -> tuple[np.ndarray, np.
                         f"{path}: {where}: time does not strictly increase "
                         f"(t = {values[0]!r} after t = {rows[-1][0]!r})"
                     )
+                if rows and values[0] - rows[-1][0] < MIN_INTERVAL:
+                    raise LogError(f"{path}: {where}: t = {values[0]!r} is only {values[0] - rows[-1][0]:.3g} s after "
+                                   f"the row before; rows must be at least {MIN_INTERVAL:g} s apart (the resolution "
+                                   "of ROS time): closer ones are one sample")
                 rows.append(values)
         except csv.Error as exc:
             raise LogError(f"{path}: line {reader.line_num}: malformed CSV ({exc})") from None

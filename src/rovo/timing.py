@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["GRID_FRACTION", "TickGrid", "repeated_rows", "tick_grid"]
+__all__ = ["GRID_FRACTION", "TickGrid", "repeated_rows", "tick_grid", "without_repeats"]
 
 #: Largest |timestamp − tick| / period for which a log is said to have a regular grid.
 GRID_FRACTION = 0.25
@@ -122,3 +122,19 @@ def repeated_rows(q) -> np.ndarray:
     """Indices ``i >= 1`` of rows whose position equals row ``i - 1``'s on every joint (exactly)."""
     q = np.asarray(q, dtype=float)
     return np.nonzero(np.all(q[1:] == q[:-1], axis=1))[0] + 1
+
+
+def without_repeats(log, need: int = 2, purpose: str = "measure its timing"):
+    """``(log without its repeated rows, their indices)``; ``ValueError`` in the log's terms if fewer than ``need`` remain."""
+    from .logs import Log
+
+    repeated = repeated_rows(log.q)
+    left = len(log) - repeated.size
+    if left < 2:
+        raise ValueError(f"every row after the first repeats its position on every joint ({len(log)} rows): the arm "
+                         f"did not move, or its logger wrote one sample again and again; rovo cannot {purpose} "
+                         "from it")
+    if left < need:
+        raise ValueError(f"the log has {left} distinct rows{f' ({repeated.size} repeated ones left out)' if repeated.size else ''}; "
+                         f"to {purpose} rovo needs at least {need}: give a longer log")
+    return Log(*(np.delete(x, repeated, axis=0) for x in (log.t, log.q, log.tau))), repeated

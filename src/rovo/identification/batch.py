@@ -129,7 +129,7 @@ from ..logs import Log, read_log
 from .base_parameters import BaseParameters, base_parameters
 from .diagnostics import COND_WARN, DEAD_COLUMN, EXCITATION_RATIO, NOISE_SHARE, _noise_share, _reference_rms, _scales
 from .errors import IdentificationError, IdentificationWarning
-from .filtering import ORDER, FilterSettings, Smoothed, choose_cutoff, smooth
+from .filtering import ORDER, FilterSettings, Smoothed, choose_cutoff, smooth, smooth_segments
 from .least_squares import RANK_TOL, _hac, _rows
 from .recursive import RecursiveLeastSquares
 from .results import Fit, IdentificationResult
@@ -223,12 +223,16 @@ def _smooth_logs(logs, labels, cutoff, order) -> tuple[list[Smoothed], list[str]
     else:
         reason = "given"
         cutoff = float(cutoff)
-    smoothed = [smooth(log, cutoff, order=order, name=lab, reason=reason) for log, lab in zip(logs, labels)]
+    smoothed = []
+    for log, lab in zip(logs, labels):
+        pieces, split = smooth_segments(log, cutoff, order=order, name=lab, reason=reason)
+        smoothed += pieces
+        info += split
     if any(s.resampled for s in smoothed):
         info.append("resampled to a uniform period: " + ", ".join(s.name for s in smoothed if s.resampled))
-    rates = {round(s.settings.fs, 6) for s in smoothed}
-    if len(rates) > 1:
-        info.append(f"logs have different rates {sorted(rates)} Hz; each is filtered at its own")
+    rates = [s.settings.fs for s in smoothed]
+    if max(rates) > (1 + 1e-6) * min(rates):  # beyond the rounding of timestamps far from zero
+        info.append(f"logs have different rates {sorted({float(f'{r:.6g}') for r in rates})} Hz; each is filtered at its own")
     return smoothed, notes, info
 
 
@@ -332,7 +336,7 @@ def _excitation(model, logs, smoothed, X, rows: _Scaled, cols: _Columns, base, e
     """``(excited, scale, warnings)``: which estimates the logs support (module docstring, "Excitation")."""
     zero_scale = _scales(model, cols.selected, base)
     scale = np.maximum.reduce([np.abs(estimate), np.abs(model_value), zero_scale])
-    share = _noise_share(model, logs, smoothed, X, rows.sigma, cols.estimated)
+    share = _noise_share(model, smoothed, X, rows.sigma, cols.estimated)
     precise = std_error <= EXCITATION_RATIO * scale
     clean = share <= NOISE_SHARE
     notes = []
@@ -466,7 +470,9 @@ def predict(result: IdentificationResult, logs, *, log_names=None) -> list[Fit]:
     cols = _columns(model, result.params, result.base)
     fits = []
     for log, lab in zip(logs, labels):
-        sm = smooth(log, result.settings.cutoff, order=result.settings.order, name=lab, reason=result.settings.reason)
-        Xk, _, known = _rows(model, sm, cols.estimated, cols.held, theta)
-        fits.append(Fit(lab, sm.t, sm.tau, known + Xk @ result.estimate))
+        pieces, _ = smooth_segments(log, result.settings.cutoff, order=result.settings.order, name=lab,
+                                    reason=result.settings.reason)
+        for sm in pieces:
+            Xk, _, known = _rows(model, sm, cols.estimated, cols.held, theta)
+            fits.append(Fit(sm.name, sm.t, sm.tau, known + Xk @ result.estimate))
     return fits

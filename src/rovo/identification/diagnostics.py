@@ -38,7 +38,7 @@ def _scales(model, cols_all, base: BaseParameters) -> np.ndarray:
     return share
 
 
-def _noise_share(model, logs, smoothed, X, sigma, est_cols) -> np.ndarray:
+def _noise_share(model, smoothed, X, sigma, est_cols) -> np.ndarray:
     r"""Share of each estimated regressor column that the position noise alone would change.
 
     A parametric bootstrap of the regressor's noise: noise of the level
@@ -51,7 +51,8 @@ def _noise_share(model, logs, smoothed, X, sigma, est_cols) -> np.ndarray:
     """
     rng = np.random.default_rng(20240917)
     dX, start = [], 0
-    for log, sm in zip(logs, smoothed):
+    for sm in smoothed:
+        log = sm.log  # the segment the rows came from
         _, q, _, dt, _ = _uniform(log, sm.name)
         sig = noise_level(q, 1.0 / dt)
         noisy = Log(log.t, log.q + sig * rng.standard_normal(log.q.shape), log.tau)

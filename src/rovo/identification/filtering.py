@@ -17,6 +17,10 @@ from ..logs import Log
 from .errors import IdentificationError
 
 ORDER = 4  # Butterworth order (zero-phase: the magnitude is squared)
+#: Longest interval, in nominal periods, that the resampling bridges; a longer gap (a sample missing for more than
+#: two periods) splits a log into segments filtered apart: a spline across it would invent the motion, and the
+#: grid of a long gap would be as long as the gap.
+BRIDGED_PERIODS = 3.5
 SG_WINDOW, SG_ORDER = 7, 4  # Savitzky-Golay derivative
 EDGE_ENERGY = 1e-8  # impulse-response tail energy left at the trimmed edge
 SNR_EDGE = 1e3  # 30 dB above the noise floor marks the excitation band edge
@@ -76,6 +80,7 @@ class Smoothed:
     sos: np.ndarray = field(repr=False, default=None)
     full: tuple = field(repr=False, default=())
     keep: slice = field(repr=False, default=None)
+    log: Log = field(repr=False, default=None)  # the log (or segment) it was made from
 
     def filtered_regressor(self, model) -> np.ndarray:
         r""":math:`L[Y(\bar q, \dot{\bar q}, \ddot{\bar q})]` at the retained samples, ``(N, n, p)``."""
@@ -102,6 +107,68 @@ def _uniform(log: Log, name: str):
     box = np.stack([np.interp(t + dt / 2, knots, integral[:, j]) - np.interp(t - dt / 2, knots, integral[:, j])
                     for j in range(tau.shape[1])], -1) / dt
     return t, q, box, dt, resampled
+
+
+@dataclass(frozen=True)
+class Segments:
+    """A log split at its gaps (:data:`BRIDGED_PERIODS`): the pieces, named by their rows, and what was split.
+
+    Attributes
+    ----------
+    pieces : list of (Log, str)
+        Each segment and its name (``"NAME rows a-b"``, data rows from 1; the log's own name if unsplit).
+    gaps : list of (int, float)
+        Each gap split at: the row after it (from 1) and its length (s).
+    """
+
+    pieces: list
+    gaps: list
+
+    def note(self, name: str) -> str | None:
+        """One line on the split, or ``None`` if the log has no gap."""
+        if not self.gaps:
+            return None
+        longest = max(self.gaps, key=lambda g: g[1])
+        return (f"{name}: split at {len(self.gaps)} gap{'s' if len(self.gaps) > 1 else ''} longer than "
+                f"{BRIDGED_PERIODS:g} periods (the longest {longest[1]:.4g} s, before row {longest[0]}): each of its "
+                f"{len(self.pieces)} segments is filtered on its own")
+
+
+def split_at_gaps(log: Log, name: str = "log") -> Segments:
+    """``log`` in segments between its gaps longer than :data:`BRIDGED_PERIODS` nominal (median) periods."""
+    dts = np.diff(log.t)
+    if dts.size == 0:
+        return Segments([(log, name)], [])
+    cuts = np.nonzero(dts > BRIDGED_PERIODS * float(np.median(dts)))[0] + 1
+    if cuts.size == 0:
+        return Segments([(log, name)], [])
+    bounds = [0, *cuts.tolist(), len(log)]
+    pieces = [(Log(log.t[a:b], log.q[a:b], log.tau[a:b]), f"{name} rows {a + 1}-{b}") for a, b in zip(bounds, bounds[1:])]
+    return Segments(pieces, [(int(c) + 1, float(dts[c - 1])) for c in cuts])
+
+
+def smooth_segments(log: Log, cutoff: float, *, order: int = ORDER, name: str = "log", reason: str = "given",
+                    errors: bool = True) -> tuple[list[Smoothed], list[str]]:
+    """:func:`smooth` on every segment of ``log`` between its gaps; ``(smoothed, notes)``.
+
+    Segments too short for the filter are left out, and the notes say how many
+    rows that costs; if none is long enough, the longest one's error is raised.
+    """
+    segments = split_at_gaps(log, name)
+    smoothed, short, refused = [], 0, []
+    for piece, label in segments.pieces:
+        try:
+            smoothed.append(smooth(piece, cutoff, order=order, name=label, reason=reason, errors=errors))
+        except IdentificationError as exc:
+            short += len(piece)
+            refused.append((len(piece), exc))
+    if not smoothed:
+        raise max(refused, key=lambda e: e[0])[1]
+    notes = [n for n in [segments.note(name)] if n]
+    if short:
+        notes.append(f"{name}: {short} rows in {len(refused)} segment{'s' if len(refused) > 1 else ''} too short for the "
+                     "filter are left out")
+    return smoothed, notes
 
 
 def _edge(sos) -> int:
@@ -151,7 +218,9 @@ def choose_cutoff(logs, names=None) -> tuple[float, str, bool]:
     """
     edge, rates, resolution = 0.0, [], 0.0
     for k, log in enumerate(logs):
-        _, q, _, dt, _ = _uniform(log, f"log {k + 1}" if names is None else names[k])
+        pieces = split_at_gaps(log, f"log {k + 1}" if names is None else names[k]).pieces
+        longest, label = max(pieces, key=lambda p: len(p[0]))
+        _, q, _, dt, _ = _uniform(longest, label)  # the spectrum of the longest segment between gaps
         rates.append(1.0 / dt)
         e, df = _band_edge(q, 1.0 / dt)
         edge, resolution = max(edge, e), max(resolution, df)
@@ -165,8 +234,13 @@ def choose_cutoff(logs, names=None) -> tuple[float, str, bool]:
     return fc, reason, True
 
 
-def smooth(log: Log, cutoff: float, *, order: int = ORDER, name: str = "log", reason: str = "given") -> Smoothed:
+def smooth(log: Log, cutoff: float, *, order: int = ORDER, name: str = "log", reason: str = "given",
+           errors: bool = True) -> Smoothed:
     """Zero-phase filtered positions, derivatives and torque of one log (module docstring).
+
+    ``errors``: the rows will serve standard errors too, which need two lag
+    windows beside the filter's transients (identification); a torque
+    residual needs only the transients dropped.
 
     Raises
     ------
@@ -181,16 +255,17 @@ def smooth(log: Log, cutoff: float, *, order: int = ORDER, name: str = "log", re
     edge = max(_edge(sos), SG_WINDOW)
     settings = FilterSettings(float(cutoff), int(order), fs, edge, LAG_FACTOR * edge, reason)
     N = len(t)
-    need = 2 * edge + 2 * settings.lag + 1
+    need = 2 * edge + (2 * settings.lag if errors else 0) + 1
     if N < need:
         raise IdentificationError(
-            f"{name}: too short: {N} rows ({N * dt:.3g} s); at {fs:.4g} Hz with a {cutoff:.3g} Hz cut-off identification "
-            f"needs at least {need} rows ({need * dt:.3g} s): the filter's transient of {edge} rows is dropped at each end "
-            f"and the standard errors need at least two lag windows of {settings.lag} rows"
+            f"{name}: too short: {N} rows ({N * dt:.3g} s); at {fs:.4g} Hz with a {cutoff:.3g} Hz cut-off the filter "
+            f"needs at least {need} rows ({need * dt:.3g} s): its transient of {edge} rows is dropped at each end"
+            + (f" and the standard errors need at least two lag windows of {settings.lag} rows" if errors else "")
         )
     q_f = signal.sosfiltfilt(sos, q, axis=0)
     v = signal.savgol_filter(q_f, SG_WINDOW, SG_ORDER, deriv=1, delta=dt, axis=0)
     a = signal.savgol_filter(q_f, SG_WINDOW, SG_ORDER, deriv=2, delta=dt, axis=0)
     tau_f = signal.sosfiltfilt(sos, tau_box, axis=0)
     keep = slice(edge, N - edge)
-    return Smoothed(name, t[keep], q_f[keep], v[keep], a[keep], tau_f[keep], settings, resampled, sos, (q_f, v, a), keep)
+    return Smoothed(name, t[keep], q_f[keep], v[keep], a[keep], tau_f[keep], settings, resampled, sos, (q_f, v, a), keep,
+                    log)

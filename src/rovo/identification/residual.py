@@ -21,20 +21,26 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numpy as np
 from scipy import signal
 
 from ..logs import Log
-from .filtering import FilterSettings, choose_cutoff, smooth
+from .filtering import FilterSettings, choose_cutoff, smooth_segments
 from .results import Fit
 
 __all__ = ["TorqueResidual", "torque_residual"]
 
 
 class TorqueResidual(NamedTuple):
-    """Measured and model torque of a log (``fit``) and the filter that made them comparable (``settings``)."""
+    """Measured and model torque of a log (``fit``), the filter that made them comparable (``settings``), and ``notes``.
+
+    A log with gaps is filtered segment by segment (:func:`~rovo.identification.filtering.smooth_segments`);
+    ``fit`` then holds the rows of every segment and ``notes`` say where it was split.
+    """
 
     fit: Fit
     settings: FilterSettings
+    notes: tuple = ()
 
 
 def torque_residual(model, log: Log, *, cutoff: float | None = None, name: str = "log") -> TorqueResidual:
@@ -70,6 +76,7 @@ def torque_residual(model, log: Log, *, cutoff: float | None = None, name: str =
         cutoff, reason, _ = choose_cutoff([log], [name])
     else:
         reason = "given"
-    sm = smooth(log, float(cutoff), name=name, reason=reason)
-    predicted = signal.sosfiltfilt(sm.sos, model.inverse_dynamics(*sm.full), axis=0)[sm.keep]
-    return TorqueResidual(Fit(name, sm.t, sm.tau, predicted), sm.settings)
+    pieces, notes = smooth_segments(log, float(cutoff), name=name, reason=reason, errors=False)
+    predicted = [signal.sosfiltfilt(sm.sos, model.inverse_dynamics(*sm.full), axis=0)[sm.keep] for sm in pieces]
+    fit = Fit(name, *(np.concatenate(x) for x in ([sm.t for sm in pieces], [sm.tau for sm in pieces], predicted)))
+    return TorqueResidual(fit, pieces[0].settings, tuple(notes))

@@ -80,10 +80,19 @@ def build_nominal(source: dict, where: str = "model.json") -> ArmModel:
                      name=source.get("name"), reference=source.get("reference"))
 
 
+def _shown(value) -> str:
+    """A JSON value as the file writes it (``null``, ``true``, a string in quotes), shortened."""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value)[:60]
+
+
 def _strict_number(value, key: str, where: str) -> float:
     """A JSON value that is a finite number (not a boolean, a string, a list or null), or a ``ValueError`` naming ``key``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{where}: {key} must be a number, got {json.dumps(value, ensure_ascii=False)}")
+        raise ValueError(f"{where}: {key} must be a number, got {_shown(value)}")
     if not math.isfinite(value):
         raise ValueError(f"{where}: {key} must be finite, got {value!r}")
     return float(value)
@@ -93,8 +102,7 @@ def _required(doc: dict, key: str, kind: type, where: str):
     if key not in doc:
         raise ValueError(f"{where}: the key {key!r} is missing (a model file written by rovo identify has it)")
     if not isinstance(doc[key], kind):
-        raise ValueError(f"{where}: {key} must be a JSON {'object' if kind is dict else 'array'}, got "
-                         f"{json.dumps(doc[key], ensure_ascii=False)[:60]}")
+        raise ValueError(f"{where}: {key} must be a JSON {'object' if kind is dict else 'array'}, got {_shown(doc[key])}")
     return doc[key]
 
 

@@ -245,20 +245,11 @@ class AdaptiveReducedOrder(ObserverRules, ModelBasedEstimator):
         return self.adaptation.model
 
     def init(self, q0, v0=None) -> AdaptiveState:
-        """The state at ``q0``; ``ValueError`` if the initial estimate ``a0`` leaves :math:`\\hat H(q_0)` singular."""
         q0 = np.asarray(q0, dtype=float)
         x0 = initial_velocity(q0, v0)
         p_u = len(self.model.unknown)
         a0 = np.zeros(p_u) if self.a0 is None else finite_array(self.a0, "a0")
         a0 = np.broadcast_to(a0, q0.shape[:-1] + (p_u,)).copy()
-        H = self.adaptation.estimated_model(a0).H(q0)
-        if not np.all(np.linalg.eigvalsh(H)[..., 0] > 0):
-            values = dict(zip(self.model.param_names, np.asarray(self.model.theta, dtype=float).tolist()))
-            nominal = ", ".join(f"{name}={values[name]:.4g}" for name in self.model.unknown)
-            raise ValueError(f"a0 = {np.unique(a0).tolist() if a0.size else a0} leaves the estimated mass matrix of "
-                             f"{self.model.name!r} singular at q0, so the observer cannot start: give an initial "
-                             f"estimate of its unknown parameters {', '.join(self.model.unknown)} (a0; the model's "
-                             f"values are {nominal})")
         empty = np.full(q0.shape + (p_u,), np.nan)  # no regressor before the first sample
         return AdaptiveState(x0, q0.copy(), a0, np.zeros(q0.shape[:-1]), empty, empty.copy())
 
@@ -406,8 +397,18 @@ class AdaptiveObserver(StreamingEstimator):
         return None if state is None else AdaptiveEstimate(state.x_hat, state.a_hat, state.q_prev)
 
     def reset(self, q0, v0=None) -> np.ndarray:
+        """Start from ``q0``, ``v0``; ``ValueError`` if the initial estimate ``a0`` leaves :math:`\\hat H(q_0)` singular."""
         self._fast = None
-        return super().reset(q0, v0)
+        v_hat = super().reset(q0, v0)
+        model, a0 = self.estimator.model, self._state.a_hat
+        if not np.linalg.eigvalsh(self.estimator.adaptation.estimated_model(a0).H(self._state.q_prev))[0] > 0:
+            self._ready = False
+            values = dict(zip(model.param_names, np.asarray(model.theta, dtype=float).tolist()))
+            nominal = ", ".join(f"{name}={values[name]:.4g}" for name in model.unknown)
+            raise ValueError(f"a0 = {a0.tolist()} leaves the estimated mass matrix of {model.name!r} singular at q0, "
+                             "so the observer cannot start: give an initial estimate of its unknown parameters "
+                             f"{', '.join(model.unknown)} (a0; the model's values are {nominal})")
+        return v_hat
 
     def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
         """One sample of (4.9)–(4.10); on plain floats where the model has a one-sample form (class notes)."""

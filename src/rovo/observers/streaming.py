@@ -28,12 +28,13 @@ from numbers import Real
 import numpy as np
 
 from .._checks import finite_array, positive_scalar
+from ..logs import MIN_INTERVAL
 from .base import Estimate
 
 
 #: Shortest and longest period of one update (s): below 1 ns (the resolution of ROS time) two samples are one;
 #: beyond 1e6 s (11.6 days) a state carries nothing over, and the covariance algebra loses its precision.
-PERIOD_RANGE = (1e-9, 1e6)
+PERIOD_RANGE = (MIN_INTERVAL, 1e6)
 #: Largest magnitude of a position (rad, or m): beyond it a float's resolution of the position is coarser than
 #: 1e-10, and no encoder reports it.
 POSITION_LIMIT = 1e6

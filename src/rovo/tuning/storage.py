@@ -40,12 +40,20 @@ def check_storage(url: str | None) -> Path | None:
     except ArgumentError:
         raise ValueError(f"storage must be a database URL {example}, got {url!r}") from None
     try:
-        parsed.get_dialect()
+        dialect = parsed.get_dialect()
     except NoSuchModuleError:
         raise ValueError(f"storage: {parsed.drivername!r} is not a database SQLAlchemy knows (a URL {example}), "
                          f"got {url!r}") from None
-    if parsed.get_backend_name() != "sqlite" or not parsed.database or parsed.database == ":memory:" \
-            or parsed.query.get("uri"):
+    try:
+        dialect.import_dbapi()
+    except ImportError as exc:
+        raise ValueError(f"storage: the {parsed.get_backend_name()} driver {dialect.driver!r} is not installed "
+                         f"({exc}): install it (pip install {dialect.driver}) or name an installed driver in the URL "
+                         f"({parsed.get_backend_name()}+DRIVER://...)") from None
+    if parsed.get_backend_name() != "sqlite":
+        _check_connection(url)
+        return None
+    if not parsed.database or parsed.database == ":memory:" or parsed.query.get("uri"):
         return None
     path = Path(parsed.database)
     if not path.parent.is_dir():
@@ -53,3 +61,19 @@ def check_storage(url: str | None) -> Path | None:
     if path.is_dir():
         raise ValueError(f"storage: {str(path)!r} is a folder, not an SQLite database file, got {url!r}")
     return path
+
+
+def _check_connection(url: str) -> None:
+    """Connect to a database server once, so that an unreachable one is an error before the study starts."""
+    from sqlalchemy import create_engine
+    from sqlalchemy.exc import SQLAlchemyError
+
+    engine = create_engine(url)
+    try:
+        with engine.connect():
+            pass
+    except SQLAlchemyError as exc:
+        reason = " ".join(str(getattr(exc, "orig", exc)).split())
+        raise ValueError(f"storage: cannot connect to the database of {url!r} ({reason})") from None
+    finally:
+        engine.dispose()

@@ -461,8 +461,7 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
     -------
     Selection
     """
-    from ..encoder import position_noise
-    from ..timing import repeated_rows, tick_grid
+    from ..inspection import inspect_log
 
     if not isinstance(log, Log):
         raise ValueError(f"log must be a rovo.logs.Log, got {type(log).__name__}")
@@ -474,9 +473,7 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
 
         check_model_on_log(model, log)
     start = time.perf_counter()
-    rep = repeated_rows(log.q)
-    clean_t, clean_q = np.delete(log.t, rep), np.delete(log.q, rep, axis=0)
-    noise = position_noise(clean_q, tick_grid(clean_t).ticks)
+    noise = inspect_log(log).noise  # encoder step and noise, measured without the repeated rows
     ref = forward_reference(log, noise.sigma_total, model=model, warmup=warmup)
     if methods is None:
         methods = [m for m in REGISTRY if m not in DEFAULT_EXCLUDED and (model is not None or not get(m).needs_model)]
