@@ -105,3 +105,63 @@ def test_cli_auto_refuses_parameters(tmp_path):
     res = CliRunner().invoke(app, ["estimate", "x.csv", "--model", "puma560-2dof", "--method", "auto", "--Kf", "50",
                                    "-o", str(tmp_path / "v.csv")])
     assert res.exit_code == 2 and "chooses the parameters" in res.output
+
+
+# --- what auto says about its own error: never 0, and an "at most" that holds ---------------------------------
+
+BOUND_METHODS = ["difference", "filtered-difference", "kalman-ca", "ekf-disturbance", "observer-dob"]
+
+
+def _true_rms(sel, log, v_true):
+    rows = sel.reference.rows
+    return np.sqrt(np.mean((sel.estimate(log)[rows] - v_true[rows]) ** 2, axis=0))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("arm, condition", [(arm, c) for arm in ("puma560-2dof",)
+                                            for c in ("exact", "model-error", "logging-artefacts", "quantised-12bit",
+                                                      "quantised-16bit")]
+                         + [("ur5", "exact"), ("ur5", "model-error")])
+def test_the_at_most_bound_holds_on_every_joint_of_the_benchmarks_logs(arm, condition):
+    pytest.importorskip("mujoco")
+    from rovo.benchmark.arms import get_arm
+    from rovo.benchmark.conditions import CONDITIONS
+    from rovo.benchmark.simulation import bench_log
+
+    cond = CONDITIONS[condition]
+    b = bench_log(arm, cond, 250.0, seed=7, duration=5.0)  # another seed than the one REFERENCE_ERROR_RANGE came from
+    sel = rovo.select_estimator(get_arm(arm).model(), b.log, methods=BOUND_METHODS, n_trials=4)
+    true = _true_rms(sel, b.log, b.v_true)
+    assert np.all(sel.rms_bound >= true), (sel.rms_bound, true)
+    for c in sel.choices:
+        assert c.resolution > 0 and (c.resolved or "below what the log's reference resolves" in c.describe())
+        assert " 0 mrad/s" not in c.describe() and "0.00" not in c.describe()
+
+
+def test_a_very_noisy_log_says_its_error_cannot_be_resolved():
+    rng = np.random.default_rng(0)
+    t = np.arange(2500) * 0.004
+    q = np.column_stack([np.sin(np.pi * t), 0.5 * np.cos(0.6 * np.pi * t)])
+    v_true = np.column_stack([np.pi * np.cos(np.pi * t), -0.3 * np.pi * np.sin(0.6 * np.pi * t)])
+    log = rovo.logs.Log(t, q + 0.5 * rng.standard_normal(q.shape), np.zeros_like(q))  # sigma = 0.5 rad
+    sel = rovo.select_estimator(None, log, n_trials=4)
+    assert np.all(sel.rms_bound >= _true_rms(sel, log, v_true))  # the true error is above 0.3 rad/s on every joint
+    assert not any(c.resolved for c in sel.choices)
+    assert all("below what the log's reference resolves" in c.describe() for c in sel.choices)
+
+
+def test_a_noise_free_log_does_not_claim_a_resolution_it_lacks():
+    """The exactly sampled servo, no noise: the reference's own error estimate would say 2e-7 of its velocity."""
+    from scipy.linalg import expm
+
+    servo = rovo.models.load("servo")
+    m, b = 1.166, 4.54
+    dt, t = 0.004, np.arange(2500) * 0.004
+    u = m * 0.52 * np.pi**2 * np.cos(np.pi * t) + b * 0.52 * np.pi * np.sin(np.pi * t) + 2 * np.sin(7 * t)
+    E = expm(np.array([[0, 1, 0], [0, -b / m, 1 / m], [0, 0, 0]]) * dt)  # zero-order hold of u, exact
+    x = np.zeros((t.size, 2))
+    for i in range(1, t.size):
+        x[i] = (E @ np.array([x[i - 1, 0], x[i - 1, 1], u[i - 1]]))[:2]
+    log = rovo.logs.Log(t, x[:, :1], u[:, None])
+    sel = rovo.select_estimator(servo, log, n_trials=6)
+    assert np.all(sel.rms_bound >= _true_rms(sel, log, x[:, 1:]))

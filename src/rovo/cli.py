@@ -705,9 +705,7 @@ def estimate_auto(log: Path, output: Path, arm, topic, joints, repair: bool, exp
     for c in sel.choices:
         params = ", ".join(f"{k}={_short(v[c.joint] if isinstance(v, list) and len(v) == arm.n_dof else v)}"
                            for k, v in c.keywords.items())
-        console.print(f"{c.name}: {c.method} ({params}), estimated RMS error {1e3 * c.rms:.2f} mrad/s "
-                      f"(at most {1e3 * c.rms_bound:.2f})",
-                      highlight=False, markup=False)
+        console.print(f"{c.name}: {c.method} ({params}), {c.describe()}", highlight=False, markup=False)
     if explain:
         console.print("ranking per joint, estimated RMS error against the log's own forward reference:", highlight=False)
         for line in sel.explain():

@@ -64,12 +64,29 @@ short horizon by itself.
 (a reduced budget, one value of each parameter for every joint, objective
 the mean over joints of the log mean-square difference, rows after a 1 s
 warm-up and before the last horizon). Every trial's per-joint score is
-kept: a joint takes the trial best for it. The estimated RMS error of a
-method on a joint is :math:`\sqrt{\max(0,\ \overline{(\hat v - v_{ref})^2} -
-\sigma^2\overline{\sum w^2} - b^2)}`; leaving the (estimated, hence less
-certain) bias in gives an upper bound. The position-noise parameters of the
-Kalman filters and EKFs are held at the log's σ and encoder step; the rest
-are tuned.
+kept: a joint takes the trial best for it. With :math:`D` the RMS of
+:math:`\hat v - v_{ref}` and :math:`r` the reference's own estimated RMS
+error (:math:`r^2 = \sigma^2\overline{\sum w^2} + b^2`), the estimated RMS
+error of a method on a joint is :math:`\sqrt{D^2 - r^2}` (the two errors are
+independent). The position-noise parameters of the Kalman filters and EKFs
+are held at the log's σ and encoder step; the rest are tuned.
+
+**What is reported, and how sure it is.** :math:`r` is itself an estimate:
+on the benchmark's logs (two arms, five conditions, 250 Hz and 1 kHz) the
+reference's true RMS error was 0.85–1.62 times it — higher where the bias
+estimate is rough, the quantisation not white (a 12-bit encoder) or the
+torque-driven correction imperfect (a wrong model). The reference's error is
+taken to lie within :data:`REFERENCE_ERROR_RANGE` times :math:`r`. By the
+triangle inequality, which holds whatever the correlation of the two
+errors, the estimator's RMS error is then **at most** :math:`D + r_{hi}`:
+the bound that is printed, and that ``tests/test_truth_free.py`` checks
+against the truth. An estimate below the uncertainty of :math:`r^2`,
+:math:`\sqrt{r_{hi}^2 - r_{lo}^2}` (the reference's **resolution**), cannot
+be told from zero: it is reported as below the resolution, never as 0. On
+a log almost free of noise the estimate of :math:`r` sees only the fit's
+extrapolated bias, while approximations it leaves out (the first-order
+integration of the torque-driven motion) remain; :math:`r` is therefore
+taken as at least :data:`RESOLUTION_FLOOR` of the reference's RMS velocity.
 """
 
 from __future__ import annotations
@@ -84,7 +101,8 @@ from ..logs import Log
 from ..observers import REGISTRY, get
 from .estimators import FAILED_SCORE, WARMUP_S, tune_estimator
 
-__all__ = ["Reference", "JointChoice", "Selection", "forward_reference", "select_estimator", "DEFAULT_EXCLUDED"]
+__all__ = ["DEFAULT_EXCLUDED", "REFERENCE_ERROR_RANGE", "JointChoice", "Reference", "Selection", "forward_reference",
+           "select_estimator"]
 
 #: Methods left out of ``auto`` by default: the adaptive observer learns the
 #: model's parameters (a scalar or per-parameter gain, not a joint's) and is
@@ -100,6 +118,13 @@ SELECTION_STARTUP_TRIALS = 5
 HORIZONS = (0.016, 0.024, 0.034, 0.048, 0.068, 0.096, 0.136, 0.19, 0.27, 0.38)
 #: Degrees tried for the reference's polynomial.
 DEGREES = (2, 3)
+#: Range of the reference's true RMS error as a multiple of its estimate (module docstring): measured 0.85-1.62 on
+#: the benchmark's logs, taken with a margin.
+REFERENCE_ERROR_RANGE = (0.8, 1.8)
+#: The reference's error is taken as at least this fraction of its RMS velocity: below it, approximations its error
+#: estimate leaves out (the first-order integration of the torque-driven motion, the extrapolated bias of the
+#: shortest horizon) dominate; on a noise-free servo log they were 5e-5 of it while the estimate said 2e-7.
+RESOLUTION_FLOOR = 1e-3
 
 
 def _forward_weights(t: np.ndarray, usable: np.ndarray, horizon: float, degree: int, m: int):
@@ -153,8 +178,14 @@ class Reference:
 
     @property
     def error_rms(self) -> np.ndarray:
-        """The reference's own estimated RMS error per joint (rad/s)."""
+        """The reference's own estimated RMS error per joint (rad/s), :math:`r`."""
         return np.sqrt(self.noise_ms + self.bias_ms)
+
+    @property
+    def resolution(self) -> np.ndarray:
+        r"""Per joint, the smallest RMS error the reference tells from zero (rad/s): :math:`\sqrt{r_{hi}^2 - r_{lo}^2}`."""
+        lo, hi = REFERENCE_ERROR_RANGE
+        return self.error_rms * math.sqrt(hi**2 - lo**2)
 
     def mean_square(self, v_hat) -> np.ndarray:
         """Per joint, the mean square of ``v_hat - v`` over the scored rows ((rad/s)²)."""
@@ -162,12 +193,12 @@ class Reference:
         return np.mean(d**2, axis=0)
 
     def error_estimate(self, mean_square) -> np.ndarray:
-        """The estimated RMS error (rad/s) of an estimate whose :meth:`mean_square` is ``mean_square``."""
+        r"""The estimated RMS error (rad/s) of an estimate whose :meth:`mean_square` is ``mean_square``: :math:`\sqrt{D^2 - r^2}`."""
         return np.sqrt(np.maximum(np.asarray(mean_square) - self.noise_ms - self.bias_ms, 0.0))
 
     def error_bound(self, mean_square) -> np.ndarray:
-        """An upper bound of the RMS error (rad/s): only the reference's noise, known exactly, taken out."""
-        return np.sqrt(np.maximum(np.asarray(mean_square) - self.noise_ms, 0.0))
+        """An upper bound of the RMS error (rad/s): :math:`D + r_{hi}`, the triangle inequality (module docstring)."""
+        return np.sqrt(np.asarray(mean_square)) + REFERENCE_ERROR_RANGE[1] * self.error_rms
 
 
 def _torque_motion(model, t: np.ndarray, q: np.ndarray, tau: np.ndarray):
@@ -271,7 +302,9 @@ def forward_reference(log: Log, sigma, *, model=None, warmup: float = WARMUP_S, 
                         best[j] = [total[j], v[:, j], noise[j], bias[j], h, p]
     v = np.stack([b[1] for b in best], axis=1)
     rows = rows & np.all(np.isfinite(v), axis=1)
-    return Reference(v, rows, np.array([b[2] for b in best]), np.array([b[3] for b in best]),
+    floor = (RESOLUTION_FLOOR * np.sqrt(np.mean(v[rows] ** 2, axis=0))) ** 2  # what the estimates above do not see
+    bias = np.maximum(np.array([b[3] for b in best]), floor)
+    return Reference(v, rows, np.array([b[2] for b in best]), bias,
                      np.array([b[4] for b in best]), np.array([b[5] for b in best], dtype=int), sigma)
 
 
@@ -290,9 +323,11 @@ class JointChoice:
     keywords : dict
         Its parameters (the full keyword set of the trial best for this joint).
     rms : float
-        Its estimated RMS error on the log (rad/s).
+        Its estimated RMS error on the log (rad/s); meaningful only where :attr:`resolved`.
     rms_bound : float
-        An upper bound of it: the reference's bias left in (rad/s).
+        An upper bound of its RMS error (rad/s), :meth:`Reference.error_bound`.
+    resolution : float
+        The smallest error the log's reference tells from zero (rad/s), :attr:`Reference.resolution`.
     ranking : list of (str, float)
         Every method with its estimated RMS error on this joint, best first.
     """
@@ -303,7 +338,20 @@ class JointChoice:
     keywords: dict
     rms: float
     rms_bound: float
+    resolution: float
     ranking: list
+
+    @property
+    def resolved(self) -> bool:
+        """Whether the estimate :attr:`rms` is above the reference's resolution (else it cannot be told from zero)."""
+        return self.rms >= self.resolution
+
+    def describe(self) -> str:
+        """The estimated error in words, in mrad/s: never a bare 0 (module docstring)."""
+        if self.resolved:
+            return f"estimated RMS error {1e3 * self.rms:.3g} mrad/s (at most {1e3 * self.rms_bound:.3g})"
+        return (f"RMS error below what the log's reference resolves ({1e3 * self.resolution:.3g} mrad/s; at most "
+                f"{1e3 * self.rms_bound:.3g})")
 
 
 @dataclass
@@ -392,10 +440,11 @@ class Selection:
         return v
 
     def explain(self, joint_names=None) -> list:
-        """One line per joint: the choice, its estimated RMS error and the ranking of every method."""
+        """One line per joint: every method's estimated RMS error, best first (below the resolution: ``<`` it)."""
         lines = []
         for c in self.choices:
-            ranked = ", ".join(f"{m} {1e3 * r:.2f}" for m, r in c.ranking)
+            ranked = ", ".join(f"{m} {1e3 * r:.3g}" if r >= c.resolution else f"{m} <{1e3 * c.resolution:.3g}"
+                               for m, r in c.ranking)
             lines.append(f"{c.name}: {ranked}  (mrad/s)")
         return lines
 
@@ -514,10 +563,10 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
     for j in range(n):
         ranking = []
         for m, pairs in per_method.items():
-            k = int(np.argmin([ms[j] for _, ms in pairs]))
-            ranking.append((m, float(ref.error_estimate(pairs[k][1])[j]), pairs[k][1][j], pairs[k][0]))
+            kw, ms = min(pairs, key=lambda pair: pair[1][j])  # the trial best for this joint
+            ranking.append((m, float(ref.error_estimate(ms)[j]), float(ms[j]), kw, float(ref.error_bound(ms)[j])))
         ranking.sort(key=lambda r: r[2])
-        m, rms, ms, kw = ranking[0]
-        bound = float(np.sqrt(max(ms - ref.noise_ms[j], 0.0)))
-        choices.append(JointChoice(j, joint_names[j], m, dict(kw), rms, bound, [(r[0], r[1]) for r in ranking]))
+        m, rms, _, kw, bound = ranking[0]
+        choices.append(JointChoice(j, joint_names[j], m, dict(kw), rms, bound, float(ref.resolution[j]),
+                                   [(r[0], r[1]) for r in ranking]))
     return Selection(model, n, choices, ref, noise, tunings, time.perf_counter() - start)
