@@ -179,17 +179,18 @@ def test_a_corrupt_mcap_is_reported_as_corrupt(tmp_path, bag_kit, rovo_cli, cli_
     bag = write_ros2(tmp_path / "ok", log, ns, plugin.MCAP)
     storage = next(bag.glob("*.mcap"))
     data = bytearray(storage.read_bytes())
-    found = None
+    from rovo.readers import read_any
+
     for offset in range(len(data) - 200, len(data) - 16):  # a record length in the summary, set far beyond the file
-        broken = bytes(data[:offset] + b"\xff" * 7 + b"\x7f" + data[offset + 8:])
-        storage.write_bytes(broken)
-        proc = rovo_cli("inspect", storage, "--joints", ",".join(joints))
-        if "more memory than there is" in proc.stderr:
-            found = proc
-            break
-    storage.write_bytes(bytes(data))
-    assert found is not None, "no offset made the reader ask for too much memory"
-    cli_error(found, "corrupt or truncated")
+        storage.write_bytes(bytes(data[:offset] + b"\xff" * 7 + b"\x7f" + data[offset + 8:]))
+        try:
+            read_any(storage, joints)
+        except rovo.logs.LogError as exc:
+            if "more memory than there is" in str(exc):
+                break
+    else:
+        pytest.fail("no offset made the reader ask for too much memory")
+    cli_error(rovo_cli("inspect", storage, "--joints", ",".join(joints)), "corrupt or truncated")
 
 
 # --- Ctrl-C while loading ------------------------------------------------------------------------------------------

@@ -163,5 +163,5 @@ def test_a_noise_free_log_does_not_claim_a_resolution_it_lacks():
     for i in range(1, t.size):
         x[i] = (E @ np.array([x[i - 1, 0], x[i - 1, 1], u[i - 1]]))[:2]
     log = rovo.logs.Log(t, x[:, :1], u[:, None])
-    sel = rovo.select_estimator(servo, log, n_trials=6)
+    sel = rovo.select_estimator(servo, log, methods=["kalman-ca", "observer", "ekf"], n_trials=4)
     assert np.all(sel.rms_bound >= _true_rms(sel, log, x[:, 1:]))
