@@ -1,6 +1,6 @@
 """Validation of the truth-free selection (``--method auto``) and of identify-then-estimate, on the benchmark's logs.
 
-The logs are the estimator benchmark's (:mod:`rovo.benchmark`): the closed
+The logs are the estimator benchmark's (:mod:`rovo.studies.benchmark`): the closed
 loop on a MuJoCo plant, a tuning log and a test log of another motion and
 noise per arm. Two conditions:
 
@@ -17,7 +17,7 @@ Per arm and condition:
    truth), run on the test log;
 2. every registered method but the adaptive observer (which ``auto`` does
    not consider) tuned on the tuning log's truth (the benchmark's protocol,
-   :func:`rovo.benchmark.protocol.tune_and_score`) and scored on the test log;
+   :func:`rovo.studies.benchmark.protocol.tune_and_score`) and scored on the test log;
    at 1 kHz only the methods ``auto`` chose and the filtered difference;
 3. ``real-log`` only: :func:`rovo.identification.identify` of the base
    parameters plus Coulomb friction and offsets on an excitation log of the
@@ -45,10 +45,10 @@ from pathlib import Path
 
 import numpy as np
 
-from rovo.benchmark.conditions import CONDITIONS, Artefacts, Condition, get_condition
-from rovo.benchmark.protocol import FULL, MethodScore, score, tune_and_score
-from rovo.benchmark.simulation import bench_log
-from rovo.benchmark.arms import get_arm
+from rovo.studies.benchmark.conditions import CONDITIONS, Artefacts, Condition, get_condition
+from rovo.studies.benchmark.protocol import FULL, MethodScore, score, tune_and_score
+from rovo.studies.benchmark.simulation import bench_log
+from rovo.studies.benchmark.arms import get_arm
 
 #: The rate of each condition (Hz): the 16-bit encoder at 1 kHz, the others at 250 Hz.
 CONDITION_RATES = {"quantised-16bit": 1000.0}
@@ -78,7 +78,7 @@ def identified_model(model, excitation) -> tuple[object, float]:
     from rovo.identification import identify
     from rovo.identification.model_file import write_model_file
     from rovo.models import load_identified, with_friction_offset
-    from rovo.repair import repair_log
+    from rovo.logs.repair import repair_log
 
     start = time.perf_counter()
     log = repair_log(excitation.log, snap=False).log

@@ -29,7 +29,7 @@ import timeit
 import numpy as np
 
 import rovo
-from rovo.experiments import chapter3, tracking
+from rovo.studies import chapter3, tracking
 from rovo.models import componentwise, load
 from rovo.models.base import ArmModel
 

@@ -17,9 +17,9 @@ import argparse
 import numpy as np
 
 import rovo
-from rovo.identification.synthesize import synthesize_logs
+from rovo.studies.excitation import synthesize_logs
 from rovo.logs import Log
-from rovo.offline import estimate_velocities
+from rovo.observers.whole_log import estimate_velocities
 from rovo.tuning.estimators import median_joint_rms, tune_estimator
 
 METHODS = ("difference", "filtered-difference", "kalman-cv", "kalman-ca", "levant", "savitzky-golay", "high-gain",

@@ -1,6 +1,6 @@
 """Offline estimation of a long log, against the streaming update it runs, and its memory.
 
-Times ``rovo.offline.estimate_velocities`` with the reduced-order observer on
+Times ``rovo.observers.whole_log.estimate_velocities`` with the reduced-order observer on
 a PUMA 2-DOF log of ``--rows`` rows, beside the bare streaming loop
 (``ReducedOrderObserver.update`` on the same rows, prepared as lists): the
 ratio is the offline path's overhead per row (target <= 2). The peak memory
@@ -20,7 +20,7 @@ import numpy as np
 
 import rovo
 from rovo.logs import Log
-from rovo.offline import estimate_velocities
+from rovo.observers.whole_log import estimate_velocities
 
 
 def main(rows: int) -> None:

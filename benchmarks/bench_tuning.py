@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from rovo.experiments.tunable import get_problem
+from rovo.studies.tuning_problems import get_problem
 from rovo.tuning import evaluate, tune
 
 

@@ -2,7 +2,7 @@
 
 The arm follows a sum of sines under computed torque on an RK4 plant, sampled
 at 250 Hz with the thesis's chapter-3 position noise (0.0818 deg)
-(:func:`rovo.identification.synthesize.synthesize_logs`). Two files:
+(:func:`rovo.studies.excitation.synthesize_logs`). Two files:
 
 * ``puma560_2dof.csv``: the log, ``t,q1,q2,tau1,tau2`` (s, rad, N m), as a
   robot would record it;
@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 import rovo
-from rovo.identification.synthesize import synthesize_logs
+from rovo.studies.excitation import synthesize_logs
 from rovo.logs import write_log, write_velocities
 
 MODEL, DURATION, RATE, SEED = "puma560-2dof", 4.0, 250.0, 0

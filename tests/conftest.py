@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
-import rovo.experiments
+import rovo.studies
 import rovo.tuning
 
 
@@ -28,7 +30,7 @@ def must_not_run(monkeypatch):
     def work(*args, **kwargs):
         pytest.fail("the command started its work before refusing its arguments")
 
-    monkeypatch.setattr(rovo.experiments.get("tracking"), "run", work)
+    monkeypatch.setitem(rovo.studies.REGISTRY, "tracking", dataclasses.replace(rovo.studies.get("tracking"), run=work))
     monkeypatch.setattr(rovo.tuning, "tune", work)
 
 

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from rovo.experiments import adaptive_noise, fair_comparison
-from rovo.experiments.result import ExperimentResult
+from rovo.studies import fair_comparison
+from rovo.studies.thesis import adaptive_noise
+from rovo.studies.result import ExperimentResult
 
 N_SEEDS = 4
 

@@ -7,10 +7,10 @@ import pytest
 
 import rovo
 from rovo.control import AdaptiveTracking, ModelBasedTracking
-from rovo.experiments import adaptive
+from rovo.studies.thesis import adaptive
 from rovo.observers import AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
 from rovo.observers.adaptive import AdaptiveEstimate
-from rovo.trajectories import HeldSetPoints, quintic_test_trajectory
+from rovo.sim.trajectories import HeldSetPoints, quintic_test_trajectory
 
 deg = np.deg2rad
 P = dict(a1=6.33, a2=0.14, a3=0.11, a4=27.6, a5=31.9, a6=3.30, a7=0.94, a8=4.54, a9=1.25,

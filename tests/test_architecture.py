@@ -1,4 +1,4 @@
-"""The package's structure: no import cycles, observers independent of control, estimators in one place.
+"""The package's structure: its layers import only below them, no import cycles, estimators in one place, small units.
 
 Every module under ``src/rovo`` is parsed with :mod:`ast` (not imported), and
 every ``import`` statement counts, also those inside functions and under
@@ -55,7 +55,7 @@ GRAPH = {name: _imported(name, tree) for name, tree in TREES.items()}
 
 
 def _unit(name: str) -> str:
-    """The part of rovo a module belongs to: its subpackage (``rovo.models``) or itself (``rovo.sim``)."""
+    """The part of rovo a module belongs to: its subpackage (``rovo.models``) or itself (``rovo.__main__``)."""
     return ".".join(name.split(".")[:2])
 
 
@@ -116,16 +116,58 @@ def test_no_cycle_between_packages():
     assert cycle is None, "parts of rovo import each other: " + " -> ".join(cycle)
 
 
-def test_observers_import_nothing_from_control():
-    direct = {name: sorted(t for t in targets if _unit(t) == "rovo.control")
-              for name, targets in GRAPH.items() if _unit(name) == "rovo.observers"}
-    assert not {k: v for k, v in direct.items() if v}
-    units, reached, todo = _units(), set(), ["rovo.observers"]  # nor through another part of rovo
-    while todo:
-        for nxt in units[todo.pop()] - reached:
-            reached.add(nxt)
-            todo.append(nxt)
-    assert "rovo.control" not in reached and "rovo.models" in reached
+#: The layers of rovo, bottom to top: a module imports only from its own package and from the layers below its own.
+#: Packages of one tier do not import each other.
+LAYERS = (("_util",), ("models",), ("logs",), ("observers",), ("control",), ("sim",),
+          ("identification", "tuning", "analysis"), ("studies",), ("report",), ("cli",))
+RANK = {package: rank for rank, tier in enumerate(LAYERS) for package in tier}
+#: The package's face, above every layer: ``import rovo``'s lazy names, the entry point, the old import paths.
+FACE = {"rovo", "rovo.__main__", "rovo._compat"}
+
+
+def _layer(name: str) -> str | None:
+    parts = name.split(".")
+    return parts[1] if len(parts) > 1 and parts[1] in RANK else None
+
+
+def upward_imports(graph: dict[str, set[str]]) -> list[str]:
+    """``"importer (layer) -> imported (layer)"`` for every import that does not point below the importer's layer."""
+    found = []
+    for name, targets in sorted(graph.items()):
+        if name in FACE:
+            continue
+        own = _layer(name)
+        assert own is not None, f"{name} belongs to no layer: put it in one of {sorted(RANK)}"
+        for target in sorted(targets):
+            other = _layer(target)
+            if other is None and target in FACE - {"rovo"}:  # the root itself (its __version__) is every import's parent
+                found.append(f"{name} ({own}) -> {target} (the package's face)")
+            elif other is not None and other != own and RANK[other] >= RANK[own]:
+                found.append(f"{name} ({own}) -> {target} ({other})")
+    return found
+
+
+def test_every_module_is_in_a_layer_or_the_face():
+    assert all(name in FACE or _layer(name) for name in MODULES), sorted(n for n in MODULES if n not in FACE and not _layer(n))
+
+
+def test_layers_import_only_below():
+    assert upward_imports(GRAPH) == []
+
+
+def test_the_layer_check_fails_on_a_planted_upward_import():
+    """A model that imports a study, a log reader that imports the tuner, two packages of one tier: all found."""
+    planted = {**GRAPH, "rovo.models.base": GRAPH["rovo.models.base"] | {"rovo.studies.study"},
+               "rovo.logs.csv": GRAPH["rovo.logs.csv"] | {"rovo.tuning.truth_free"},
+               "rovo.analysis.bounds": GRAPH["rovo.analysis.bounds"] | {"rovo.identification.batch"}}
+    assert upward_imports(planted) == ["rovo.analysis.bounds (analysis) -> rovo.identification.batch (identification)",
+                                       "rovo.logs.csv (logs) -> rovo.tuning.truth_free (tuning)",
+                                       "rovo.models.base (models) -> rovo.studies.study (studies)"]
+
+
+def test_the_package_has_few_loose_modules():
+    loose = sorted(p.name for p in (SRC / ROOT).glob("*.py"))
+    assert len(loose) <= 4, loose
 
 
 def _estimator_classes(tree: ast.Module) -> list[str]:

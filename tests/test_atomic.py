@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from rovo.atomic import (
+from rovo._util.atomic import (
     MARKER,
     OutputError,
     atomic_directory,
@@ -18,7 +18,7 @@ from rovo.atomic import (
     remove_stale,
     write_text,
 )
-from rovo.atomic import _signals_held
+from rovo._util.atomic import _signals_held
 
 
 def _names(folder):

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from rovo.cli import app
 from rovo.logs import Log, LogError, read_velocities, write_log
-from rovo.readers import log_joint_names, read_any
+from rovo.logs.readers import log_joint_names, read_any
 
 rosbags = pytest.importorskip("rosbags")
 from bagfiles import EXTRA, JOINTS, T0_NS, URDF, make_log, messages, write_ros1, write_ros2  # noqa: E402

@@ -9,8 +9,8 @@ from typer.testing import CliRunner
 
 import rovo
 import rovo.tuning
-from rovo.analysis.stability_study import analyse
-from rovo.experiments.tunable import get_problem
+from rovo.studies.region import analyse
+from rovo.studies import get_problem
 from rovo.cli import app
 from rovo.tuning.storage import check_storage
 

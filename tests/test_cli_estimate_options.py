@@ -1,6 +1,6 @@
 """``rovo estimate`` reaching the library: --v0, --payload, --locked-joints, every registered method, parameter columns.
 
-The logs are simulated (:func:`rovo.identification.synthesize.synthesize_logs`),
+The logs are simulated (:func:`rovo.studies.excitation.synthesize_logs`),
 so each option is checked against the true velocity or the true parameter
 of the run, and the command's output against the library's own estimate.
 """
@@ -16,10 +16,10 @@ from typer.testing import CliRunner
 
 import rovo
 from rovo.cli import app
-from rovo.identification.synthesize import synthesize_logs
+from rovo.studies.excitation import synthesize_logs
 from rovo.logs import Log, read_velocities, write_log
 from rovo.observers import REGISTRY, get
-from rovo.offline import estimate_log, estimate_velocities
+from rovo.observers.whole_log import estimate_log, estimate_velocities
 
 runner = CliRunner()
 PUMA_URDF = Path(__file__).parent / "data" / "puma560_2dof.urdf"

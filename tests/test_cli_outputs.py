@@ -10,7 +10,7 @@ import pytest
 from typer.testing import CliRunner
 
 import rovo
-from rovo.atomic import MARKER
+from rovo._util.atomic import MARKER
 from rovo.cli import app
 from rovo.logs import Log, write_log
 

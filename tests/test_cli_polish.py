@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 import rovo
 from rovo.cli import app, in_option_terms
-from rovo.experiments import REGISTRY
+from rovo.studies import REGISTRY
 from rovo.models import REGISTRY as MODELS
 from rovo.models.urdf.robots import EXAMPLE_ROBOTS
 

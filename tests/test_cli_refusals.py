@@ -22,8 +22,8 @@ import pytest
 
 import rovo
 from conftest import rovo_command
-from rovo.identification import synthesize_logs
-from rovo.inspection import inspect_log
+from rovo.studies.excitation import synthesize_logs
+from rovo.logs.inspection import inspect_log
 from rovo.logs import Log, write_log
 
 PUMA = rovo.models.load("puma560-2dof")
@@ -179,7 +179,7 @@ def test_a_corrupt_mcap_is_reported_as_corrupt(tmp_path, bag_kit, rovo_cli, cli_
     bag = write_ros2(tmp_path / "ok", log, ns, plugin.MCAP)
     storage = next(bag.glob("*.mcap"))
     data = bytearray(storage.read_bytes())
-    from rovo.readers import read_any
+    from rovo.logs.readers import read_any
 
     for offset in range(len(data) - 200, len(data) - 16):  # a record length in the summary, set far beyond the file
         storage.write_bytes(bytes(data[:offset] + b"\xff" * 7 + b"\x7f" + data[offset + 8:]))

@@ -14,7 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 from rovo.cli import app, parse_seeds
-from rovo.experiments import servo
+from rovo.studies.thesis import servo
 
 runner = CliRunner()
 SRC = str(Path(__file__).resolve().parents[1] / "src")

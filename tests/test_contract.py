@@ -19,11 +19,11 @@ from typer.testing import CliRunner
 
 import rovo
 from rovo.cli import app
-from rovo.identification.synthesize import synthesize_logs
+from rovo.studies.excitation import synthesize_logs
 from rovo.logs import Log
 from rovo.observers import REGISTRY, register
 from rovo.observers.registry import get
-from rovo.offline import estimate_velocities
+from rovo.observers.whole_log import estimate_velocities
 from rovo.tuning import tune_estimator
 
 N_STEPS = 1000
@@ -114,7 +114,7 @@ def test_the_initial_velocity_is_used_exactly_where_declared(name, model, run):
 
 @pytest.mark.parametrize("name", [n for n, s in REGISTRY.items() if s.parameter_estimate])
 def test_a_declared_parameter_estimate_has_one_column_per_unknown_parameter(name, model, run):
-    from rovo.offline import estimate_log
+    from rovo.observers.whole_log import estimate_log
 
     spec = get(name)
     log, _ = run

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 import rovo
-from rovo.identification.synthesize import synthesize_logs
+from rovo.studies.excitation import synthesize_logs
 from rovo.logs import Log
 from rovo.models import LinearServo, ServoParams
 from rovo.observers import DisturbanceObserver, DisturbanceReducedOrder, ReducedOrder, ReducedOrderObserver
 from rovo.observers.reduced_order import zoh_factor
-from rovo.offline import estimate_log, estimate_velocities
+from rovo.observers.whole_log import estimate_log, estimate_velocities
 
 PUMA = rovo.models.load("puma560-2dof")
 DT = 0.004

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 import rovo
-from rovo.identification.synthesize import synthesize_logs
+from rovo.studies.excitation import synthesize_logs
 from rovo.logs import Log
 from rovo.models import LinearServo, ServoParams
 from rovo.observers import ExtendedKalman, ExtendedKalmanDisturbance, ExtendedKalmanDisturbanceFilter, ExtendedKalmanFilter
 from rovo.observers.ekf import THESIS_SIGMA_Q, predicted_mean, transition
-from rovo.offline import estimate_log
+from rovo.observers.whole_log import estimate_log
 
 PUMA = rovo.models.load("puma560-2dof")
 

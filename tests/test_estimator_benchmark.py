@@ -11,13 +11,13 @@ import pytest
 pytest.importorskip("mujoco")
 pytest.importorskip("optuna")
 
-from rovo.benchmark import QUICK, add_logging_artefacts, lag  # noqa: E402
-from rovo.benchmark.arms import get_arm, perturb_plant  # noqa: E402
-from rovo.benchmark.conditions import CONDITIONS  # noqa: E402
-from rovo.benchmark.motions import benchmark_motion  # noqa: E402
-from rovo.benchmark.protocol import README_ROW  # noqa: E402
-from rovo.benchmark.simulation import bench_log  # noqa: E402
-from rovo.experiments import REGISTRY as EXPERIMENTS  # noqa: E402
+from rovo.studies.benchmark import QUICK, add_logging_artefacts, lag  # noqa: E402
+from rovo.studies.benchmark.arms import get_arm, perturb_plant  # noqa: E402
+from rovo.studies.benchmark.conditions import CONDITIONS  # noqa: E402
+from rovo.studies.benchmark.motions import benchmark_motion  # noqa: E402
+from rovo.studies.benchmark.protocol import README_ROW  # noqa: E402
+from rovo.studies.benchmark.simulation import bench_log  # noqa: E402
+from rovo.studies import REGISTRY as EXPERIMENTS  # noqa: E402
 from rovo.logs import Log  # noqa: E402
 from rovo.observers import REGISTRY  # noqa: E402
 
@@ -128,7 +128,7 @@ def test_logs_share_runs_and_hide_the_collision():
 
 @pytest.fixture(scope="module")
 def quick():
-    from rovo.experiments import estimators
+    from rovo.studies import estimators
 
     warnings = []
     cpu = time.process_time()
@@ -183,7 +183,7 @@ def test_tables_ratios_and_json(quick, tmp_path):
     payload = json.loads(json.dumps(result.to_json()))
     assert payload["experiment"] == "estimators" and payload["seed"] == 0
     assert len(payload["methods"]["puma560-2dof/exact/250Hz/observer"]["rms_deg_s"]) == 2
-    from rovo.report import write_run
+    from rovo.report.run_folder import write_run
 
     report = write_run([result], tmp_path)
     md = (tmp_path / "report.md").read_text()
@@ -197,7 +197,7 @@ def test_registered_as_an_experiment():
     assert "estimators" in EXPERIMENTS
 
 
-@pytest.mark.parametrize("module", ["rovo.benchmark.tables", "rovo.benchmark.figures", "rovo.experiments.estimators"])
+@pytest.mark.parametrize("module", ["rovo.studies.benchmark.tables", "rovo.studies.benchmark.figures", "rovo.studies.estimators"])
 def test_every_module_imports_first(module):
     import subprocess
     import sys

@@ -6,8 +6,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from fabricated import N_SEEDS, fabricated_comparison, fabricated_sweep
-from rovo.experiments import adaptive_noise, fair_comparison
-from rovo.experiments.result import ExperimentResult
+from rovo.studies import fair_comparison
+from rovo.studies.thesis import adaptive_noise
+from rovo.studies.result import ExperimentResult
 
 def test_sweep_tables_are_compact():
     result = fabricated_sweep()
@@ -51,7 +52,7 @@ def test_gains_table_marks_broken_limits_and_divergence():
 
 
 def test_a_diverged_run_has_no_objective_in_the_findings_or_the_tables():
-    from rovo.experiments.tables import all_metrics_table
+    from rovo.studies.tables import all_metrics_table
 
     table = fabricated_comparison()
     table["adaptive/observer/thesis"]["objective"][:] = float("nan")  # the observer compared in the findings
@@ -65,7 +66,7 @@ def test_a_diverged_run_has_no_objective_in_the_findings_or_the_tables():
 
 
 def test_the_all_metrics_table_heads_its_columns_with_labels_and_units():
-    from rovo.experiments.tables import all_metrics_table
+    from rovo.studies.tables import all_metrics_table
 
     metrics = {"pos_err_mean_deg": np.array([[0.5, 0.3]]), "chatter_nm": np.array([[1.0, 2.0]]), "new_metric": np.array([[1.0]])}
     table = all_metrics_table(ExperimentResult("x", "t", [0], {}, {"ct": metrics}))

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rovo.experiments import REGISTRY, get, hardware_gains, pd_step, step_size, tracking
-from rovo.experiments.result import ThesisValue
+from rovo.studies import REGISTRY, get
+from rovo.studies.thesis import hardware_gains, pd_step, step_size, tracking
+from rovo.studies.result import ThesisValue
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +79,7 @@ def test_hardware_gains_stay_below_one_degree():
 def test_registry_and_json_shape(tracking_result):
     assert list(REGISTRY) == ["pd-step", "tracking", "step-size", "hardware-gains", "adaptive", "adaptive-noise", "servo", "force", "urdf-validation", "fair-comparison", "estimators"]
     # rovo run all: every study but the estimator benchmark, which runs by its name
-    from rovo.experiments import ALL
+    from rovo.studies import ALL
 
     assert ALL == tuple(name for name in REGISTRY if name != "estimators")
     with pytest.raises(ValueError, match="experiment must be one of"):

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from rovo.experiments import fair_comparison
+from rovo.studies import fair_comparison
 
 
 def test_fair_comparison_reuses_the_studys_runs_and_does_not_depend_on_the_processes():
     """The thesis's gains are the study's first trial and the tuned ones its best: the same runs as a fresh evaluation,
     and tuning in worker processes gives what tuning in this one does."""
-    from rovo.experiments.tunable import get_problem
+    from rovo.studies import get_problem
     from rovo.tuning.study import evaluate
 
     work = [("pd-step", "observer-pd", 2, [0], 0), ("pd-step", "filtered-pd", 2, [0], 0)]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from rovo.experiments import figures
+from rovo.studies import figures
 from rovo.sim import Trace
 
 
@@ -91,7 +91,7 @@ def test_long_y_labels_stay_in_their_panels():
 def test_urdf_velocity_error_draws_the_observer_on_top():
     from types import SimpleNamespace
 
-    from rovo.experiments import urdf_validation
+    from rovo.studies import urdf_validation
 
     result = SimpleNamespace(traces={"ur5/observer": trace(0.01, n=6), "ur5/filtered-difference": trace(0.05, n=6)})
     (spec,) = [s for s in urdf_validation._figures() if s.filename == "ur5_velocity_error.png"]
@@ -106,8 +106,8 @@ def test_urdf_velocity_error_draws_the_observer_on_top():
 def test_force_path_has_a_title_and_its_legend_below_the_axes():
     from types import SimpleNamespace
 
-    from rovo.environment import Wall
-    from rovo.experiments import force
+    from rovo.sim.environment import Wall
+    from rovo.studies.thesis import force
     from rovo.models import load
 
     tr = trace(n=3)

@@ -11,11 +11,11 @@ from hypothesis.extra.numpy import arrays
 
 import rovo
 from rovo.control import ContactForceControl
-from rovo.environment import Wall
-from rovo.experiments import force
+from rovo.sim.environment import Wall
+from rovo.studies.thesis import force
 from rovo.models.cartesian import cartesian_dynamics
 from rovo.observers import ReducedOrder
-from rovo.trajectories import Step, TruncatedEllipse
+from rovo.sim.trajectories import Step, TruncatedEllipse
 
 MODEL = rovo.models.load("puma560-3dof-planar")
 P = MODEL.params

@@ -17,16 +17,8 @@ from typer.testing import CliRunner
 
 import rovo
 from rovo.cli import app
-from rovo.identification import (
-    IdentificationError,
-    IdentificationWarning,
-    OnlineIdentifier,
-    RecursiveLeastSquares,
-    base_parameters,
-    identify,
-    predict,
-    synthesize_logs,
-)
+from rovo.identification import IdentificationError, IdentificationWarning, OnlineIdentifier, RecursiveLeastSquares, base_parameters, identify, predict
+from rovo.studies.excitation import synthesize_logs
 from rovo.identification.batch import _hac
 from rovo.logs import Log, LogError, write_log
 
@@ -259,7 +251,7 @@ def ur5():
 def _plant(model):
     """MuJoCo's physics when available (an implementation independent of Pinocchio), else rovo's RK4."""
     try:
-        from rovo.plants import MujocoPlant
+        from rovo.sim import MujocoPlant
 
         return MujocoPlant(model, substeps=4, integrator="RK4")
     except ImportError:

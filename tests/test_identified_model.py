@@ -12,11 +12,12 @@ from typer.testing import CliRunner
 
 import rovo
 from rovo.cli import app
-from rovo.identification import base_parameters, identify, resolve_params, synthesize_logs
+from rovo.identification import base_parameters, identify, resolve_params
+from rovo.studies.excitation import synthesize_logs
 from rovo.identification.base_parameters import random_states
 from rovo.identification.full_parameters import full_parameters, physical_violations
 from rovo.identification.model_file import write_model_file
-from rovo.identification.residual import torque_residual
+from rovo.logs.torque_residual import torque_residual
 from rovo.models import FrictionOffset, load_identified, with_friction_offset
 
 URDF = Path(__file__).parent / "data" / "puma560_2dof.urdf"
@@ -133,7 +134,7 @@ def coulomb_arm():
     """Logs of the PUMA URDF arm with Coulomb friction (8, 3 N m) that its nominal model lacks, MuJoCo as the plant."""
     pytest.importorskip("pinocchio")
     try:
-        from rovo.plants import MujocoPlant
+        from rovo.sim import MujocoPlant
     except ImportError:
         pytest.skip("MuJoCo is not installed")
     nominal = rovo.models.from_urdf(URDF, armature=ARMATURE)

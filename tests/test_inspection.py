@@ -10,13 +10,13 @@ from typer.testing import CliRunner
 
 import rovo
 from rovo.cli import app
-from rovo.encoder import encoder_step, position_noise
-from rovo.identification import synthesize_logs
-from rovo.inspection import inspect_log
+from rovo.logs.encoder import encoder_step, position_noise
+from rovo.studies.excitation import synthesize_logs
+from rovo.logs.inspection import inspect_log
 from rovo.logs import Log, read_log, write_log
-from rovo.logs_artefacts import add_logging_artefacts
-from rovo.repair import repair_log
-from rovo.timing import repeated_rows, tick_grid
+from rovo.logs.artefacts import add_logging_artefacts
+from rovo.logs.repair import repair_log
+from rovo.logs.timing import repeated_rows, tick_grid
 
 runner = CliRunner()
 SIGMA = float(np.deg2rad(0.0818))

@@ -29,8 +29,8 @@ import numpy as np
 import pytest
 
 import rovo
-from rovo import interrupts
-from rovo.atomic import MARKER
+from rovo._util import interrupts
+from rovo._util.atomic import MARKER
 from rovo.logs import Log, read_velocities, write_log
 
 SRC = str(Path(rovo.__file__).resolve().parents[1])
@@ -38,7 +38,7 @@ HAVE_PROC = Path("/proc/self/status").is_file()
 needs_proc = pytest.mark.skipif(not HAVE_PROC, reason="needs /proc to see when the command is ready")
 
 
-# --- rovo.interrupts.run in this process ------------------------------------------------
+# --- rovo._util.interrupts.run in this process ------------------------------------------------
 
 
 @pytest.fixture(autouse=True)

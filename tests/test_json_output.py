@@ -10,8 +10,8 @@ import numpy as np
 from typer.testing import CliRunner
 
 import rovo
-from rovo import strict_json
-from rovo.analysis import noise_characterisation as nc
+from rovo._util import strict_json
+from rovo.logs import noise as nc
 from rovo.cli import app
 
 runner = CliRunner()

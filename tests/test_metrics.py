@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from rovo import metrics
+from rovo.sim import metrics
 
 DT = 0.001
 

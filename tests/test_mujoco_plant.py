@@ -21,7 +21,7 @@ try:
 except ImportError:  # pragma: no cover
     pytest.skip("example-robot-data is not installed", allow_module_level=True)
 
-from rovo.plants.mujoco_plant import MujocoPlant  # noqa: E402
+from rovo.sim.mujoco_plant import MujocoPlant  # noqa: E402
 
 ARMS = ["ur5", "panda", "kinova", "xarm7", "z1", "talos-left-arm"]
 
@@ -70,7 +70,7 @@ def test_plant_rejects_bad_input():
 def test_urdf_validation_experiment_meets_the_issue():
     """On both arms with MuJoCo as plant: the observer's velocity error is below the filtered
     difference's on every joint, and the loop tracks at least as well with it."""
-    from rovo.experiments import REGISTRY, urdf_validation
+    from rovo.studies import REGISTRY, urdf_validation
 
     assert "urdf-validation" in REGISTRY
     result = urdf_validation.run([0])
@@ -87,7 +87,7 @@ def test_urdf_validation_experiment_meets_the_issue():
 def _mujoco_log(model, path, dt=0.002, duration=3.0):
     """A closed-loop run on MuJoCo (computed torque on a filtered difference), 0.0818 deg noise, as a log."""
     from rovo.control import ComputedTorque
-    from rovo.experiments.urdf_validation import quintic
+    from rovo.studies.urdf_validation import quintic
     from rovo.observers import FilteredDifference
 
     q0 = model.q_reference

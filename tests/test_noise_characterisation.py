@@ -10,9 +10,9 @@ import pytest
 from scipy import signal
 from typer.testing import CliRunner
 
-from rovo.analysis import noise_characterisation as nc
+from rovo.logs import noise as nc
 from rovo.cli import app
-from rovo.noise import PositionSensor
+from rovo.logs.sensor import PositionSensor
 
 runner = CliRunner()
 

@@ -1,4 +1,4 @@
-"""Offline velocity estimation on logged data: rovo.logs and rovo.offline."""
+"""Offline velocity estimation on logged data: rovo.logs and rovo.observers.whole_log."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 import rovo
 from rovo.logs import Log, LogError, read_log, read_velocities, write_log, write_velocities
 from rovo.observers import REGISTRY
-from rovo.offline import estimate_velocities
+from rovo.observers.whole_log import estimate_velocities
 
 K_OBS = [2.0, 1.5]
 
@@ -24,7 +24,7 @@ def model():
 @pytest.fixture(scope="module")
 def trace(model):
     """The thesis's tracking run (3.6.5) with the Euler observer, one seed."""
-    traj = rovo.trajectories.quintic_test_trajectory()
+    traj = rovo.sim.trajectories.quintic_test_trajectory()
     return rovo.simulate(
         model,
         rovo.control.ModelBasedTracking(model, [1000, 300], [120, 30]),
@@ -274,7 +274,7 @@ def test_failed_write_leaves_no_partial_file(tmp_path, monkeypatch):
     def broken_replace(src, dst):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(rovo.atomic.os, "replace", broken_replace)
+    monkeypatch.setattr(rovo._util.atomic.os, "replace", broken_replace)
     with pytest.raises(LogError, match="v.csv: cannot write"):
         write_velocities(path, np.arange(5.0), np.ones((5, 2)))
     assert path.read_text() == "previous\n"

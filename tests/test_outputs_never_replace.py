@@ -17,9 +17,9 @@ import threading
 import numpy as np
 import pytest
 
-from rovo.atomic import atomic_directory, output_kind, remove_stale
+from rovo._util.atomic import atomic_directory, output_kind, remove_stale
 from rovo.logs import Log, write_log
-from rovo.readers import read_any
+from rovo.logs.readers import read_any
 
 rosbags = pytest.importorskip("rosbags")
 from bagfiles import JOINTS, make_log, write_ros2  # noqa: E402

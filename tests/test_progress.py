@@ -8,7 +8,7 @@ import threading
 
 import pytest
 
-from rovo.progress import Progress, choose_mode, silent
+from rovo._util.progress import Progress, choose_mode, silent
 
 
 class Clock:

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import rovo
-from rovo.environment import Wall, contact_torque
+from rovo.sim.environment import Wall, contact_torque
 from rovo.models import componentwise
 from rovo.models.base import ArmModel
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rovo.experiments import fair_comparison
+from rovo.studies import fair_comparison
 
 
 @pytest.mark.parametrize("quick", [False, True])

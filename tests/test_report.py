@@ -9,13 +9,14 @@ import html5lib
 import pytest
 
 from fabricated import N_SEEDS, fabricated_sweep
-from rovo.experiments import adaptive_noise
-from rovo.experiments.result import ExperimentResult, FigureSpec, ThesisValue
-from rovo.experiments.tables import summary_table
-from rovo.render import prose
-from rovo.render.document import RunTime
-from rovo.report import write_experiment, write_report
-from rovo.runner import Finished, run_experiments
+from rovo.studies.thesis import adaptive_noise
+from rovo.studies.result import ExperimentResult, FigureSpec, ThesisValue
+from rovo.studies.tables import summary_table
+from rovo.report import prose
+from rovo.report.document import RunTime
+from rovo.report.run_folder import write_report
+from rovo.studies.output import write_experiment
+from rovo.studies.runner import Finished, run_experiments
 
 # two quick experiments (one without and one with the thesis's values) and the sweep of adaptive-noise with
 # fabricated metrics (its simulations take a minute), which has its own tables
@@ -93,7 +94,7 @@ def test_no_undefined_number_is_printed(page):
 def test_a_method_that_diverged_on_every_seed_gets_no_numbers():
     import numpy as np
 
-    from rovo.experiments import adaptive
+    from rovo.studies.thesis import adaptive
 
     ok = {"a9_final_kg": np.array([[1.2], [1.3]]), "pos_err_max_deg": np.array([[0.3, 0.4], [0.5, 0.6]])}
     lost = {k: np.full_like(v, np.nan) for k, v in ok.items()}

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from rovo.progress import Progress
-from rovo.runner import available_cores, run_experiments
+from rovo._util.progress import Progress
+from rovo.studies.runner import available_cores, run_experiments
 
 
 def test_processes_give_the_serial_results(tmp_path):

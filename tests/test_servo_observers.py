@@ -18,7 +18,8 @@ import pytest
 
 import rovo
 from rovo.control import PDGravity
-from rovo.experiments import REGISTRY, servo as servo_experiment
+from rovo.studies import REGISTRY
+from rovo.studies.thesis import servo as servo_experiment
 from rovo.models import LinearServo, ServoParams
 from rovo.observers import (
     LinearFullOrder,
@@ -32,7 +33,7 @@ from rovo.observers import (
     reduced_order_pole,
 )
 from rovo.observers.linear_servo import full_order_error_matrix, reduced_order_error_matrix, sampled_plant
-from rovo.trajectories import Step
+from rovo.sim.trajectories import Step
 
 SERVOS = [LinearServo(), LinearServo(ServoParams(m=0.7, b=2.0))]
 SERVO_IDS = ["puma-joint2", "m0.7-b2"]

@@ -11,7 +11,7 @@ import rovo
 from rovo.control import PDGravity
 from rovo.models import LinearServo, ServoParams
 from rovo.observers import FilteredDifference, ReducedOrder
-from rovo.trajectories import HeldSetPoints, Step, quintic_test_trajectory
+from rovo.sim.trajectories import HeldSetPoints, Step, quintic_test_trajectory
 
 PUMA = rovo.models.load("puma560-2dof")
 SENSOR = rovo.PositionSensor(std=np.deg2rad(0.0818))

@@ -17,8 +17,9 @@ from typer.testing import CliRunner
 import rovo
 from rovo.analysis import stability as st
 from rovo.analysis.bounds import model_bounds, sigma_bound, workspace_samples
-from rovo.analysis.region import empirical_region
-from rovo.analysis.stability_study import analyse, check_inputs
+from rovo.studies.region import empirical_region
+from rovo.analysis.stability_study import check_inputs
+from rovo.studies.region import analyse
 from rovo.cli import app
 
 runner = CliRunner()
@@ -282,7 +283,7 @@ PAYLOAD = rovo.models.load("puma560-2dof-payload")
 
 
 def test_adaptive_initial_errors_map_to_the_state():
-    from rovo.analysis.region import _setup
+    from rovo.studies.region import _setup
 
     setup = _setup(PAYLOAD, 5, 200.0, 100.0, 20.0, 0.5, [0.3, 1.0], [1.0, 0.0], np.pi)
     assert setup.dim == 7 and setup.a_true.tolist() == [1.25]
@@ -309,7 +310,7 @@ def test_empirical_radius_exceeds_analytic_theorem4():
 
 def test_empirical_radius_exceeds_analytic_theorem5_with_projection():
     # Remark 2's box on a9 (that of 4.4) keeps H^ positive definite; without it one of these directions
-    # diverges below the analytic radius (rovo.analysis.region docstring)
+    # diverges below the analytic radius (rovo.studies.region docstring)
     res = analyse(PAYLOAD, 5, 200.0, 100.0, 20.0, vmax=0.5, q=COARSE, empirical=True,
                      empirical_options=dict(FAST, horizon=8.0, projection=(0.0, 5.0)))
     assert res.condition_holds and 0 < res.radius < res.empirical_radius

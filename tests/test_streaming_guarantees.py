@@ -53,7 +53,7 @@ def test_a_subnormal_gain_with_zoh_is_finite():
 
 def test_euler_is_refused_at_the_limit_and_holds_just_below_it():
     """The thesis tracking loop (noise-free) with the observer's Euler update at K dt = 1.99 diverges; 1.485 holds."""
-    from rovo.experiments import tracking
+    from rovo.studies.thesis import tracking
 
     dt = tracking.DT
     with pytest.raises(ValueError, match=f"K \\* dt must be < {EXPLICIT_LIMIT:g}"):
@@ -66,7 +66,7 @@ def test_euler_is_refused_at_the_limit_and_holds_just_below_it():
         est = rovo.observers.ReducedOrder(PUMA, gains["K"], "euler")
         object.__setattr__(est, "check_dt", lambda dt: None)  # run the loop the check refuses, to see why
         controller = rovo.control.ModelBasedTracking(PUMA, gains["K_p"], gains["K_d"])
-        traj = rovo.trajectories.quintic_test_trajectory()
+        traj = rovo.sim.trajectories.quintic_test_trajectory()
         tr = rovo.simulate(PUMA, controller, est, traj, dt=dt, duration=3.0, q0=traj(0.0).q, allow_divergence=True)
         err = np.abs(tr.v_hat[0, -100:] - tr.v[0, -100:])
         return float(np.max(err)) if np.all(np.isfinite(err)) and not tr.diverged[0] else np.inf

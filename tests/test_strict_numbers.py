@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import rovo
-from rovo._checks import integer_from_text, number_from_text
+from rovo._util.checks import integer_from_text, number_from_text
 from rovo.logs import Log, write_log
 
 URDF = Path(__file__).parent / "data" / "puma560_2dof.urdf"

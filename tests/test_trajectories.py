@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rovo.trajectories import HeldSetPoints, Step, quintic_test_trajectory
+from rovo.sim.trajectories import HeldSetPoints, Step, quintic_test_trajectory
 
 TRAJ = quintic_test_trajectory()
 T = np.linspace(0.0, 6.0, 60001)  # 0.1 ms grid

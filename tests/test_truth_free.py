@@ -13,10 +13,10 @@ from typer.testing import CliRunner
 
 import rovo
 from rovo.cli import app
-from rovo.identification.synthesize import synthesize_logs
+from rovo.studies.excitation import synthesize_logs
 from rovo.logs import write_log
-from rovo.logs_artefacts import add_logging_artefacts
-from rovo.offline import estimate_velocities
+from rovo.logs.artefacts import add_logging_artefacts
+from rovo.observers.whole_log import estimate_velocities
 from rovo.tuning.estimators import rms_per_joint, tune_estimator
 from rovo.tuning.truth_free import forward_reference
 
@@ -124,9 +124,9 @@ def _true_rms(sel, log, v_true):
                          + [("ur5", "exact"), ("ur5", "model-error")])
 def test_the_at_most_bound_holds_on_every_joint_of_the_benchmarks_logs(arm, condition):
     pytest.importorskip("mujoco")
-    from rovo.benchmark.arms import get_arm
-    from rovo.benchmark.conditions import CONDITIONS
-    from rovo.benchmark.simulation import bench_log
+    from rovo.studies.benchmark.arms import get_arm
+    from rovo.studies.benchmark.conditions import CONDITIONS
+    from rovo.studies.benchmark.simulation import bench_log
 
     cond = CONDITIONS[condition]
     b = bench_log(arm, cond, 250.0, seed=7, duration=5.0)  # another seed than the one REFERENCE_ERROR_RANGE came from

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 optuna = pytest.importorskip("optuna")
 
 from rovo.cli import app  # noqa: E402
-from rovo.experiments.tunable import all_problems, get_problem  # noqa: E402
+from rovo.studies import STUDIES, get_problem  # noqa: E402
 from rovo.tuning import evaluate, tune  # noqa: E402
 from rovo.tuning.problems import BOUND_FACTOR  # noqa: E402
 
@@ -21,7 +21,7 @@ runner = CliRunner()
 
 
 def test_problems_cover_the_four_experiments_and_their_bounds():
-    assert {e for e, _ in all_problems()} == {"tracking", "pd-step", "adaptive", "force"}
+    assert {s.name for s in STUDIES if s.tuning is not None} == {"tracking", "pd-step", "adaptive", "force"}
     p = get_problem("tracking", "observer")
     np.testing.assert_allclose(p.chatter_limit, 0.04 * np.array([156.0, 63.3]))
     b = p.bounds()

@@ -257,7 +257,7 @@ def test_streaming_adaptive_observer_on_a_stiff_urdf_arm_equals_functional_form(
 def test_adaptive_observer_controller_estimates_an_unknown_payload():
     """4.2-4.12 on a URDF arm: the payload mass is estimated through the regressor while tracking."""
     from rovo.control import AdaptiveTracking, ModelBasedTracking
-    from rovo.experiments.urdf_validation import quintic
+    from rovo.studies.urdf_validation import quintic
     from rovo.observers import AdaptiveReducedOrder, ParameterAdaptation
 
     model = from_urdf(example_robot("ur5"), damping=20.0)
@@ -274,7 +274,7 @@ def test_adaptive_observer_controller_estimates_an_unknown_payload():
     fixed = rovo.simulate(model, ModelBasedTracking(model, Kp, Kd), ReducedOrder(model, 10.0), traj, **common)
     mass = adaptive.extras["a_hat"][0, :, 0]
     assert abs(np.mean(mass[-250:]) - 2.0) < 0.4
-    err = lambda tr: rovo.metrics.trace_metrics(tr)["pos_err_mean_deg"][0]  # noqa: E731
+    err = lambda tr: rovo.sim.metrics.trace_metrics(tr)["pos_err_mean_deg"][0]  # noqa: E731
     assert np.mean(err(adaptive)) < 0.5 * np.mean(err(fixed))
 
 
@@ -284,7 +284,7 @@ def test_adaptive_observer_controller_estimates_an_unknown_payload():
 def _log_of(model, dt, q0, amplitude_deg=15.0, duration=2.5, sigma_deg=0.0818):
     """A closed-loop run of ``model`` on its own RK4 plant (computed torque on a filtered difference)."""
     from rovo.control import ComputedTorque
-    from rovo.experiments.urdf_validation import quintic
+    from rovo.studies.urdf_validation import quintic
     from rovo.observers import FilteredDifference
 
     traj = quintic(q0, np.full(model.n_dof, np.deg2rad(amplitude_deg)), 1.0)

@@ -18,6 +18,8 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
+from . import _compat
+
 __version__ = "0.1.0"
 
 #: Public name -> submodule that defines it.
@@ -26,23 +28,27 @@ _NAMES = {
     "BackwardDifferenceEstimator": "observers",
     "FilteredDifferenceEstimator": "observers",
     "ReducedOrderObserver": "observers",
-    "PositionSensor": "noise",
+    "PositionSensor": "logs.sensor",
     "RK4Plant": "sim",
     "Trace": "sim",
     "simulate": "sim",
     "select_estimator": "tuning.truth_free",
-    "estimate": "offline",
+    "estimate": "observers.whole_log",
     "read_log": "logs",
 }
-_SUBMODULES = ("control", "metrics", "models", "observers", "trajectories")
+#: Public attribute -> the subpackage or module it is.
+_SUBMODULES = {"control": "control", "logs": "logs", "models": "models", "observers": "observers", "sim": "sim",
+               "metrics": "sim.metrics", "trajectories": "sim.trajectories"}
 
 __all__ = sorted([*_NAMES, *_SUBMODULES])
+
+_compat.install()
 
 
 def __getattr__(name: str):
     """Import a public submodule or name of :mod:`rovo` when it is first used."""
     if name in _SUBMODULES:
-        return importlib.import_module(f".{name}", __name__)
+        return importlib.import_module(f".{_SUBMODULES[name]}", __name__)
     if name in _NAMES:
         value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
         globals()[name] = value
@@ -55,10 +61,11 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # the eager imports, for type checkers and editors
-    from . import control, metrics, models, observers, trajectories  # noqa: F401
-    from .noise import PositionSensor  # noqa: F401
-    from .observers import AdaptiveObserver, BackwardDifferenceEstimator, FilteredDifferenceEstimator, ReducedOrderObserver  # noqa: F401
-    from .sim import RK4Plant, Trace, simulate  # noqa: F401
-    from .tuning.truth_free import select_estimator  # noqa: F401
-    from .offline import estimate  # noqa: F401
-    from .logs import read_log  # noqa: F401
+    from rovo import control, logs, models, observers, sim  # noqa: F401
+    from rovo.sim import metrics, trajectories  # noqa: F401
+    from rovo.logs.sensor import PositionSensor  # noqa: F401
+    from rovo.observers import AdaptiveObserver, BackwardDifferenceEstimator, FilteredDifferenceEstimator, ReducedOrderObserver  # noqa: F401
+    from rovo.sim import RK4Plant, Trace, simulate  # noqa: F401
+    from rovo.tuning.truth_free import select_estimator  # noqa: F401
+    from rovo.observers.whole_log import estimate  # noqa: F401
+    from rovo.logs.csv import read_log  # noqa: F401

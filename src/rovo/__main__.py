@@ -2,7 +2,7 @@
 
 The command line's modules (Typer, Rich, rovo's own) take a few tenths of a
 second to import; :func:`main` installs the handlers of
-:mod:`rovo.interrupts` first, so that a Ctrl-C during the imports ends
+:mod:`rovo._util.interrupts` first, so that a Ctrl-C during the imports ends
 like any other: ``interrupted`` and exit code 130, no traceback.
 """
 
@@ -10,14 +10,14 @@ from __future__ import annotations
 
 
 def _command_line() -> None:
-    from .cli import app
+    from rovo.cli import app
 
     app()
 
 
 def main() -> None:
-    """Run the command line (:data:`rovo.cli.app`) under :func:`rovo.interrupts.run`."""
-    from .interrupts import run
+    """Run the command line (:data:`rovo.cli.app`) under :func:`rovo._util.interrupts.run`."""
+    from rovo._util.interrupts import run
 
     run(_command_line)
 

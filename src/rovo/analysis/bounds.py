@@ -40,8 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import finite_array, positive_gain
-from ..models.base import ArmModel
+from rovo._util.checks import finite_array, positive_gain
+from rovo.models.base import ArmModel
 
 DEFAULT_POINTS_PER_JOINT = {1: 721, 2: 121, 3: 41}
 """Grid size per joint by number of joints (total 721, 14641, 68921 points); more joints use random samples."""

@@ -11,7 +11,7 @@ theorem's Lyapunov weight :math:`P` over the workspace. This module holds the
 theorems as functions of those constants;
 :func:`rovo.analysis.stability_study.analyse` computes the constants for a
 model, evaluates a theorem, and optionally measures the true region by
-simulation (:mod:`rovo.analysis.region`), so the two radii can be compared.
+simulation (:mod:`rovo.studies.region`), so the two radii can be compared.
 
 The theorems, as printed (:math:`\beta > 0` is the thesis's "fixed arbitrary
 constant", the decay margin of :math:`\dot v`; it is the option ``beta``,
@@ -172,6 +172,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 THEOREMS = (1, 2, 3, 4, 5, 6)
+#: Theorems of the joint-space loops (observer alone or with joint control); Theorem 6 is the Cartesian force loop.
+JOINT_SPACE_THEOREMS = (1, 2, 3, 4, 5)
+#: Theorems of the adaptive observer (chapter 4): their error includes the parameter error.
+ADAPTIVE_THEOREMS = (4, 5)
 DEFAULT_BETA = 1e-6
 """Default β of Theorems 1–5: any β > 0 is allowed; a small one keeps the bound close to its β → 0 limit."""
 DEFAULT_GAMMA = 5.0
@@ -411,6 +415,8 @@ def theorem6(*, sigma, m_f, m_c, p_l, p_u, kb, m_x, m_d) -> TheoremBound:
 
 
 __all__ = [
+    "ADAPTIVE_THEOREMS",
+    "JOINT_SPACE_THEOREMS",
     "DEFAULT_BETA",
     "DEFAULT_GAMMA",
     "ERROR_VECTORS",

@@ -1,4 +1,4 @@
-r"""A model's stability study: workspace bounds, one theorem of :mod:`~rovo.analysis.stability`, the simulated region.
+r"""A model's stability analysis: workspace bounds and one theorem of :mod:`~rovo.analysis.stability`.
 
 The study runs in named steps, each usable on its own:
 
@@ -8,12 +8,11 @@ The study runs in named steps, each usable on its own:
 2. :func:`evaluate` — the workspace constants of the model (:mod:`rovo.analysis.bounds`;
    Cartesian ones for Theorem 6), the theorem evaluated with them, and the notes
    the user should read with the result;
-3. :func:`with_empirical` — the region of attraction of the same loop measured
-   by simulation (:func:`rovo.analysis.region.empirical_region`, Theorems 1–5),
-   so that the guaranteed and the true radius can be compared
-   (:attr:`StabilityResult.conservatism`).
-
-:func:`analyse` chains the three.
+3. :func:`rovo.studies.region.with_empirical` — the region of attraction of
+   the same loop measured by simulation (Theorems 1–5), so that the
+   guaranteed and the true radius can be compared
+   (:attr:`StabilityResult.conservatism`): a simulation study, so it lives
+   with the studies; :func:`rovo.studies.region.analyse` chains the three.
 """
 
 from __future__ import annotations
@@ -23,15 +22,14 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .._checks import finite_array, positive_gain, positive_scalar
-from ..models import load
-from ..models.base import ArmModel
-from ..strict_json import finite
-from .bounds import (DEFAULT_MIN_DET_RATIO, CartesianBounds, ModelBounds, cartesian_bounds, model_bounds, sigma_bound,
+from rovo._util.checks import finite_array, positive_gain, positive_scalar
+from rovo.models import load
+from rovo.models.base import ArmModel
+from rovo._util.strict_json import finite
+from rovo.analysis.bounds import (DEFAULT_MIN_DET_RATIO, CartesianBounds, ModelBounds, cartesian_bounds, model_bounds, sigma_bound,
                      workspace_samples)
-from .region import ADAPTIVE_THEOREMS, EMPIRICAL_THEOREMS, EmpiricalRegion, empirical_region
-from .stability import (DEFAULT_BETA, DEFAULT_GAMMA, NEEDS, THEOREMS, TheoremBound, theorem1, theorem2, theorem3,
-                        theorem4, theorem5, theorem6)
+from rovo.analysis.stability import (DEFAULT_BETA, DEFAULT_GAMMA, JOINT_SPACE_THEOREMS, NEEDS, THEOREMS, TheoremBound,
+                                     theorem1, theorem2, theorem3, theorem4, theorem5, theorem6)
 
 #: Theorems whose loop has no controller gains (the observer alone).
 OBSERVER_ONLY = (1, 4)
@@ -116,9 +114,9 @@ def check_inputs(
         )
     if unequal_kd not in ("diagonal", "error"):
         raise ValueError(f"unequal_kd must be 'diagonal' or 'error', got {unequal_kd!r}")
-    if empirical and theorem not in EMPIRICAL_THEOREMS:
+    if empirical and theorem not in JOINT_SPACE_THEOREMS:
         raise ValueError(f"{name('empirical')} is implemented for theorems 1-5 only "
-                         "(rovo.analysis.region does not simulate the force loop of theorem 6)")
+                         "(rovo.studies.region does not simulate the force loop of theorem 6)")
     n = arm.n_dof
     K = _gain(K, name("K"), n)
     Kp = None if Kp is None else _gain(Kp, name("Kp"), n)
@@ -167,7 +165,8 @@ class StabilityResult:
     bounds: ModelBounds
     sigma: float
     result: TheoremBound
-    empirical: EmpiricalRegion | None = None
+    empirical: object | None = None
+    """The simulated region (:class:`rovo.studies.region.EmpiricalRegion`), if it was measured."""
     cartesian: CartesianBounds | None = None
     """Theorem 6's Cartesian bounds (then ``bounds`` holds their H_x, Property-7, F_x values)."""
 
@@ -321,73 +320,4 @@ def evaluate(
                            _floats(inputs.gamma), inputs.vmax, inputs.beta, bounds, sigma, res, None, cart)
 
 
-def with_empirical(result: StabilityResult, arm: ArmModel, **options) -> StabilityResult:
-    """``result`` with the region of attraction of its loop on ``arm`` measured by simulation.
-
-    ``options`` are those of :func:`~rovo.analysis.region.empirical_region`
-    (``directions``, ``seed``, ``dt``, ``horizon``, ``r_max``, ``projection``, ...).
-    """
-    extra = {"gamma": result.gamma} if result.theorem in ADAPTIVE_THEOREMS else {}
-    region = empirical_region(arm, result.theorem, result.K, result.Kp, result.Kd, vmax=result.vmax, **extra, **options)
-    return replace(result, empirical=region)
-
-
-def analyse(
-    model: ArmModel | str,
-    theorem: int,
-    K,
-    Kp=None,
-    Kd=None,
-    *,
-    vmax: float | None = None,
-    gamma=None,
-    beta: float = DEFAULT_BETA,
-    q=None,
-    unequal_kd: str = "diagonal",
-    constants: str = "derived",
-    empirical: bool = False,
-    empirical_options: dict | None = None,
-    min_det_ratio: float = DEFAULT_MIN_DET_RATIO,
-) -> StabilityResult:
-    """Evaluate Theorem ``theorem`` for ``model`` and gains; optionally measure the region by simulation.
-
-    Parameters
-    ----------
-    model : ArmModel or str
-        The arm, or its registry name.
-    theorem : {1, 2, 3, 4, 5, 6}
-        Theorem 6 needs a model with kinematics (``has_kinematics``); its bounds are Cartesian
-        (:func:`~rovo.analysis.bounds.cartesian_bounds`), ``Kp``, ``Kd`` are :math:`G`, :math:`B` of (5.6)
-        and ``vmax`` is :math:`m_d \\ge \\|\\dot x_v\\|`; it has no β.
-    K : array_like
-        Observer gain, diagonal (scalar or ``n`` values, 1/s).
-    Kp, Kd : array_like, optional
-        Controller gains (diagonal; N·m/rad, N·m·s/rad) for Theorems 2, 3, 5; for Theorem 6 the
-        Cartesian :math:`G` and :math:`B` of (5.6).
-    vmax : float, optional
-        Velocity bound (rad/s): :math:`m_v \\ge \\|\\dot q\\|` for Theorems 1, 4,
-        :math:`m_d \\ge \\|\\dot q_d\\|` for Theorems 3, 5; for Theorem 6 the Cartesian
-        :math:`m_d \\ge \\|\\dot x_v\\|` (m/s and rad/s).
-    gamma : array_like, optional
-        Adaptation gain Γ (diagonal) for Theorems 4, 5; default ``DEFAULT_GAMMA``.
-    beta : float
-        The theorems' β > 0 (``DEFAULT_BETA``).
-    q : array_like, shape (M, n), optional
-        Workspace samples (default :func:`~rovo.analysis.bounds.workspace_samples`).
-    unequal_kd : {"diagonal", "error"}
-        How to treat a ``Kd`` that is not :math:`k_dI` (:mod:`rovo.analysis.stability` docstring).
-    constants : {"derived", "printed"}
-        Theorem 5's a, b, c.
-    min_det_ratio : float
-        Theorem 6's singularity margin (:func:`~rovo.analysis.bounds.nonsingular_samples`).
-    empirical : bool
-        Also measure the region by simulation (Theorems 1–5, :func:`with_empirical` with ``empirical_options``).
-    """
-    arm = load(model) if isinstance(model, str) else model
-    inputs = check_inputs(arm, theorem, K, Kp, Kd, vmax=vmax, gamma=gamma, beta=beta, unequal_kd=unequal_kd,
-                          empirical=empirical)
-    result = evaluate(arm, inputs, q=q, constants=constants, min_det_ratio=min_det_ratio)
-    return with_empirical(result, arm, **(empirical_options or {})) if empirical else result
-
-
-__all__ = ["OBSERVER_ONLY", "StabilityInputs", "StabilityResult", "analyse", "check_inputs", "evaluate", "with_empirical"]
+__all__ = ["OBSERVER_ONLY", "StabilityInputs", "StabilityResult", "check_inputs", "evaluate"]

@@ -1,9 +1,9 @@
 """Control laws as pure functions of (measured position, velocity estimate, reference)."""
 
-from .adaptive import AdaptiveTracking
-from .force import ContactForceControl, HoganImpedance
-from .pd import PDGravity
-from ..reference import Reference
-from .tracking import ComputedTorque, ModelBasedTracking
+from rovo.control.adaptive import AdaptiveTracking
+from rovo.control.force import ContactForceControl, HoganImpedance
+from rovo.control.pd import PDGravity
+from rovo.observers.reference import Reference
+from rovo.control.tracking import ComputedTorque, ModelBasedTracking
 
 __all__ = ["AdaptiveTracking", "ComputedTorque", "ContactForceControl", "HoganImpedance", "ModelBasedTracking", "PDGravity", "Reference"]

@@ -22,12 +22,12 @@ import numpy as np
 
 # the module, not its names: rovo.observers.adaptive imports rovo.control.reference, so when it is
 # imported first this module runs while it is still half-initialised
-from ..observers import adaptive as adaptive_observers
-from .gains import FeedbackLaw
-from ..reference import Reference
+from rovo.observers import adaptive as adaptive_observers
+from rovo.control.gains import FeedbackLaw
+from rovo.observers.reference import Reference
 
 if TYPE_CHECKING:
-    from ..observers.adaptive import AdaptiveEstimate
+    from rovo.observers.adaptive import AdaptiveEstimate
 
 
 class AdaptiveTracking(FeedbackLaw):

@@ -27,10 +27,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import positive_gain
-from ..models.base import ArmModel, matvec
-from ..models.cartesian import cartesian_dynamics
-from ..reference import Reference
+from rovo._util.checks import positive_gain
+from rovo.models.base import ArmModel, matvec
+from rovo.models.cartesian import cartesian_dynamics
+from rovo.observers.reference import Reference
 
 
 def _joint_torque(J, F_c):

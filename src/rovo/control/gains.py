@@ -7,8 +7,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from .._checks import positive_gain
-from ..models.base import ArmModel
+from rovo._util.checks import positive_gain
+from rovo.models.base import ArmModel
 
 
 @dataclass(frozen=True)

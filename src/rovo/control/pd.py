@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .gains import FeedbackLaw
-from ..reference import Reference
+from rovo.control.gains import FeedbackLaw
+from rovo.observers.reference import Reference
 
 
 class PDGravity(FeedbackLaw):

@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models.base import matvec
-from .gains import FeedbackLaw
-from ..reference import Reference
+from rovo.models.base import matvec
+from rovo.control.gains import FeedbackLaw
+from rovo.observers.reference import Reference
 
 
 class ModelBasedTracking(FeedbackLaw):

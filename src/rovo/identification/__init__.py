@@ -19,7 +19,7 @@ adaptive observer of chapter 4 uses:
   inertial parameters, by QR decomposition of a random stacked regressor
   (:mod:`~rovo.identification.base_parameters`);
 * :func:`synthesize_logs` — excitation logs simulated from known parameters,
-  to check the method (:mod:`~rovo.identification.synthesize`);
+  to check the method (:mod:`~rovo.studies.excitation`);
 * :mod:`~rovo.identification.figures` — measured against predicted torque.
 
 >>> import rovo                                                      # doctest: +SKIP
@@ -30,8 +30,8 @@ adaptive observer of chapter 4 uses:
 >>> result.estimate, result.std_error                                # doctest: +SKIP
 """
 
-from .base_parameters import BaseParameters, base_parameters
-from .batch import (
+from rovo.identification.base_parameters import BaseParameters, base_parameters
+from rovo.identification.batch import (
     FilterSettings,
     Fit,
     IdentificationError,
@@ -43,14 +43,7 @@ from .batch import (
     resolve_params,
     smooth,
 )
-from .recursive import OnlineIdentifier, RecursiveLeastSquares
-from .synthesize import (
-    SumOfSines,
-    SyntheticLog,
-    excitation_trajectory,
-    synthesize_logs,
-    write_synthetic_logs,
-)
+from rovo.identification.recursive import OnlineIdentifier, RecursiveLeastSquares
 
 __all__ = [
     "BaseParameters",
@@ -61,15 +54,10 @@ __all__ = [
     "IdentificationWarning",
     "OnlineIdentifier",
     "RecursiveLeastSquares",
-    "SumOfSines",
-    "SyntheticLog",
     "base_parameters",
     "choose_cutoff",
-    "excitation_trajectory",
     "identify",
     "predict",
     "resolve_params",
     "smooth",
-    "synthesize_logs",
-    "write_synthetic_logs",
 ]

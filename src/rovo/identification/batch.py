@@ -109,7 +109,7 @@ a payload's products of inertia. The thesis's friction coefficients were
 identified (3.5.1) by an integral recursive least-squares algorithm; the
 recursive form here is :mod:`rovo.identification.recursive`.
 
-The steps live in sibling modules: :mod:`~rovo.identification.filtering`
+The steps live in sibling modules: :mod:`~rovo.logs.smoothing`
 (signals), :mod:`~rovo.identification.least_squares` (rows, covariance),
 :mod:`~rovo.identification.diagnostics` (excitation),
 :mod:`~rovo.identification.selection` (parameter names) and
@@ -119,21 +119,23 @@ The steps live in sibling modules: :mod:`~rovo.identification.filtering`
 from __future__ import annotations
 
 import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from scipy import optimize
 
-from ..logs import Log, read_log
-from .base_parameters import BaseParameters, base_parameters
-from .diagnostics import COND_WARN, DEAD_COLUMN, EXCITATION_RATIO, NOISE_SHARE, _noise_share, _reference_rms, _scales
-from .errors import IdentificationError, IdentificationWarning
-from .filtering import ORDER, FilterSettings, Smoothed, choose_cutoff, smooth, smooth_segments
-from .least_squares import RANK_TOL, _hac, _rows
-from .recursive import RecursiveLeastSquares
-from .results import Fit, IdentificationResult
-from .selection import resolve_params
+from rovo.logs.log import Log
+from rovo.logs.csv import read_log
+from rovo.identification.base_parameters import BaseParameters, base_parameters
+from rovo.identification.diagnostics import COND_WARN, DEAD_COLUMN, EXCITATION_RATIO, NOISE_SHARE, _noise_share, _reference_rms, _scales
+from rovo.identification.errors import IdentificationError, IdentificationWarning
+from rovo.logs.smoothing import ORDER, FilterSettings, Smoothed, SmoothingError, choose_cutoff, smooth, smooth_segments
+from rovo.identification.least_squares import RANK_TOL, _hac, _rows
+from rovo.identification.recursive import RecursiveLeastSquares
+from rovo.identification.results import Fit, IdentificationResult
+from rovo.identification.selection import resolve_params
 
 __all__ = [
     "FilterSettings",
@@ -212,6 +214,16 @@ def _base_of(model, params) -> tuple[BaseParameters, list[str]]:
     return base, info
 
 
+@contextmanager
+def _as_identification_error():
+    """A log the filter refuses (too short, a cut-off outside (0, fs/2)) as an :class:`IdentificationError`."""
+    try:
+        yield
+    except SmoothingError as exc:
+        raise IdentificationError(str(exc)) from None
+
+
+@_as_identification_error()
 def _smooth_logs(logs, labels, cutoff, order) -> tuple[list[Smoothed], list[str], list[str]]:
     """Every log filtered at one cut-off (chosen from the data unless given): ``(smoothed, warnings, notes)``."""
     notes, info = [], []
@@ -470,8 +482,9 @@ def predict(result: IdentificationResult, logs, *, log_names=None) -> list[Fit]:
     cols = _columns(model, result.params, result.base)
     fits = []
     for log, lab in zip(logs, labels):
-        pieces, _ = smooth_segments(log, result.settings.cutoff, order=result.settings.order, name=lab,
-                                    reason=result.settings.reason)
+        with _as_identification_error():
+            pieces, _ = smooth_segments(log, result.settings.cutoff, order=result.settings.order, name=lab,
+                                        reason=result.settings.reason)
         for sm in pieces:
             Xk, _, known = _rows(model, sm, cols.estimated, cols.held, theta)
             fits.append(Fit(sm.name, sm.t, sm.tau, known + Xk @ result.estimate))

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..logs import Log
-from .base_parameters import BaseParameters, random_states
-from .filtering import _uniform, noise_level, smooth
+from rovo.logs.log import Log
+from rovo.identification.base_parameters import BaseParameters, random_states
+from rovo.logs.smoothing import _uniform, noise_level, smooth
 
 EXCITATION_RATIO = 0.1  # se above 10 % of a parameter's scale: not excited
 TORQUE_SHARE = 0.01  # the zero-value scale: 1 % of the torque on random states

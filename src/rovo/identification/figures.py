@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..atomic import save_figure
+from rovo._util.atomic import save_figure
 
 __all__ = ["history_figure", "torque_figure", "write_figures"]
 

@@ -53,8 +53,8 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
-from ..models.urdf.inertia import INERTIAL_NAMES
-from .base_parameters import stacked_regressor
+from rovo.models.urdf.inertia import INERTIAL_NAMES
+from rovo.identification.base_parameters import stacked_regressor
 
 __all__ = ["FullParameters", "full_parameters", "physical_violations", "pseudo_inertia"]
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .filtering import Smoothed
+from rovo.logs.smoothing import Smoothed
 
 RANK_TOL = 1e-10
 

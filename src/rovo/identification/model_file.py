@@ -13,12 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import strict_json
-from ..logs import write_atomic
-from ..models.friction_offset import FrictionOffset
-from ..models.identified import FORMAT, nominal_source
-from .full_parameters import full_parameters
-from .results import IdentificationResult
+from rovo._util import strict_json
+from rovo.logs.csv import write_atomic
+from rovo.models.friction_offset import FrictionOffset
+from rovo.models.identified import FORMAT, nominal_source
+from rovo.identification.full_parameters import full_parameters
+from rovo.identification.results import IdentificationResult
 
 __all__ = ["model_document", "residual_covariance", "write_model_file"]
 

@@ -41,9 +41,9 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal
 
-from .._checks import positive_scalar
-from .base_parameters import base_parameters, random_states
-from .selection import resolve_params
+from rovo._util.checks import positive_scalar
+from rovo.identification.base_parameters import base_parameters, random_states
+from rovo.identification.selection import resolve_params
 
 __all__ = ["OnlineIdentifier", "RecursiveLeastSquares"]
 

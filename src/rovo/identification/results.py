@@ -6,34 +6,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .base_parameters import BaseParameters
-from .errors import IdentificationError
-from .filtering import FilterSettings
-
-
-@dataclass
-class Fit:
-    """Measured (filtered) and predicted torque of one log, ``(N, n)`` each, at times ``t``."""
-
-    name: str
-    t: np.ndarray
-    measured: np.ndarray
-    predicted: np.ndarray
-
-    @property
-    def rms_error(self) -> np.ndarray:
-        """RMS of measured − predicted per joint (N·m)."""
-        return np.sqrt(np.mean((self.measured - self.predicted) ** 2, axis=0))
-
-    @property
-    def relative_rms_error(self) -> np.ndarray:
-        """Per joint: RMS error / RMS measured torque."""
-        return self.rms_error / np.sqrt(np.mean(self.measured**2, axis=0))
-
-    @property
-    def total_relative_rms_error(self) -> float:
-        """‖measured − predicted‖ / ‖measured‖ over every joint and sample."""
-        return float(np.linalg.norm(self.measured - self.predicted) / np.linalg.norm(self.measured))
+from rovo.identification.base_parameters import BaseParameters
+from rovo.identification.errors import IdentificationError
+from rovo.logs.smoothing import FilterSettings
+from rovo.logs.torque_residual import Fit
 
 
 @dataclass

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .errors import IdentificationError
+from rovo.identification.errors import IdentificationError
 
 
 def resolve_params(model, params) -> tuple[str, ...]:

@@ -12,18 +12,18 @@ model (``rovo identify --out DIR``): ``load_identified("DIR/model.json")``
 
 from __future__ import annotations
 
-from .base import ArmModel
-from .catalogue import REGISTRY, from_urdf, load
-from .friction_offset import FrictionOffset, with_friction_offset
-from .identified import load_identified
-from .parameterisation import LinearParameterisation
-from .payload import add_payload
-from .planar_two_link import PlanarTwoLink
-from .puma560_2dof import Puma560TwoDofParams, puma560_2dof
-from .puma560_3dof import Puma560ThreeDof, Puma560ThreeDofParams
-from .puma560_payload import Puma560PayloadParams, puma560_payload
-from .servo import LinearServo, ServoParams
-from .two_link_point_mass import TwoLinkPointMassParams, two_link_point_mass
+from rovo.models.base import ArmModel
+from rovo.models.catalogue import REGISTRY, from_urdf, load
+from rovo.models.friction_offset import FrictionOffset, with_friction_offset
+from rovo.models.identified import load_identified
+from rovo.models.parameterisation import LinearParameterisation
+from rovo.models.payload import add_payload
+from rovo.models.planar_two_link import PlanarTwoLink
+from rovo.models.puma560_2dof import Puma560TwoDofParams, puma560_2dof
+from rovo.models.puma560_3dof import Puma560ThreeDof, Puma560ThreeDofParams
+from rovo.models.puma560_payload import Puma560PayloadParams, puma560_payload
+from rovo.models.servo import LinearServo, ServoParams
+from rovo.models.two_link_point_mass import TwoLinkPointMassParams, two_link_point_mass
 
 __all__ = [
     "ArmModel",

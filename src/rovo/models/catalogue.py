@@ -5,12 +5,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from os import PathLike
 
-from .base import ArmModel
-from .puma560_2dof import puma560_2dof
-from .puma560_3dof import Puma560ThreeDof
-from .puma560_payload import puma560_payload
-from .servo import LinearServo
-from .two_link_point_mass import two_link_point_mass
+from rovo.models.base import ArmModel
+from rovo.models.puma560_2dof import puma560_2dof
+from rovo.models.puma560_3dof import Puma560ThreeDof
+from rovo.models.puma560_payload import puma560_payload
+from rovo.models.servo import LinearServo
+from rovo.models.two_link_point_mass import two_link_point_mass
 
 REGISTRY: dict[str, Callable[[], ArmModel]] = {
     "puma560-2dof": puma560_2dof,
@@ -33,7 +33,7 @@ def load(name: str) -> ArmModel:
         If ``name`` is not a registered model; the message lists the names.
     """
     if isinstance(name, (str, PathLike)) and str(name).lower().endswith(".urdf"):
-        from .urdf import from_urdf
+        from rovo.models.urdf import from_urdf
 
         return from_urdf(name)
     if not isinstance(name, str) or name not in REGISTRY:
@@ -43,6 +43,6 @@ def load(name: str) -> ArmModel:
 
 def from_urdf(path, **options) -> ArmModel:
     """A URDF arm through Pinocchio: :func:`rovo.models.urdf.from_urdf` (needs the ``urdf`` extra)."""
-    from .urdf import from_urdf as _from_urdf
+    from rovo.models.urdf import from_urdf as _from_urdf
 
     return _from_urdf(path, **options)

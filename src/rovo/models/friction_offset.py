@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from .base import ArmModel
+from rovo.models.base import ArmModel
 
 __all__ = ["FrictionOffset", "with_friction_offset"]
 

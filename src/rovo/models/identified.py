@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .base import ArmModel
-from .friction_offset import FrictionOffset
+from rovo.models.base import ArmModel
+from rovo.models.friction_offset import FrictionOffset
 
 __all__ = ["FORMAT", "build_nominal", "load_identified", "nominal_source", "physical_problems"]
 
@@ -47,7 +47,7 @@ def nominal_source(model: ArmModel) -> dict:
     ValueError
         For a model that is neither a built-in one nor loaded from a URDF file.
     """
-    from .catalogue import REGISTRY
+    from rovo.models.catalogue import REGISTRY
 
     model = model.nominal if isinstance(model, FrictionOffset) else model
     if hasattr(model, "source") and hasattr(model, "joint_names"):  # a URDF model
@@ -64,7 +64,7 @@ def nominal_source(model: ArmModel) -> dict:
 
 def build_nominal(source: dict, where: str = "model.json") -> ArmModel:
     """The nominal model described by :func:`nominal_source`'s ``source``."""
-    from .catalogue import from_urdf, load
+    from rovo.models.catalogue import from_urdf, load
 
     if "model" in source:
         return load(source["model"])

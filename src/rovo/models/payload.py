@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from .base import ArmModel
-from .parameterisation import Parameterised
+from rovo.models.base import ArmModel
+from rovo.models.parameterisation import Parameterised
 
 __all__ = ["add_payload"]
 
@@ -56,7 +56,7 @@ def add_payload(model: ArmModel, mass: float, com=None) -> ArmModel:
         com = np.asarray(com, dtype=float)
         if com.shape != (3,) or not np.all(np.isfinite(com)):
             raise ValueError(f"com must be three finite numbers (m), got {com.tolist()}")
-    from .urdf.model import UrdfModel  # no Pinocchio import until a URDF model exists
+    from rovo.models.urdf.model import UrdfModel  # no Pinocchio import until a URDF model exists
 
     if isinstance(model, UrdfModel):
         if not np.array_equal(model.theta, model.parameterisation.theta):

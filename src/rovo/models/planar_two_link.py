@@ -31,10 +31,10 @@ import math
 
 import numpy as np
 
-from .._checks import finite_array
-from .base import ArmModel, UnknownPointForm
-from .componentwise import evaluate
-from .parameterisation import LinearParameterisation, Parameterised
+from rovo._util.checks import finite_array
+from rovo.models.base import ArmModel, UnknownPointForm
+from rovo.models.componentwise import evaluate
+from rovo.models.parameterisation import LinearParameterisation, Parameterised
 
 COEFFICIENTS = ("alpha", "beta", "delta", "epsilon", "f1", "f2", "gamma1", "gamma2")
 

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameterisation import LinearParameterisation
-from .planar_two_link import PlanarTwoLink
+from rovo.models.parameterisation import LinearParameterisation
+from rovo.models.planar_two_link import PlanarTwoLink
 
 
 #: Middle of the thesis's PUMA test motion (3.10), deg: joint 1 moves between 90° and 0°, joint 2 between 0°

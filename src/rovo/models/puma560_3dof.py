@@ -74,9 +74,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import choice, finite_array
-from .base import ArmModel
-from .componentwise import evaluate
+from rovo._util.checks import choice, finite_array
+from rovo.models.base import ArmModel
+from rovo.models.componentwise import evaluate
 
 
 def _pattern_sum(h, a, b, c):

@@ -34,9 +34,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameterisation import LinearParameterisation
-from .planar_two_link import PlanarTwoLink
-from .puma560_2dof import TEST_MOTION_MIDDLE_DEG
+from rovo.models.parameterisation import LinearParameterisation
+from rovo.models.planar_two_link import PlanarTwoLink
+from rovo.models.puma560_2dof import TEST_MOTION_MIDDLE_DEG
 
 
 @dataclass(frozen=True)

@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import finite_array
-from .base import ArmModel
-from .parameterisation import LinearParameterisation, Parameterised
+from rovo._util.checks import finite_array
+from rovo.models.base import ArmModel
+from rovo.models.parameterisation import LinearParameterisation, Parameterised
 
 
 @dataclass(frozen=True)

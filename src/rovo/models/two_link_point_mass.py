@@ -34,9 +34,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import choice
-from .parameterisation import LinearParameterisation
-from .planar_two_link import PlanarTwoLink
+from rovo._util.checks import choice
+from rovo.models.parameterisation import LinearParameterisation
+from rovo.models.planar_two_link import PlanarTwoLink
 
 
 @dataclass(frozen=True)

@@ -4,11 +4,11 @@
 torques; one line per estimator below registers it.
 """
 
-from .adaptive import AdaptiveEstimate, AdaptiveObserver, AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
-from .backward_difference import BackwardDifference, BackwardDifferenceEstimator
-from .base import EXPLICIT_LIMIT, Estimate, Estimator, ModelBasedEstimator, Option, Parameter
-from .disturbance import DisturbanceEstimate, DisturbanceObserver, DisturbanceReducedOrder
-from .ekf import (
+from rovo.observers.adaptive import AdaptiveEstimate, AdaptiveObserver, AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
+from rovo.observers.backward_difference import BackwardDifference, BackwardDifferenceEstimator
+from rovo.observers.base import EXPLICIT_LIMIT, Estimate, Estimator, ModelBasedEstimator, Option, Parameter
+from rovo.observers.disturbance import DisturbanceEstimate, DisturbanceObserver, DisturbanceReducedOrder
+from rovo.observers.ekf import (
     EkfDisturbanceEstimate,
     EkfEstimate,
     ExtendedKalman,
@@ -16,11 +16,11 @@ from .ekf import (
     ExtendedKalmanDisturbanceFilter,
     ExtendedKalmanFilter,
 )
-from .filtered_difference import FilteredDifference, FilteredDifferenceEstimator
-from .high_gain import HighGain
-from .kalman_kinematic import KalmanCA, KalmanCV
-from .levant import Levant
-from .linear_servo import (
+from rovo.observers.filtered_difference import FilteredDifference, FilteredDifferenceEstimator
+from rovo.observers.high_gain import HighGain
+from rovo.observers.kalman_kinematic import KalmanCA, KalmanCV
+from rovo.observers.levant import Levant
+from rovo.observers.linear_servo import (
     LinearFullOrder,
     LinearFullOrderObserver,
     LinearFullOrderState,
@@ -32,10 +32,10 @@ from .linear_servo import (
     reduced_order_gain,
     reduced_order_pole,
 )
-from .reduced_order import ReducedOrder, ReducedOrderObserver, ReducedOrderState
-from .registry import REGISTRY, EstimatorSpec, get, register
-from .savitzky_golay import SavitzkyGolay
-from .streaming import StreamingEstimator
+from rovo.observers.reduced_order import ReducedOrder, ReducedOrderObserver, ReducedOrderState
+from rovo.observers.registry import REGISTRY, EstimatorSpec, get, register
+from rovo.observers.savitzky_golay import SavitzkyGolay
+from rovo.observers.streaming import StreamingEstimator
 
 register("observer", ReducedOrder, "reduced-order observer (3.2)-(3.4), model-based", streaming=ReducedOrderObserver)
 register("adaptive", AdaptiveReducedOrder, "adaptive reduced-order observer (4.9)-(4.10): learns the model's unknown parameters",

@@ -16,7 +16,7 @@ from numbers import Real
 
 import numpy as np
 
-from .._checks import finite_array, per_joint
+from rovo._util.checks import finite_array, per_joint
 
 
 def integer_parameter(value, name: str, low: int, high: int | None = None) -> int:
@@ -33,7 +33,7 @@ def integer_parameter(value, name: str, low: int, high: int | None = None) -> in
 
 
 def nonnegative_per_joint(value, name: str, n: int) -> np.ndarray:
-    """A per-joint quantity >= 0, broadcast to ``(..., n)`` (:func:`rovo._checks.per_joint`)."""
+    """A per-joint quantity >= 0, broadcast to ``(..., n)`` (:func:`rovo._util.checks.per_joint`)."""
     return per_joint(value, name, n, allow_zero=True)
 
 

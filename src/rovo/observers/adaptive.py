@@ -47,7 +47,7 @@ known at :math:`i-2`, which are independent of :math:`n(i-1)` and
 :math:`n(i)`; since both the increment and the drift term then multiply a
 regressor that is uncorrelated with their noise, the update is unbiased to
 first order, at the price of a one-sample lag in a slowly varying factor.
-See :mod:`rovo.experiments.adaptive_noise` for the study.
+See :mod:`rovo.studies.thesis.adaptive_noise` for the study.
 
 **Projection** (Remark 2 of 4.2.1): ``bounds=(lo, hi)`` clips the estimate
 to a box after every update, and an update that would make :math:`\hat H(q)`
@@ -67,12 +67,12 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from .._checks import choice, finite_array, positive_gain
-from ..models.base import ArmModel
-from ..reference import Reference
-from .base import ModelBasedEstimator, Option, Parameter
-from .filtered_difference import first_order_filter
-from .reduced_order import (
+from rovo._util.checks import choice, finite_array, positive_gain
+from rovo.models.base import ArmModel
+from rovo.observers.reference import Reference
+from rovo.observers.base import ModelBasedEstimator, Option, Parameter
+from rovo.observers.filtered_difference import first_order_filter
+from rovo.observers.reduced_order import (
     DISCRETISATIONS,
     GAIN_K,
     ObserverRules,
@@ -83,7 +83,7 @@ from .reduced_order import (
     semi_implicit_point,
     update_coefficients,
 )
-from .streaming import StreamingEstimator, check_finite_estimate, overflow_error
+from rovo.observers.streaming import StreamingEstimator, check_finite_estimate, overflow_error
 
 LAWS = ("euler", "decorrelated", "euler-printed-sign")
 

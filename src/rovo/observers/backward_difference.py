@@ -7,8 +7,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .base import Estimate, Estimator, joint_count
-from .streaming import StreamingEstimator
+from rovo.observers.base import Estimate, Estimator, joint_count
+from rovo.observers.streaming import StreamingEstimator
 
 
 class BackwardDifferenceState(NamedTuple):

@@ -95,10 +95,10 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from .._checks import choice, finite_array, per_joint
-from .base import Estimate, Option, Parameter
-from .streaming import TORQUE_LIMIT, broken_state, check_finite_estimate, point
-from .reduced_order import (
+from rovo._util.checks import choice, finite_array, per_joint
+from rovo.observers.base import Estimate, Option, Parameter
+from rovo.observers.streaming import TORQUE_LIMIT, broken_state, check_finite_estimate, point
+from rovo.observers.reduced_order import (
     ReducedOrder,
     ReducedOrderObserver,
     contact_joint_torque,
@@ -130,7 +130,7 @@ def integral_weight(K, dt: float, rule: str):
 
 
 def nonnegative_gain(value, name: str, n: int) -> np.ndarray:
-    """A per-joint gain >= 0 broadcast to ``(..., n)`` (:func:`rovo._checks.per_joint`)."""
+    """A per-joint gain >= 0 broadcast to ``(..., n)`` (:func:`rovo._util.checks.per_joint`)."""
     return per_joint(value, name, n, allow_zero=True)
 
 

@@ -83,11 +83,11 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 from scipy.linalg import lapack
 
-from .._checks import finite_array, per_joint
-from ..models.base import ArmModel
-from .base import ModelBasedEstimator, Parameter, covariance_problem
-from .reduced_order import initial_velocity
-from .streaming import StreamingEstimator, broken_state, check_finite_estimate
+from rovo._util.checks import finite_array, per_joint
+from rovo.models.base import ArmModel
+from rovo.observers.base import ModelBasedEstimator, Parameter, covariance_problem
+from rovo.observers.reduced_order import initial_velocity
+from rovo.observers.streaming import StreamingEstimator, broken_state, check_finite_estimate
 
 #: 0.0818°, the position noise of the thesis's chapters 3–4, in rad.
 THESIS_SIGMA_Q = float(np.deg2rad(0.0818))
@@ -123,7 +123,7 @@ class EkfDisturbanceEstimate(NamedTuple):
 
 
 def positive_std(value, name: str, n: int) -> np.ndarray:
-    """A per-joint standard deviation > 0 broadcast to ``(..., n)`` (:func:`rovo._checks.per_joint`)."""
+    """A per-joint standard deviation > 0 broadcast to ``(..., n)`` (:func:`rovo._util.checks.per_joint`)."""
     return per_joint(value, name, n, what="> 0")
 
 

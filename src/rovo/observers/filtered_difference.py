@@ -20,9 +20,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import positive_gain
-from .base import Estimate, Estimator, Parameter, joint_count
-from .streaming import StreamingEstimator
+from rovo._util.checks import positive_gain
+from rovo.observers.base import Estimate, Estimator, Parameter, joint_count
+from rovo.observers.streaming import StreamingEstimator
 
 
 def first_order_filter(q_f, q_prev, K_f, dt: float):

@@ -65,9 +65,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import positive_gain
-from ._kinematic import integer_parameter
-from .base import Estimate, Estimator, Parameter, joint_count
+from rovo._util.checks import positive_gain
+from rovo.observers._kinematic import integer_parameter
+from rovo.observers.base import Estimate, Estimator, Parameter, joint_count
 
 #: Largest observer order (derivatives estimated).
 MAX_ORDER = 4

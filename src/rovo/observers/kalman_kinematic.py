@@ -78,9 +78,9 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from .._checks import positive_gain
-from ._kinematic import nonnegative_per_joint, taylor_matrix
-from .base import Estimator, Parameter, covariance_problem, joint_count
+from rovo._util.checks import positive_gain
+from rovo.observers._kinematic import nonnegative_per_joint, taylor_matrix
+from rovo.observers.base import Estimator, Parameter, covariance_problem, joint_count
 
 #: Standard deviation (rad/s) of the initial velocity guess: broad, so the first samples decide.
 INITIAL_VELOCITY_STD = 10.0

@@ -95,9 +95,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import positive_gain
-from ._kinematic import integer_parameter, taylor_matrix
-from .base import Estimate, Estimator, Parameter, joint_count
+from rovo._util.checks import positive_gain
+from rovo.observers._kinematic import integer_parameter, taylor_matrix
+from rovo.observers.base import Estimate, Estimator, Parameter, joint_count
 
 #: Levant's coefficients :math:`\lambda_0, \dots, \lambda_5` of the recursive form (Levant 2003), orders up to 5.
 LAMBDA = (1.1, 1.5, 2.0, 3.0, 5.0, 8.0)

@@ -107,10 +107,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import choice, finite_array
-from .base import Estimate, ModelBasedEstimator
-from .reduced_order import initial_velocity
-from .streaming import StreamingEstimator
+from rovo._util.checks import choice, finite_array
+from rovo.observers.base import Estimate, ModelBasedEstimator
+from rovo.observers.reduced_order import initial_velocity
+from rovo.observers.streaming import StreamingEstimator
 
 DISCRETISATIONS = ("zoh", "euler")
 OUTPUT = np.array([[1.0, 0.0]])  # c of (1.4b): y = q

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .streaming import POSITION_LIMIT, TORQUE_LIMIT, period, point
+from rovo.observers.streaming import POSITION_LIMIT, TORQUE_LIMIT, period, point
 
 __all__ = ["PerJointEstimator"]
 

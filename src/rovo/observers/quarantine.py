@@ -1,7 +1,7 @@
 """An estimator whose runaway runs are held finite, so that the rest of a batch goes on.
 
 Monte-Carlo studies (the empirical region of attraction,
-:mod:`rovo.analysis.region`) simulate a batch of initial errors at once; a
+:mod:`rovo.studies.region`) simulate a batch of initial errors at once; a
 run that diverges must neither stop the batch nor poison it with NaNs.
 :class:`Quarantined` wraps any estimator of the contract: after each step it
 asks the study's ``guard`` to mark the runs whose estimate is non-finite or
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Estimate, Estimator
+from rovo.observers.base import Estimate, Estimator
 
 
 def _rows(mask: np.ndarray, x: np.ndarray) -> np.ndarray:

@@ -94,10 +94,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._checks import choice, finite_array, positive_gain
-from ..models.base import ArmModel
-from .base import EXPLICIT_LIMIT, Estimate, ModelBasedEstimator, Option, Parameter
-from .streaming import StreamingEstimator, check_finite_estimate, overflow_error
+from rovo._util.checks import choice, finite_array, positive_gain
+from rovo.models.base import ArmModel
+from rovo.observers.base import EXPLICIT_LIMIT, Estimate, ModelBasedEstimator, Option, Parameter
+from rovo.observers.streaming import StreamingEstimator, check_finite_estimate, overflow_error
 
 DISCRETISATIONS = ("euler", "zoh", "semi-implicit", "auto")
 

@@ -1,6 +1,6 @@
 """The registry of velocity estimators: name → :class:`EstimatorSpec`.
 
-The offline estimator (:func:`rovo.offline.estimate_velocities`), ``rovo
+The offline estimator (:func:`rovo.observers.whole_log.estimate_velocities`), ``rovo
 estimate --method``, the benchmark and the tuner list estimators from here
 and nowhere else. Adding an estimator is one module with an
 :class:`~rovo.observers.base.Estimator` subclass and one call of
@@ -15,9 +15,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .._checks import number_from_text
-from .base import Estimator, Option, Parameter, joint_count
-from .streaming import StreamingEstimator
+from rovo._util.checks import number_from_text
+from rovo.observers.base import Estimator, Option, Parameter, joint_count
+from rovo.observers.streaming import StreamingEstimator
 
 
 @dataclass(frozen=True)

@@ -43,8 +43,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._kinematic import integer_parameter
-from .base import Estimate, Estimator, Parameter, joint_count
+from rovo.observers._kinematic import integer_parameter
+from rovo.observers.base import Estimate, Estimator, Parameter, joint_count
 
 
 def slope_weights(ages, degree: int) -> np.ndarray:

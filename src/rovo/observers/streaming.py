@@ -27,9 +27,9 @@ from numbers import Real
 
 import numpy as np
 
-from .._checks import finite_array, positive_scalar
-from ..logs import MIN_INTERVAL
-from .base import Estimate
+from rovo._util.checks import finite_array, positive_scalar
+from rovo.logs.log import MIN_INTERVAL
+from rovo.observers.base import Estimate
 
 
 #: Shortest and longest period of one update (s): below 1 ns (the resolution of ROS time) two samples are one;

@@ -37,10 +37,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..logs import Log
-from ..metrics import rms
-from ..observers import get
-from ..observers.base import EXPLICIT_LIMIT
+from rovo.logs.log import Log
+from rovo.sim.metrics import rms
+from rovo.observers import get
+from rovo.observers.base import EXPLICIT_LIMIT
 
 #: Score of a trial whose estimator was refused or diverged.
 FAILED_SCORE = 1.0e6
@@ -55,7 +55,7 @@ STARTUP_TRIALS = 10
 
 
 def rms_per_joint(v_hat: np.ndarray, v_true: np.ndarray, t: np.ndarray, warmup: float = WARMUP_S) -> np.ndarray:
-    """RMS of ``v_hat - v_true`` per joint over the rows after ``t[0] + warmup`` (rad/s), shape ``(n,)``: :func:`rovo.metrics.rms`."""
+    """RMS of ``v_hat - v_true`` per joint over the rows after ``t[0] + warmup`` (rad/s), shape ``(n,)``: :func:`rovo.sim.metrics.rms`."""
     return rms(np.asarray(v_hat) - np.asarray(v_true), t, t[0] + warmup)
 
 
@@ -112,7 +112,7 @@ def keywords_from(dims: Sequence[Dimension], values: dict, n_dof: int, fixed: di
 def score_estimator(method: str, model, logs: Sequence[tuple[Log, np.ndarray]], keywords: dict,
                     score: Callable = median_joint_rms) -> float:
     """Mean over ``logs`` of ``score(v_hat, v_true, t)``; :data:`FAILED_SCORE` if refused or diverged."""
-    from ..offline import estimate_velocities
+    from rovo.observers.whole_log import estimate_velocities
 
     values = []
     for log, v_true in logs:

@@ -5,7 +5,7 @@ The thesis tuned every gain by hand, raising them until the torque chatter
 :math:`0.04\,\tau_{max}` (6.24, 2.53 N m on the PUMA 2-DOF; the thesis rounds
 to 6.2, 2.5). A tuning problem states the same limit as a constraint and
 minimises one metric of the method's simulation; the problems of the
-thesis's experiments are :mod:`rovo.experiments.tunable`.
+thesis's experiments are :mod:`rovo.studies.tuning_problems`.
 
 Each gain entry is searched log-uniformly within a factor of 4 either side
 of the thesis's value; a gain of an explicit (Euler) update — the observer's

@@ -10,10 +10,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .. import strict_json  # noqa: E402
-from ..atomic import save_figure, write_text  # noqa: E402
-from .problems import TuningProblem  # noqa: E402
-from .study import DIVERGED_OBJECTIVE, TuneResult  # noqa: E402
+from rovo._util import strict_json
+from rovo._util.atomic import save_figure, write_text  # noqa: E402
+from rovo.tuning.problems import TuningProblem  # noqa: E402
+from rovo.tuning.study import DIVERGED_OBJECTIVE, TuneResult  # noqa: E402
 
 
 def history_figure(result: TuneResult, problem: TuningProblem):

@@ -16,8 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .problems import TuningProblem
-from .storage import check_storage
+from rovo.tuning.problems import TuningProblem
+from rovo.tuning.storage import check_storage
 
 DIVERGED_OBJECTIVE = 1.0e6  # objective of a trial whose loop diverged on some seed
 

@@ -26,7 +26,7 @@ independent, so the mean square of the difference splits exactly:
 
 with :math:`w_k` the reference's weights on the positions (known: the fit is
 linear) and :math:`\sigma` the position noise measured on the log
-(:func:`rovo.encoder.position_noise`, quantisation included as
+(:func:`rovo.logs.encoder.position_noise`, quantisation included as
 :math:`s^2/12`). A centred window shares the noise of the past half with the
 estimate; that cross term rewards the estimators whose noise looks like the
 reference's and cannot be removed for a nonlinear estimator. The price of a
@@ -97,9 +97,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..logs import Log
-from ..observers import REGISTRY, get
-from .estimators import FAILED_SCORE, WARMUP_S, tune_estimator
+from rovo.logs.log import Log
+from rovo.observers import REGISTRY, get
+from rovo.tuning.estimators import FAILED_SCORE, WARMUP_S, tune_estimator
 
 __all__ = ["DEFAULT_EXCLUDED", "REFERENCE_ERROR_RANGE", "JointChoice", "Reference", "Selection", "forward_reference",
            "select_estimator"]
@@ -268,7 +268,7 @@ def forward_reference(log: Log, sigma, *, model=None, warmup: float = WARMUP_S, 
     the correction or without it (a wrong model, e.g. an identified negative
     damping whose torque-driven motion grows without bound, is not used).
     """
-    from ..timing import repeated_rows, tick_grid
+    from rovo.logs.timing import repeated_rows, tick_grid
 
     t, q = log.t, log.q
     N, n = q.shape
@@ -425,14 +425,14 @@ class Selection:
 
     def streaming(self, dt: float):
         """A ready :class:`~rovo.observers.per_joint.PerJointEstimator` at nominal period ``dt`` (s)."""
-        from ..observers.per_joint import PerJointEstimator
+        from rovo.observers.per_joint import PerJointEstimator
 
         parts = [(get(m).stream(self.model, dt=dt, n_dof=self.n_dof, **kw), joints) for m, kw, joints in self.groups()]
         return PerJointEstimator(parts, dt)
 
     def estimate(self, log: Log, v0=None) -> np.ndarray:
         """The velocity estimate ``(N, n)`` of ``log``, each joint's column from its chosen estimator (offline)."""
-        from ..offline import estimate_velocities
+        from rovo.observers.whole_log import estimate_velocities
 
         v = np.empty((len(log), self.n_dof))
         for method, kw, joints in self.groups():
@@ -510,7 +510,7 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
     -------
     Selection
     """
-    from ..inspection import inspect_log
+    from rovo.logs.inspection import inspect_log
 
     if not isinstance(log, Log):
         raise ValueError(f"log must be a rovo.logs.Log, got {type(log).__name__}")
@@ -518,7 +518,7 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
     if model is not None and model.n_dof != n:
         raise ValueError(f"the log has {n} joints but the model has {model.n_dof}")
     if model is not None:
-        from ..offline import check_model_on_log
+        from rovo.observers.whole_log import check_model_on_log
 
         check_model_on_log(model, log)
     start = time.perf_counter()

@@ -67,7 +67,7 @@ the joint's limits, else the middle of its range). Floating and planar joints
 are rejected. Position, velocity and effort limits are read into
 :attr:`UrdfModel.q_min`, :attr:`~UrdfModel.q_max`, :attr:`~UrdfModel.v_max`
 and :attr:`~UrdfModel.tau_max`; the dynamics do not enforce them (the MuJoCo
-plant of :mod:`rovo.plants` does).
+plant of :mod:`rovo.sim` does).
 
 **Kinematics.** :meth:`UrdfModel.jacobian` and :meth:`UrdfModel.jacobian_dot`
 at any frame of the model (a URDF link or joint name), the six rows being the
@@ -81,10 +81,10 @@ J_{1:3}\dot q`.
 >>> obs = rovo.ReducedOrderObserver(arm, K=10.0, dt=0.002)              # doctest: +SKIP
 """
 
-from .inertia import INERTIAL_NAMES, payload_parameters
-from .loading import from_urdf, moving_joint_names
-from .model import UrdfModel
-from .robots import EXAMPLE_ROBOTS, example_robot, example_robot_data_dir  # noqa: F401  (EXAMPLE_ROBOTS: public, not in __all__)
+from rovo.models.urdf.inertia import INERTIAL_NAMES, payload_parameters
+from rovo.models.urdf.loading import from_urdf, moving_joint_names
+from rovo.models.urdf.model import UrdfModel
+from rovo.models.urdf.robots import EXAMPLE_ROBOTS, example_robot, example_robot_data_dir  # noqa: F401  (EXAMPLE_ROBOTS: public, not in __all__)
 
 __all__ = [
     "INERTIAL_NAMES",

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..._checks import number_from_text
+from rovo._util.checks import number_from_text
 
 _MOVING = ("revolute", "continuous", "prismatic")
 

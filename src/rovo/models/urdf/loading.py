@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 
-from ..._checks import finite_array
-from .description import _describe
-from .model import UrdfModel, _import_pinocchio, pinocchio_model
+from rovo._util.checks import finite_array
+from rovo.models.urdf.description import _describe
+from rovo.models.urdf.model import UrdfModel, _import_pinocchio, pinocchio_model
 
 
 #: Largest admitted damping (N·m·s/rad), armature (kg·m²) or Coulomb level (N·m) of a joint: beyond any arm's,

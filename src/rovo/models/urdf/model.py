@@ -6,13 +6,13 @@ import math
 
 import numpy as np
 
-from ..base import ArmModel
-from ..parameterisation import LinearParameterisation, Parameterised
-from .description import _Description, _describe
-from .inertia import INERTIAL_NAMES, _inertia, _transform_params
-from .kinematics import KinematicsMixin
-from .point_form import UrdfPointForm
-from .regressor import RegressorMixin
+from rovo.models.base import ArmModel
+from rovo.models.parameterisation import LinearParameterisation, Parameterised
+from rovo.models.urdf.description import _Description, _describe
+from rovo.models.urdf.inertia import INERTIAL_NAMES, _inertia, _transform_params
+from rovo.models.urdf.kinematics import KinematicsMixin
+from rovo.models.urdf.point_form import UrdfPointForm
+from rovo.models.urdf.regressor import RegressorMixin
 
 
 def _import_pinocchio():
@@ -71,7 +71,7 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
         Default frame of the kinematics.
     urdf_xml : str
         The URDF text the model was built from (visual and collision
-        geometry removed, locked joints fixed); :mod:`rovo.plants` loads the
+        geometry removed, locked joints fixed); :mod:`rovo.sim` loads the
         same text into MuJoCo (``mujoco_xml``).
     """
 

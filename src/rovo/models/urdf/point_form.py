@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base import UnknownPointForm
-from .inertia import _inertia
+from rovo.models.base import UnknownPointForm
+from rovo.models.urdf.inertia import _inertia
 
 
 class UrdfPointForm(UnknownPointForm):
