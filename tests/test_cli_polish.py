@@ -36,7 +36,7 @@ def test_list_is_a_table_with_aligned_columns():
     assert res.exit_code == 0
     rows = [line for line in res.stdout.splitlines() if line.strip().split(" ")[0] in REGISTRY]
     assert len(rows) == len(REGISTRY)
-    starts = {line.index(module.TITLE) for line, module in zip(rows, REGISTRY.values())}
+    starts = {line.index(study.title) for line, study in zip(rows, REGISTRY.values())}
     assert len(starts) == 1  # every title starts in the same column
 
 

@@ -23,13 +23,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from rovo._util.checks import finite_array, positive_gain, positive_scalar
-from rovo.models import load
 from rovo.models.base import ArmModel
 from rovo._util.strict_json import finite
 from rovo.analysis.bounds import (DEFAULT_MIN_DET_RATIO, CartesianBounds, ModelBounds, cartesian_bounds, model_bounds, sigma_bound,
                      workspace_samples)
-from rovo.analysis.stability import (DEFAULT_BETA, DEFAULT_GAMMA, JOINT_SPACE_THEOREMS, NEEDS, THEOREMS, TheoremBound,
-                                     theorem1, theorem2, theorem3, theorem4, theorem5, theorem6)
+from rovo.analysis.stability import (ADAPTIVE_THEOREMS, DEFAULT_BETA, DEFAULT_GAMMA, JOINT_SPACE_THEOREMS, NEEDS, THEOREMS,
+                                     TheoremBound, theorem1, theorem2, theorem3, theorem4, theorem5, theorem6)
 
 #: Theorems whose loop has no controller gains (the observer alone).
 OBSERVER_ONLY = (1, 4)

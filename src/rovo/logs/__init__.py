@@ -32,8 +32,9 @@ _LAZY = {
     "torque_residual": "torque_residual",
 }
 
-__all__ = sorted(["MIN_INTERVAL", "Log", "LogError", "LogWarning", "read_log", "read_velocities", "write_log",
-                  "write_velocities", *_LAZY])
+__all__ = ["MIN_INTERVAL", "Inspection", "Log", "LogError", "LogWarning", "Repair", "add_logging_artefacts", "footprint",
+           "inspect_log", "log_joint_names", "position_noise", "read_any", "read_log", "read_velocities", "repair_log",
+           "tick_grid", "torque_residual", "write_log", "write_velocities"]
 
 
 def __getattr__(name: str):

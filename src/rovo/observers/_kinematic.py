@@ -16,7 +16,7 @@ from numbers import Real
 
 import numpy as np
 
-from rovo._util.checks import finite_array, per_joint
+from rovo._util.checks import per_joint
 
 
 def integer_parameter(value, name: str, low: int, high: int | None = None) -> int:

@@ -95,8 +95,8 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from rovo._util.checks import choice, finite_array, per_joint
-from rovo.observers.base import Estimate, Option, Parameter
+from rovo._util.checks import choice, per_joint
+from rovo.observers.base import Option, Parameter
 from rovo.observers.streaming import TORQUE_LIMIT, broken_state, check_finite_estimate, point
 from rovo.observers.reduced_order import (
     ReducedOrder,

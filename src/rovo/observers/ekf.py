@@ -83,7 +83,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 from scipy.linalg import lapack
 
-from rovo._util.checks import finite_array, per_joint
+from rovo._util.checks import per_joint
 from rovo.models.base import ArmModel
 from rovo.observers.base import ModelBasedEstimator, Parameter, covariance_problem
 from rovo.observers.reduced_order import initial_velocity

@@ -36,7 +36,7 @@ import numpy as np
 
 from rovo.logs.log import Log
 from rovo.models.base import ArmModel
-from rovo.observers import REGISTRY, get
+from rovo.observers import get
 from rovo.observers.base import EXPLICIT_LIMIT
 
 __all__ = ["LogEstimate", "check_model_on_log", "estimate", "estimate_log", "estimate_velocities"]

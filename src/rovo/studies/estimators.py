@@ -62,7 +62,6 @@ def _key(kind: str, arm: str, cond: str, rate: float, row: str) -> str:
 
 
 def _metrics(kind, sc, costs) -> dict:
-    from rovo.studies.benchmark.tables import DEG, ratios  # here, not above: rovo.studies.benchmark.tables imports rovo.studies
 
     out = {}
     ra = ratios(sc)
@@ -151,7 +150,6 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
 
 
 def _findings(cfg, main, sweeps, done, elapsed, planning, projected) -> list[str]:
-    from rovo.studies.benchmark.tables import geometric_mean, method_order, rate_label, ratios
 
     out = []
     for cond in cfg.conditions:
@@ -219,7 +217,6 @@ def _model_based() -> set[str]:
 
 def _figures(cfg, main, sweeps):
     from rovo.studies.benchmark import figures
-    from rovo.studies.benchmark.tables import rate_label
 
     specs = []
     if sweeps["noise-sweep"]:

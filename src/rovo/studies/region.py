@@ -89,7 +89,7 @@ directions, one trajectory, a finite horizon), of the *sampled* loop at period
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 

@@ -11,7 +11,6 @@ to ``ExperimentResult.tables`` instead.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 

@@ -16,8 +16,6 @@ torque limits of the study's arm, with the study's objective
 
 from __future__ import annotations
 
-from functools import cache
-
 from rovo.models import load
 from rovo.studies.study import Study
 from rovo.tuning.problems import TuningProblem
@@ -25,7 +23,6 @@ from rovo.tuning.problems import TuningProblem
 __all__ = ["TuningProblem", "problems"]
 
 
-@cache
 def problems(study: Study) -> dict[str, TuningProblem]:
     """Method -> its tuning problem, for every method of ``study`` (``{}`` if it is not tunable)."""
     t = study.tuning
