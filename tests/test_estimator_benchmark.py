@@ -11,7 +11,8 @@ import pytest
 pytest.importorskip("mujoco")
 pytest.importorskip("optuna")
 
-from rovo.studies.benchmark import QUICK, add_logging_artefacts, lag  # noqa: E402
+from rovo.logs.artefacts import add_logging_artefacts  # noqa: E402
+from rovo.studies.benchmark import QUICK, lag  # noqa: E402
 from rovo.studies.benchmark.arms import get_arm, perturb_plant  # noqa: E402
 from rovo.studies.benchmark.conditions import CONDITIONS  # noqa: E402
 from rovo.studies.benchmark.motions import benchmark_motion  # noqa: E402
@@ -51,36 +52,15 @@ def test_lag_on_irregular_times_per_joint_and_of_a_still_joint():
 # ----------------------------------------------------------------------------- artefacts
 
 
-def _clean_log(N=20000, n=2):
-    rng = np.random.default_rng(5)
-    return Log(np.arange(N) * 0.001, rng.standard_normal((N, n)), rng.standard_normal((N, n)))
-
-
-def test_artefact_rates_are_as_requested_and_truth_aligns():
-    log = _clean_log()
-    out, kept = add_logging_artefacts(log, np.random.default_rng(3), jitter=0.05, repeat_rate=0.06, gap_rate=0.07)
-    steps = np.diff(kept)
-    assert set(np.unique(steps)) == {1, 2, 3}
-    assert abs(np.mean(steps > 1) - 0.07) < 0.01
-    repeated = np.all(out.q[1:] == out.q[:-1], axis=1)
-    assert abs(np.mean(repeated) - 0.06) < 0.01
-    np.testing.assert_array_equal(out.q[1:][~repeated], log.q[kept][1:][~repeated])
-    np.testing.assert_array_equal(out.tau, log.tau[kept])
-    err = out.t - log.t[kept]
-    assert np.all(np.diff(out.t) > 0) and np.max(np.abs(err)) <= 0.4 * 0.001 + 1e-15
-    assert abs(np.std(err) / 0.001 - 0.05) < 0.005
-
-
-def test_artefacts_off_and_seeded():
-    log = _clean_log(500)
-    out, kept = add_logging_artefacts(log, np.random.default_rng(0), jitter=0.0, repeat_rate=0.0, gap_rate=0.0)
-    np.testing.assert_array_equal(kept, np.arange(500))
-    np.testing.assert_array_equal(out.q, log.q)
-    a = add_logging_artefacts(log, np.random.default_rng(9))
-    b = add_logging_artefacts(log, np.random.default_rng(9))
-    np.testing.assert_array_equal(a[0].t, b[0].t)
-    with pytest.raises(ValueError, match="gap_ticks"):
-        add_logging_artefacts(log, np.random.default_rng(0), gap_ticks=(1,))
+def test_the_logging_artefacts_condition_uses_the_one_generator_and_its_truth_aligns():
+    """The benchmark's logs with artefacts are rovo.logs.artefacts' (repeats, gaps, jitter), the truth at the rows' ticks."""
+    cond = CONDITIONS["logging-artefacts"]
+    clean, art = bench_log("puma560-2dof", CONDITIONS["exact"], 250.0, 1), bench_log("puma560-2dof", cond, 250.0, 1)
+    expect = add_logging_artefacts(clean.log, np.random.default_rng([1, 14]), jitter=0.05, repeat_fraction=0.06,
+                                   gap_fraction=0.07, gap_ticks=(2, 3))
+    np.testing.assert_array_equal(art.log.t, expect.log.t)
+    np.testing.assert_array_equal(art.log.q, expect.log.q)
+    np.testing.assert_array_equal(art.v_true, clean.v_true[expect.ticks])
 
 
 # ----------------------------------------------------------------------------- motions, plants, logs

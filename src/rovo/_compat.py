@@ -50,7 +50,8 @@ MOVED_MODULES = {
                                                              "fair_comparison", "urdf_validation")},
     "rovo.experiments.tunable": "rovo.studies.tuning_problems",
     "rovo.benchmark": "rovo.studies.benchmark",
-    **{f"rovo.benchmark.{m}": f"rovo.studies.benchmark.{m}" for m in _BENCHMARK},
+    **{f"rovo.benchmark.{m}": f"rovo.studies.benchmark.{m}" for m in _BENCHMARK if m != "artefacts"},
+    "rovo.benchmark.artefacts": "rovo.logs.artefacts",
     "rovo.render": "rovo.report",
     **{f"rovo.render.{m}": f"rovo.report.{m}" for m in ("document", "html", "markdown", "prose")},
 }

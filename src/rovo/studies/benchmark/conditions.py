@@ -13,7 +13,7 @@ Each runs at 250 Hz and at 1 kHz:
   logged torque off the applied one by a seeded offset of ±1 % and white noise
   of 0.5 % of the limit; σ = 0.0818° position noise as in ``exact``;
 * ``logging-artefacts`` — the ``exact`` logs with timestamp jitter, 6 % repeated
-  samples and 7 % gaps of 2–3 ticks (:func:`~rovo.studies.benchmark.artefacts.add_logging_artefacts`).
+  samples and 7 % gaps of 2–3 ticks (:func:`~rovo.logs.artefacts.add_logging_artefacts`).
 """
 
 from __future__ import annotations
@@ -52,12 +52,12 @@ class ModelError:
 
 @dataclass(frozen=True)
 class Artefacts:
-    """Arguments of :func:`~rovo.studies.benchmark.artefacts.add_logging_artefacts`."""
+    """Arguments of :func:`~rovo.logs.artefacts.add_logging_artefacts`."""
 
     jitter: float = 0.05
-    repeat_rate: float = 0.06
-    gap_rate: float = 0.07
-    gap_ticks: tuple[int, ...] = (2, 3)
+    repeat_fraction: float = 0.06
+    gap_fraction: float = 0.07
+    gap_ticks: tuple[int, int] = (2, 3)
 
 
 @dataclass(frozen=True)

@@ -35,7 +35,7 @@ import numpy as np
 
 from rovo.logs.log import Log
 from rovo.studies.benchmark.arms import get_arm, perturb_plant
-from rovo.studies.benchmark.artefacts import add_logging_artefacts
+from rovo.logs.artefacts import add_logging_artefacts
 from rovo.studies.benchmark.conditions import Condition
 from rovo.studies.benchmark.motions import Motion, benchmark_motion
 
@@ -149,10 +149,10 @@ def bench_log(arm_name: str, condition: Condition, rate: float, seed: int, *, du
     """
     run = _cached_loop(arm_name, condition.physical, float(rate), int(seed), float(duration), int(plant_seed),
                        float(collision_accel))
-    art = condition.artefacts
-    if art is None:
+    config = condition.artefacts
+    if config is None:
         return run
-    rng = np.random.default_rng([int(seed), _ARTEFACTS])
-    log, kept = add_logging_artefacts(run.log, rng, jitter=art.jitter, repeat_rate=art.repeat_rate,
-                                      gap_rate=art.gap_rate, gap_ticks=art.gap_ticks)
-    return BenchLog(log, run.v_true[kept], run.t_true[kept], run.motion, run.saturated)
+    art = add_logging_artefacts(run.log, np.random.default_rng([int(seed), _ARTEFACTS]), jitter=config.jitter,
+                                repeat_fraction=config.repeat_fraction, gap_fraction=config.gap_fraction,
+                                gap_ticks=config.gap_ticks)
+    return BenchLog(art.log, run.v_true[art.ticks], run.t_true[art.ticks], run.motion, run.saturated)
