@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import rovo
+
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +13,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from rovo.logs import Log
 
-URDF = Path(__file__).parent / "data" / "puma560_2dof.urdf"
+URDF = rovo.models.urdf_path("puma560-2dof")
 JOINTS = ("shoulder", "elbow")  # the URDF's joints, in its order
 EXTRA = ("gripper", "wrist_roll")
 T0_NS = 1_714_000_000_123_456_789  # an absolute ROS time

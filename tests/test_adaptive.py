@@ -9,7 +9,6 @@ import rovo
 from rovo.control import AdaptiveTracking, ModelBasedTracking
 from rovo.studies.thesis import adaptive
 from rovo.observers import AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
-from rovo.observers.adaptive import AdaptiveEstimate
 from rovo.sim.trajectories import HeldSetPoints, quintic_test_trajectory
 
 deg = np.deg2rad

@@ -8,7 +8,6 @@ of the run, and the command's output against the library's own estimate.
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,7 +21,7 @@ from rovo.observers import REGISTRY, get
 from rovo.observers.whole_log import estimate_log, estimate_velocities
 
 runner = CliRunner()
-PUMA_URDF = Path(__file__).parent / "data" / "puma560_2dof.urdf"
+PUMA_URDF = rovo.models.urdf_path("puma560-2dof")
 PAYLOAD = 2.0  # kg, the payload the simulated arms carry
 
 

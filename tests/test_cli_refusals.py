@@ -110,7 +110,7 @@ def test_a_parameter_given_twice_names_both(tmp_path, rovo_cli, cli_error):
 
 def test_damping_beyond_any_arm_is_named(tmp_path, rovo_cli, cli_error):
     pytest.importorskip("pinocchio")
-    urdf = Path(__file__).parent / "data" / "puma560_2dof.urdf"
+    urdf = rovo.models.urdf_path("puma560-2dof")
     cli_error(rovo_cli("estimate", tmp_path / "any.csv", "--urdf", urdf, "--damping", "1e308", "--K", "10", "-o",
                        tmp_path / "v.csv"), "--damping must be >= 0 and at most 1e+06")
 

@@ -19,7 +19,6 @@ from rovo.studies.benchmark.motions import benchmark_motion  # noqa: E402
 from rovo.studies.benchmark.protocol import README_ROW  # noqa: E402
 from rovo.studies.benchmark.simulation import bench_log  # noqa: E402
 from rovo.studies import REGISTRY as EXPERIMENTS  # noqa: E402
-from rovo.logs import Log  # noqa: E402
 from rovo.observers import REGISTRY  # noqa: E402
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -20,7 +19,7 @@ from rovo.identification.model_file import write_model_file
 from rovo.logs.torque_residual import torque_residual
 from rovo.models import FrictionOffset, load_identified, with_friction_offset
 
-URDF = Path(__file__).parent / "data" / "puma560_2dof.urdf"
+URDF = rovo.models.urdf_path("puma560-2dof")
 ARMATURE = [4.71, 0.83]  # the PUMA's motor inertias (not URDF data)
 runner = CliRunner()
 
@@ -66,9 +65,10 @@ def test_a_urdf_model_keeps_its_own_coulomb_parameters_and_gains_offsets():
     np.testing.assert_allclose(model.coulomb, [0.0, 3.0])
     with pytest.raises(ValueError, match="Coulomb parameters of its own"):
         FrictionOffset(arm, coulomb=[1.0, 1.0])
-    # the nominal model's attributes pass through, but not its constructors of changed models
-    assert model.payload_link == arm.payload_link
-    with pytest.raises(AttributeError, match="has no with_payload.*without the Coulomb friction and offsets"):
+    # what every model declares passes through; the nominal model's own constructors of changed models do not
+    assert model.joint_names == arm.joint_names and model.recipe() == model.nominal.recipe()
+    assert model.nominal.payload_link == arm.payload_link
+    with pytest.raises(AttributeError):
         model.with_payload(1.0, (0.0, 0.0, 0.0))
 
 

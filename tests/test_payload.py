@@ -7,7 +7,6 @@ its printed closed form with the payload's mass added to a9.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,7 +14,7 @@ import pytest
 import rovo
 from rovo.models import add_payload
 
-PUMA_URDF = Path(__file__).parent / "data" / "puma560_2dof.urdf"
+PUMA_URDF = rovo.models.urdf_path("puma560-2dof")
 
 
 def puma_payload_closed_form(a9: float, q, v, a):

@@ -7,7 +7,6 @@ numbers; none of them is a number rovo accepts.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,7 +15,7 @@ import rovo
 from rovo._util.checks import integer_from_text, number_from_text
 from rovo.logs import Log, write_log
 
-URDF = Path(__file__).parent / "data" / "puma560_2dof.urdf"
+URDF = rovo.models.urdf_path("puma560-2dof")
 NOT_ASCII = ["٢٠", "２０", "2_0", "20 20", "0x14", ""]
 
 

@@ -1,14 +1,15 @@
 """URDF models through Pinocchio: the model contract, the analytic PUMA, kinematics, stiff arms, payloads.
 
 The property tests are those of ``test_models.py`` (SPEC 1) on URDF arms; the
-PUMA 2-DOF URDF of ``tests/data`` is compared with the analytic model of
+PUMA 2-DOF URDF shipped with rovo (``rovo.models.urdf_path("puma560-2dof")``) is compared with the analytic model of
 3.5.1; J and J-dot with finite differences of the forward kinematics.
 """
 
 from __future__ import annotations
 
+import rovo
+
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,7 +25,7 @@ from rovo.models.base import ArmModel  # noqa: E402
 from rovo.observers.reduced_order import STIFF_THRESHOLD, stiffness  # noqa: E402
 from test_models import _torque, states  # noqa: E402
 
-PUMA_URDF = Path(__file__).parent / "data" / "puma560_2dof.urdf"
+PUMA_URDF = rovo.models.urdf_path("puma560-2dof")
 SETTINGS = settings(max_examples=20, deadline=None)
 
 try:

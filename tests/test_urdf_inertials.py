@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import rovo
+
 import re
-from pathlib import Path
 
 import pytest
 
@@ -11,7 +12,7 @@ pytest.importorskip("pinocchio")
 
 from rovo.models.urdf import from_urdf  # noqa: E402
 
-PUMA_URDF = (Path(__file__).parent / "data" / "puma560_2dof.urdf").read_text()
+PUMA_URDF = (rovo.models.urdf_path("puma560-2dof")).read_text()
 FOREARM = re.compile(r'<link name="forearm">\s*<inertial>.*?</inertial>\s*</link>', re.S)
 
 

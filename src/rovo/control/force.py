@@ -31,6 +31,7 @@ from rovo._util.checks import positive_gain
 from rovo.models.base import ArmModel, matvec
 from rovo.models.cartesian import cartesian_dynamics
 from rovo.observers.reference import Reference
+from rovo.control.base import Controller
 
 
 def _joint_torque(J, F_c):
@@ -38,7 +39,7 @@ def _joint_torque(J, F_c):
 
 
 @dataclass(frozen=True)
-class ContactForceControl:
+class ContactForceControl(Controller):
     """The law (5.6). ``G`` (N/m, N m/rad) and ``B`` (N s/m, N m s/rad) per Cartesian coordinate."""
 
     model: ArmModel
@@ -58,7 +59,7 @@ class ContactForceControl:
 
 
 @dataclass(frozen=True)
-class HoganImpedance:
+class HoganImpedance(Controller):
     """Hogan's impedance law (5.4.4): target inertia ``M`` (kg, kg m²), damping ``B``, stiffness ``G``."""
 
     model: ArmModel
@@ -67,8 +68,10 @@ class HoganImpedance:
     G: np.ndarray
 
     def __post_init__(self):
-        for name in ("M", "B", "G"):
-            object.__setattr__(self, name, positive_gain(getattr(self, name), name, self.model.n_dof))
+        n = self.model.n_dof
+        object.__setattr__(self, "M", positive_gain(self.M, "M", n))
+        object.__setattr__(self, "B", positive_gain(self.B, "B", n))
+        object.__setattr__(self, "G", positive_gain(self.G, "G", n))
 
     def __call__(self, q_n, v_f, ref: Reference, f_ext) -> np.ndarray:
         cd = cartesian_dynamics(self.model, q_n, v_f)

@@ -3,25 +3,21 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 
 from rovo._util.checks import positive_gain
+from rovo.control.base import Controller
 from rovo.models.base import ArmModel
 
 
 @dataclass(frozen=True)
-class FeedbackLaw:
+class FeedbackLaw(Controller):
     """A control law with gains ``K_p`` and ``K_d``, each ``(n,)`` or a batch ``(..., n)``.
 
-    Subclasses are callables ``law(q_n, v_hat, ref) -> tau`` and document the
-    units of their gains. A law that reads more of the estimator's estimate
-    than ``v_hat`` sets ``takes_estimate = True`` and is handed the whole
-    :class:`~rovo.observers.base.Estimate` by the simulator.
+    Subclasses are :class:`~rovo.control.base.Controller` callables
+    ``law(q_n, v_hat, ref) -> tau`` and document the units of their gains.
     """
-
-    takes_estimate: ClassVar[bool] = False
 
     model: ArmModel
     K_p: np.ndarray

@@ -77,7 +77,7 @@ def _bodies(model) -> list[tuple[str, list[int]]]:
     """``(joint, indices of its ten inertial parameters)`` of every body named in ``param_names``."""
     names = list(model.param_names)
     out = []
-    for joint in getattr(model, "joint_names", None) or ():
+    for joint in model.joint_names or ():
         keys = [f"{joint}.{p}" for p in INERTIAL_NAMES]
         if all(k in names for k in keys):
             out.append((joint, [names.index(k) for k in keys]))

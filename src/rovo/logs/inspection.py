@@ -141,7 +141,7 @@ def inspect_log(log: Log, model=None, *, name: str = "log", joint_names=None) ->
     if model is not None and model.n_dof != n:
         raise ValueError(f"{name}: has {n} joints but the model has {model.n_dof}")
     if joint_names is None:
-        joint_names = getattr(model, "joint_names", None) or [f"q{k}" for k in range(1, n + 1)]
+        joint_names = (model.joint_names if model is not None else None) or [f"q{k}" for k in range(1, n + 1)]
     clean, repeated = without_repeats(log, MIN_ROWS, "measure its position noise")
     rms = rel = note = None
     split = ()

@@ -14,6 +14,7 @@ import csv
 import re
 from pathlib import Path
 
+from rovo.models.base import ArmModel
 from rovo.logs.bags import bag_joint_names, is_bag, read_bag
 from rovo.logs.log import Log, LogError
 from rovo.logs.csv import read_log
@@ -33,8 +34,8 @@ def joint_names_of(model_or_joint_names) -> tuple[tuple[str, ...] | None, int]:
         If the argument is neither a model nor a non-empty sequence of
         distinct strings.
     """
-    if hasattr(model_or_joint_names, "n_dof"):
-        names = getattr(model_or_joint_names, "joint_names", None)
+    if isinstance(model_or_joint_names, ArmModel):
+        names = model_or_joint_names.joint_names
         return (None if names is None else tuple(names)), int(model_or_joint_names.n_dof)
     if isinstance(model_or_joint_names, str):
         raise ValueError(f"model_or_joint_names must be a model or a sequence of joint names, got {model_or_joint_names!r}")

@@ -13,7 +13,7 @@ model (``rovo identify --out DIR``): ``load_identified("DIR/model.json")``
 from __future__ import annotations
 
 from rovo.models.base import ArmModel
-from rovo.models.catalogue import REGISTRY, from_urdf, load
+from rovo.models.catalogue import CATALOGUE, REGISTRY, Robot, from_urdf, load, load_urdf, urdf_path
 from rovo.models.friction_offset import FrictionOffset, with_friction_offset
 from rovo.models.identified import load_identified
 from rovo.models.parameterisation import LinearParameterisation
@@ -26,24 +26,28 @@ from rovo.models.servo import LinearServo, ServoParams
 from rovo.models.two_link_point_mass import TwoLinkPointMassParams, two_link_point_mass
 
 __all__ = [
+    "add_payload",
     "ArmModel",
+    "CATALOGUE",
     "FrictionOffset",
+    "from_urdf",
     "LinearParameterisation",
     "LinearServo",
+    "load",
+    "load_identified",
+    "load_urdf",
     "PlanarTwoLink",
+    "puma560_2dof",
+    "puma560_payload",
     "Puma560PayloadParams",
     "Puma560ThreeDof",
     "Puma560ThreeDofParams",
     "Puma560TwoDofParams",
-    "ServoParams",
-    "TwoLinkPointMassParams",
-    "add_payload",
-    "from_urdf",
-    "load",
-    "load_identified",
-    "puma560_2dof",
-    "puma560_payload",
-    "two_link_point_mass",
-    "with_friction_offset",
     "REGISTRY",
+    "Robot",
+    "ServoParams",
+    "two_link_point_mass",
+    "TwoLinkPointMassParams",
+    "urdf_path",
+    "with_friction_offset",
 ]

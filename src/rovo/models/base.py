@@ -63,10 +63,21 @@ class ArmModel(ABC):
         Registry name of the model.
     n_dof : int
         Number of joints ``n``.
+    joint_names : tuple of str or None
+        The joints' names where the model has them (a URDF arm's); ``None``
+        where they are known by their order only (the analytic models).
+    param_names : tuple of str
+        Names of the entries of :attr:`theta` (empty for a model without a
+        linear parameterisation).
+    theta : ndarray
+        The model's parameter values, in :attr:`param_names` order.
     """
 
     name: str
     n_dof: int
+    joint_names: tuple[str, ...] | None = None
+    param_names: tuple[str, ...] = ()
+    theta: np.ndarray = np.zeros(0)
 
     @abstractmethod
     def H(self, q: np.ndarray) -> np.ndarray:
@@ -113,6 +124,19 @@ class ArmModel(ABC):
         return self.fdyn(np.asarray(q), np.asarray(v), np.asarray(tau)).tolist()
 
     # --- capabilities (module docstring), with defaults -----------------------------
+
+    def recipe(self) -> dict:
+        """How to build this model again (``model.json``'s ``"nominal"``): ``{"model": NAME}`` for the catalogue's.
+
+        URDF models give their file and the options they were loaded with;
+        a model that cannot be rebuilt by name raises ``ValueError``.
+        """
+        from rovo.models.catalogue import CATALOGUE
+
+        if self.name in CATALOGUE and CATALOGUE[self.name].analytic is not None:
+            return {"model": self.name}
+        raise ValueError(f"model {self.name!r} is neither a catalogue model nor loaded from a URDF file: "
+                         "it cannot be written to model.json")
 
     @property
     def unknown(self) -> tuple[str, ...]:

@@ -40,7 +40,7 @@ __all__ = ["FrictionOffset", "with_friction_offset"]
 
 def _names(model) -> tuple[tuple[str, ...], tuple[str, ...]]:
     """The Coulomb and offset parameter names of ``model``'s joints."""
-    joints = getattr(model, "joint_names", None)
+    joints = model.joint_names
     if joints:
         return tuple(f"{j}.coulomb" for j in joints), tuple(f"{j}.offset" for j in joints)
     n = range(1, model.n_dof + 1)
@@ -82,7 +82,7 @@ class FrictionOffset(ArmModel):
         n = nominal.n_dof
         self.nominal = nominal
         self.name, self.n_dof = nominal.name, n
-        own_names = tuple(getattr(nominal, "param_names", ()))
+        own_names = tuple(nominal.param_names)
         coulomb_names, self.offset_names = _names(nominal)
         self.own_coulomb = not all(c in own_names for c in coulomb_names)
         self.coulomb_names = coulomb_names
@@ -133,7 +133,7 @@ class FrictionOffset(ArmModel):
     def param_names(self) -> tuple[str, ...]:
         """The nominal model's parameters, then the Coulomb levels (if added here), then the offsets."""
         extra = self.coulomb_names if self.own_coulomb else ()
-        return tuple(getattr(self.nominal, "param_names", ())) + extra + self.offset_names
+        return tuple(self.nominal.param_names) + extra + self.offset_names
 
     @property
     def unknown(self) -> tuple[str, ...]:
@@ -147,7 +147,7 @@ class FrictionOffset(ArmModel):
 
     @property
     def theta(self) -> np.ndarray:
-        parts = [np.asarray(getattr(self.nominal, "theta", np.zeros(0)), dtype=float)]
+        parts = [np.asarray(self.nominal.theta, dtype=float)]
         batch = np.broadcast_shapes(parts[0].shape[:-1], self._fc.shape[:-1], self._tau0.shape[:-1])
         parts = [np.broadcast_to(parts[0], batch + parts[0].shape[-1:])]
         if self.own_coulomb:
@@ -158,7 +158,7 @@ class FrictionOffset(ArmModel):
     def with_theta(self, theta) -> "FrictionOffset":
         """The same arm with parameters ``theta`` (``(p,)`` or batched ``(..., p)``) in :attr:`param_names` order."""
         theta = np.asarray(theta, dtype=float)
-        p0, n = len(getattr(self.nominal, "param_names", ())), self.n_dof
+        p0, n = len(self.nominal.param_names), self.n_dof
         if theta.shape[-1:] != (len(self.param_names),):
             raise ValueError(f"theta must have {len(self.param_names)} entries on its last axis, got shape {theta.shape}")
         new = object.__new__(FrictionOffset)
@@ -307,15 +307,16 @@ class FrictionOffset(ArmModel):
     def jacobian(self, q):
         return self.nominal.jacobian(q)
 
-    def __getattr__(self, name):
-        # the nominal model's other attributes (joint names, kinematics, URDF texts, ...), but not its
-        # constructors of changed models (with_payload, ...): they would drop the friction and offsets
-        if name.startswith("__") or name == "nominal":
-            raise AttributeError(name)
-        if name.startswith("with_"):
-            raise AttributeError(f"{type(self).__name__} has no {name}: the nominal model's would return a model "
-                                 "without the Coulomb friction and offsets")
-        return getattr(self.nominal, name)
+    @property
+    def joint_names(self):
+        return self.nominal.joint_names
+
+    def recipe(self) -> dict:
+        """The nominal model's (the friction and offsets are parameters of ``model.json``)."""
+        return self.nominal.recipe()
+
+    def jacobian_dot(self, q, v):
+        return self.nominal.jacobian_dot(q, v)
 
     # -- regressor (Property 5) -----------------------------------------------------
     def regressor(self, q, x, a, xi=None):

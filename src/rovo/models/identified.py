@@ -40,26 +40,14 @@ FORMAT = "rovo-identified-model/1"
 
 
 def nominal_source(model: ArmModel) -> dict:
-    """How to rebuild ``model`` (the nominal part of an identified model): a built-in name or a URDF file with options.
+    """How to rebuild ``model`` (the nominal part of an identified model): its :meth:`~rovo.models.base.ArmModel.recipe`.
 
     Raises
     ------
     ValueError
-        For a model that is neither a built-in one nor loaded from a URDF file.
+        For a model that is neither a catalogue model nor loaded from a URDF file.
     """
-    from rovo.models.catalogue import REGISTRY
-
-    model = model.nominal if isinstance(model, FrictionOffset) else model
-    if hasattr(model, "source") and hasattr(model, "joint_names"):  # a URDF model
-        return {"urdf": str(Path(model.source).resolve()), "name": model.name,
-                "damping": model.damping.tolist(), "armature": model.armature.tolist(),
-                "coulomb": model.coulomb.tolist(), "coulomb_velocity": model.coulomb_velocity,
-                "payload_link": model.payload_link, "frame": model.frame,
-                "locked_joints": sorted(model.locked_joints), "reference": np.asarray(model.q_reference).tolist()}
-    if model.name in REGISTRY:
-        return {"model": model.name}
-    raise ValueError(f"model {model.name!r} is neither a built-in model nor loaded from a URDF file: "
-                     "it cannot be written to model.json")
+    return (model.nominal if isinstance(model, FrictionOffset) else model).recipe()
 
 
 def build_nominal(source: dict, where: str = "model.json") -> ArmModel:

@@ -39,6 +39,8 @@ from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from rovo.models.base import ArmModel
+
 #: Largest admitted :math:`k\Delta` of an explicit update. The linear part is
 #: stable below 2, but the nonlinear loop (3.4) adds :math:`\Delta H^{-1}(F +
 #: 2C)` to it: in the thesis's noise-free PUMA 2-DOF tracking loop the Euler
@@ -222,10 +224,9 @@ def joint_count(model_or_n) -> int:
         if model_or_n < 1:
             raise ValueError(f"n_dof must be >= 1, got {model_or_n}")
         return int(model_or_n)
-    n = getattr(model_or_n, "n_dof", None)
-    if n is None:
+    if not isinstance(model_or_n, ArmModel):
         raise ValueError(f"expected a model or a number of joints, got {model_or_n!r}")
-    return int(n)
+    return int(model_or_n.n_dof)
 
 
 __all__ = ["EXPLICIT_LIMIT", "Estimate", "Estimator", "ModelBasedEstimator", "Option", "Parameter", "covariance_problem",

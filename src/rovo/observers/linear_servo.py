@@ -111,6 +111,7 @@ from rovo._util.checks import choice, finite_array
 from rovo.observers.base import Estimate, ModelBasedEstimator
 from rovo.observers.reduced_order import initial_velocity
 from rovo.observers.streaming import StreamingEstimator
+from rovo.models.servo import LinearServo
 
 DISCRETISATIONS = ("zoh", "euler")
 OUTPUT = np.array([[1.0, 0.0]])  # c of (1.4b): y = q
@@ -123,13 +124,11 @@ _CACHE_SIZE = 64
 def plant_matrices(model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(A, b, c)`` of (1.4b): shapes ``(2, 2)``, ``(2, 1)``, ``(1, 2)``.
 
-    ``model`` is a one-joint linear model with state ``(q, qdot)`` and
-    attributes ``A`` and ``B``, such as :class:`~rovo.models.LinearServo`.
+    ``model`` is the linear servo (:class:`~rovo.models.LinearServo`), state ``(q, qdot)``.
     """
-    A, B = getattr(model, "A", None), getattr(model, "B", None)
-    if getattr(model, "n_dof", None) != 1 or A is None or B is None:
-        raise ValueError(f"model must be a one-joint linear model with matrices A and B (e.g. LinearServo), got {model!r}")
-    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    if not isinstance(model, LinearServo):
+        raise ValueError(f"model must be the linear servo (rovo.models.LinearServo), got {model!r}")
+    A, B = np.asarray(model.A, dtype=float), np.asarray(model.B, dtype=float)
     if A.shape != (2, 2) or B.shape != (2, 1):
         raise ValueError(f"model.A must be 2x2 and model.B 2x1 (state (q, qdot)), got {A.shape} and {B.shape}")
     return A, B, OUTPUT.copy()

@@ -19,6 +19,7 @@ from rovo._util.checks import finite_array, positive_scalar
 from rovo.models.base import ArmModel
 from rovo.sim.rk4_plant import RK4Plant
 from rovo.logs.sensor import PositionSensor
+from rovo.control.base import Controller
 
 
 @dataclass
@@ -167,7 +168,7 @@ def simulate(
     noise = sensor.draw(seeds, N, n)
     records = _Records(B, N, n)
     lim = model.tau_max
-    takes_estimate = bool(getattr(controller, "takes_estimate", False))
+    takes_estimate = isinstance(controller, Controller) and controller.takes_estimate
     diverged = np.zeros(B, dtype=bool)
     tau = np.zeros((B, n))
     f_prev = None

@@ -95,6 +95,7 @@ import numpy as np
 
 from rovo._util.checks import finite_array, positive_gain, positive_scalar
 from rovo.control import AdaptiveTracking, ModelBasedTracking, PDGravity
+from rovo.control.base import Controller
 from rovo.observers.reference import Reference
 from rovo.models.base import ArmModel, matvec
 from rovo.observers import AdaptiveReducedOrder, ParameterAdaptation, ReducedOrder
@@ -174,13 +175,13 @@ class _GuardedPlant:
 
 
 @dataclass
-class _GuardedController:
-    controller: object
+class _GuardedController(Controller):
+    controller: Controller
     guard: _Guard
 
     @property
     def takes_estimate(self) -> bool:
-        return bool(getattr(self.controller, "takes_estimate", False))
+        return self.controller.takes_estimate
 
     def __call__(self, q_n, estimate, ref):
         tau = self.controller(q_n, estimate, ref)

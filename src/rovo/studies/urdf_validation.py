@@ -100,11 +100,11 @@ def _requirements() -> str | None:
 def setup(robot: Robot):
     """Model, plant, trajectory, start and the two methods of one arm."""
     from rovo.control import ModelBasedTracking
-    from rovo.models.urdf import example_robot, from_urdf
+    from rovo.models import load_urdf
     from rovo.observers import FilteredDifference, ReducedOrder
     from rovo.sim.mujoco_plant import MujocoPlant
 
-    model = from_urdf(example_robot(robot.name), damping=DAMPING)
+    model = load_urdf(robot.name, damping=DAMPING)
     q0 = np.array(robot.q0)
     trajectory = quintic(q0, np.full(model.n_dof, np.deg2rad(AMPLITUDE_DEG)), HALF_PERIOD_S)
     h, f, w = np.diag(model.H(q0)), model.damping, BANDWIDTH

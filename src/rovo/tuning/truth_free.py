@@ -530,7 +530,7 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
         if get(m).needs_model and model is None:
             raise ValueError(f"method {m!r} needs a model of the arm")
     if joint_names is None:
-        joint_names = getattr(model, "joint_names", None) or [f"q{k}" for k in range(1, n + 1)]
+        joint_names = (model.joint_names if model is not None else None) or [f"q{k}" for k in range(1, n + 1)]
 
     per_method = {}  # method -> list of (keywords, per-joint mean square)
     tunings = {}

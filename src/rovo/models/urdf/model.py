@@ -3,6 +3,7 @@ r"""The :class:`UrdfModel`: a URDF arm's dynamics through Pinocchio, batched ove
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -203,6 +204,13 @@ class UrdfModel(RegressorMixin, KinematicsMixin, Parameterised, ArmModel):
     def source(self) -> str:
         """The path of the URDF file the model was read from."""
         return self._desc.source
+
+    def recipe(self) -> dict:
+        """The URDF file's path and the options the model was loaded with (:meth:`ArmModel.recipe`)."""
+        return {"urdf": str(Path(self.source).resolve()), "name": self.name, "damping": self.damping.tolist(),
+                "armature": self.armature.tolist(), "coulomb": self.coulomb.tolist(),
+                "coulomb_velocity": self.coulomb_velocity, "payload_link": self.payload_link, "frame": self.frame,
+                "locked_joints": sorted(self.locked_joints), "reference": np.asarray(self.q_reference).tolist()}
 
     @property
     def urdf_xml(self) -> str:

@@ -7,7 +7,7 @@ handed the *nominal* model:
 
 * ``puma560-2dof`` — the thesis's PUMA 2-DOF (3.5.1). The estimators get the
   analytic model (``rovo.models.load("puma560-2dof")``); MuJoCo simulates the
-  URDF of the same arm shipped with this package (its link parameters solved
+  URDF of the same arm shipped with rovo (``rovo.models.load_urdf("puma560-2dof")``) (its link parameters solved
   from the lumped constants, the motor inertias 4.71 and 0.83 kg·m² as
   armature, damping 27.6 and 4.54 N·m·s/rad), which agrees with the analytic
   model to 1e-9 (``tests/test_urdf.py``);
@@ -27,14 +27,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ARMS", "Arm", "PUMA_URDF", "get_arm", "perturb_plant"]
+from rovo.models import load, load_urdf
 
-#: The PUMA 2-DOF as a URDF (a copy of ``tests/data/puma560_2dof.urdf``), for its MuJoCo plant.
-PUMA_URDF = Path(__file__).with_name("puma560_2dof.urdf")
+__all__ = ["ARMS", "Arm", "get_arm", "perturb_plant"]
 
 
 @dataclass(frozen=True)
@@ -90,20 +88,14 @@ def get_arm(name: str) -> Arm:
 
 @functools.lru_cache(maxsize=None)
 def _nominal_model(name: str):
-    if name == "puma560-2dof":
-        from rovo.models import load
-
-        return load("puma560-2dof")
-    return _plant_model(name)
+    """The catalogue's model of the arm (the PUMA's analytic one)."""
+    return load(name)
 
 
 @functools.lru_cache(maxsize=None)
 def _plant_model(name: str):
-    from rovo.models.urdf import example_robot, from_urdf
-
-    if name == "puma560-2dof":
-        return from_urdf(PUMA_URDF, armature=[4.71, 0.83])
-    return from_urdf(example_robot(name))
+    """The catalogue's URDF model of the arm, which MuJoCo simulates."""
+    return load_urdf(name)
 
 
 def perturb_plant(plant, rng: np.random.Generator, *, mass: float = 0.2, com: float = 0.01, inertia: float = 0.3,

@@ -1,0 +1,194 @@
+"""``rovo estimate``: the velocity estimate of a log, by a named estimator or the truth-free choice (``auto``)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+
+from rovo.cli.common import (app, console, fail, in_option_terms, parse_floats, ascii_int, writes_output, parse_names, _short)
+from rovo.cli.arms import (read_input, report_repair, estimate_arm)
+
+
+# the library's argument names as the commands' options, for its error messages (in_option_terms)
+ESTIMATE_OPTIONS = {"K": "--K", "K_f": "--Kf", "method": "--method", "discretisation": "--discretisation",
+                    "damping": "--damping", "armature": "--armature"}
+
+
+def parse_candidates(text: str | None) -> list[str] | None:
+    """``--candidates``: registered estimators, comma-separated (``None``: the selection's default)."""
+    from rovo.observers import REGISTRY
+
+    names = parse_names(text, "--candidates")
+    unknown = [name for name in names or () if name not in REGISTRY]
+    if unknown:
+        fail(f"--candidates: {', '.join(unknown)} {'is not a registered estimator' if len(unknown) == 1 else 'are not registered estimators'}"
+             f" (registered: {', '.join(REGISTRY)})")
+    return names
+
+
+def estimator_keywords(method: str, params: list[str], aliases: dict[tuple[str, str], str | None]) -> dict:
+    """The keywords of ``--param NAME=VALUE`` items and of the alias options for ``method``.
+
+    ``aliases`` maps ``(keyword, option)``, e.g. ``("K_f", "--Kf")``, to the option's text.
+    """
+    from rovo.observers import get
+
+    spec = get(method)
+    given = {}
+    items = [item.partition("=") for item in params or []]
+    for name, sep, value in items:
+        if not sep or not name.strip():
+            fail(f"--param must be NAME=VALUE[,VALUE...], got {name + sep + value!r}")
+    entries = [(n.strip(), f"--param {n.strip()}", v) for n, _, v in items]
+    entries += [(name, option, v) for (name, option), v in aliases.items() if v is not None]
+    shown = {}  # keyword -> how it was given, for a repeat's message
+    for name, label, value in entries:
+        text = f"{label}={value}" if label.startswith("--param") else f"{label} {value}"
+        if name in given:
+            fail(f"{name} is given twice, as {shown[name]} and as {text}: give it once")
+        given[name] = spec.parse(name, value, label)
+        shown[name] = text
+    return given
+
+
+def print_methods() -> None:
+    """``rovo estimate --list-methods``: the registry with each method's needs and parameters."""
+    from rovo.observers import REGISTRY
+
+    for name, spec in REGISTRY.items():
+        needs = ", ".join(k for k, v in (("model", spec.needs_model), ("torque", spec.needs_torque),
+                                         ("contact force", spec.accepts_f_ext)) if v) or "positions only"
+        notes = "".join(["" if spec.accepts_v0 else "; takes no --v0",
+                         "; writes its estimate of the model's unknown parameters as theta_NAME columns"
+                         if spec.parameter_estimate else ""])
+        console.print(f"[bold]{name}[/bold]  {spec.summary}  (uses {needs}{notes})", highlight=False)
+        for line in spec.describe():
+            console.print(f"    {line}", highlight=False, markup=False)
+
+
+@app.command()
+@writes_output("output", inputs=("log", "urdf", "model_file"))
+def estimate(
+    log: Path = typer.Argument(None, help="CSV log t,q1..qn,tau1..taun (s, rad, N m), or a ROS bag of JointState (.bag, .db3, .mcap or a ROS 2 bag folder)."),
+    model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
+    model_file: Path = typer.Option(None, "--model-file", help="An identified model: the model.json of rovo identify --out (instead of --model/--urdf)."),
+    urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo[urdf])."),
+    damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
+    armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
+    method: str = typer.Option("observer", help="A registered estimator (see --list-methods), or auto: per joint, the estimator and parameters chosen from the log alone."),
+    param: list[str] = typer.Option(None, "--param", help="NAME=VALUE[,VALUE...]: a parameter or option of the method (repeatable)."),
+    K: str = typer.Option(None, "--K", help="Alias of --param K=...: observer gains, 1 or n values (1/s)."),
+    K_f: str = typer.Option(None, "--Kf", help="Alias of --param K_f=...: filter gains, 1 or n values (1/s)."),
+    discretisation: str = typer.Option(None, help="Alias of --param discretisation=...: auto | zoh | semi-implicit | euler."),
+    output: Path = typer.Option(None, "-o", "--output", help="Output CSV t,v1..vn (rad/s), written atomically; a FIFO or device (/dev/stdout, /dev/null) is written into directly."),
+    list_methods: bool = typer.Option(False, "--list-methods", help="List the registered estimators and their parameters, and exit."),
+    topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
+    joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read, in the model's order (default the URDF's joint names)."),
+    repair: bool = typer.Option(False, "--repair", help="Drop repeated samples and snap the timestamps to the tick grid where the jitter is the logger's; the changes are reported."),
+    explain: bool = typer.Option(False, "--explain", help="--method auto: print, per joint, every method's truth-free estimated RMS error, best first."),
+    trials: int = typer.Option(15, "--trials", parser=ascii_int, help="--method auto: tuning trials per method."),
+    candidates: str = typer.Option(None, "--candidates", help="--method auto: the methods to choose from, comma-separated (default every registered one but adaptive)."),
+    v0: str = typer.Option(None, "--v0", help="Initial velocity estimate, 1 or n values (rad/s; default 0), for the methods that start from one (see --list-methods)."),
+    payload: str = typer.Option(None, "--payload", help="MASS[,CX,CY,CZ]: a point payload added to the model (kg; with --urdf at CX,CY,CZ m in the payload link's frame, default its origin). --urdf arms and puma560-2dof-payload."),
+    locked_joints: str = typer.Option(None, "--locked-joints", help="--urdf: joints made fixed (at 0, or mid-range where 0 is outside their limits), comma-separated; --damping, --armature and --v0 then take values for the other joints. A CSV log holds the other joints' columns, or every joint's (the locked ones are dropped)."),
+) -> None:
+    """Estimate joint velocities from a logged run and write them as CSV."""
+    from rovo.logs.log import LogError
+    from rovo.logs.csv import write_velocities
+    from rovo.observers import get
+    from rovo.observers.whole_log import check_model_on_log, estimate_log
+
+    if list_methods:
+        print_methods()
+        return
+    if log is None or output is None:
+        fail("give a LOG file and -o OUTPUT.csv (or --list-methods)")
+    locked = parse_names(locked_joints, "--locked-joints")
+    if method == "auto":
+        if param or K is not None or K_f is not None or discretisation is not None:
+            fail("--method auto chooses the parameters itself: give no --param, --K, --Kf or --discretisation")
+        if v0 is not None:
+            fail("--v0 applies to a named --method, not to auto (its choice may be an estimator that takes no initial velocity)")
+        arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload)
+        return estimate_auto(log, output, arm, topic, joints, repair, explain, trials, candidates, all_joints)
+    if explain or candidates is not None:
+        fail("--explain and --candidates apply only with --method auto")
+    try:
+        keywords = estimator_keywords(method, param, {("K", "--K"): K, ("K_f", "--Kf"): K_f,
+                                                      ("discretisation", "--discretisation"): discretisation})
+    except ValueError as exc:
+        fail(str(exc))
+    spec = get(method)
+    if v0 is not None and not spec.accepts_v0:
+        fail(f"--v0: method {method!r} takes no initial velocity (its estimate is a function of the positions alone); give no --v0")
+    try:
+        spec.check_keywords(keywords)
+    except ValueError as exc:  # a required parameter without an alias option is named as --param NAME
+        fail(in_option_terms(str(exc), {**{p.name: f"--param {p.name}" for p in spec.parameters}, **ESTIMATE_OPTIONS}))
+    arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload, spec)
+    start = parse_v0(v0, arm.n_dof)
+    try:
+        data = read_input(log, arm, topic, joints, all_joints)
+        if repair:
+            data = report_repair(data)
+        if spec.needs_model:
+            check_model_on_log(arm, data)
+        result = estimate_log(arm, data, method, v0=start, **keywords)
+        columns = parameter_columns(spec, arm, result.extras)
+        write_velocities(output, data.t, result.v_hat, extra=columns)
+    except (LogError, ValueError, FloatingPointError) as exc:
+        fail(in_option_terms(str(exc), ESTIMATE_OPTIONS))
+    also = f", with the parameter estimates {', '.join(columns)}" if columns else ""
+    console.print(f"wrote {len(data.t)} estimates to {output}{also}", highlight=False)
+
+
+def parse_v0(text: str | None, n: int) -> list[float] | None:
+    """``--v0``: 1 value (every joint) or ``n``, finite (rad/s)."""
+    values = parse_floats(text, "--v0")
+    if values is None:
+        return None
+    if not all(map(math.isfinite, values)):
+        fail(f"--v0 must be finite numbers (rad/s), got {text!r}")
+    if len(values) not in (1, n):
+        fail(f"--v0 must have 1 or {n} values (one per joint), got {len(values)}: {text!r}")
+    return values * n if len(values) == 1 else values
+
+
+def parameter_columns(spec, arm, extras: dict) -> dict:
+    """The output columns ``theta_<name>`` of an estimator that estimates the model's unknown parameters (else none)."""
+    if not spec.parameter_estimate:
+        return {}
+    estimate = extras[spec.parameter_estimate]
+    return {f"theta_{name}": estimate[:, k] for k, name in enumerate(arm.unknown)}
+
+
+def estimate_auto(log: Path, output: Path, arm, topic, joints, repair: bool, explain: bool, trials: int,
+                  candidates: str | None = None, all_joints: tuple[str, ...] | None = None) -> None:
+    """``rovo estimate --method auto``: the truth-free choice per joint (:mod:`rovo.tuning.truth_free`)."""
+    from rovo.logs.log import LogError
+    from rovo.logs.csv import write_velocities
+    from rovo.tuning.truth_free import select_estimator
+
+    if trials < 1:
+        fail(f"--trials must be >= 1, got {trials}")
+    try:
+        data = read_input(log, arm, topic, joints, all_joints)
+        if repair:
+            data = report_repair(data)
+        methods = parse_candidates(candidates)
+        sel = select_estimator(arm, data, n_trials=trials, methods=methods)
+        v = sel.estimate(data)
+        write_velocities(output, data.t, v)
+    except (LogError, ValueError, FloatingPointError) as exc:
+        fail(str(exc))
+    for c in sel.choices:
+        params = ", ".join(f"{k}={_short(v[c.joint] if isinstance(v, list) and len(v) == arm.n_dof else v)}"
+                           for k, v in c.keywords.items())
+        console.print(f"{c.name}: {c.method} ({params}), {c.describe()}", highlight=False, markup=False)
+    if explain:
+        console.print("ranking per joint, estimated RMS error against the log's own forward reference:", highlight=False)
+        for line in sel.explain():
+            console.print(f"  {line}", highlight=False, markup=False)
+    console.print(f"wrote {len(data.t)} estimates to {output} (selection {sel.seconds:.1f} s)", highlight=False)

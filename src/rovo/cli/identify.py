@@ -1,0 +1,179 @@
+"""``rovo identify``: a model's parameters from logs, or excitation logs to try it on."""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+import time
+from pathlib import Path
+
+import typer
+from rich import box
+from rich.table import Table
+
+from rovo._util import strict_json
+from rovo._util.checks import number_from_text
+from rovo._util.atomic import atomic_directory, write_text
+from rovo.cli.common import (app, console, errors, fail, in_option_terms, ascii_int, ascii_float, require_logs, writes_output, non_negative)
+from rovo.cli.arms import (load_arm, read_input)
+
+
+IDENTIFY_OPTIONS = {"params": "--params", "method": "--method", "forgetting": "--forgetting", "cutoff": "--cutoff",
+                    "damping": "--damping", "armature": "--armature", "n_logs": "--logs"}
+
+
+def _parse_settings(text: str | None, arm) -> dict[str, float]:
+    """``"a9=2,f1=30"`` -> ``{"a9": 2.0, "f1": 30.0}``, names checked against the model."""
+    if text is None:
+        return {}
+    out = {}
+    for item in text.split(","):
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep or name not in arm.param_names:
+            fail(f"--set must be NAME=VALUE,... with names of {arm.name!r} ({', '.join(arm.param_names)}), got {item!r}")
+        try:
+            out[name] = number_from_text(value, f"--set {name}")
+        except ValueError as exc:
+            fail(str(exc))
+    return out
+
+
+@app.command("identify")
+@writes_output("out", inputs=("logs", "holdout", "urdf"), folder=True)
+def identify_command(
+    logs: list[Path] = typer.Argument(None, help="Logs: CSV t,q1..qn,tau1..taun (s, rad, N m) or ROS bags of JointState."),
+    model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load)."),
+    urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (needs Pinocchio, the urdf extra)."),
+    params: str = typer.Option(None, "--params", help="Parameters to estimate: model names, comma-separated, or base / payload / all."),
+    method: str = typer.Option("batch", "--method", help="batch | recursive."),
+    forgetting: float = typer.Option(None, "--forgetting", parser=ascii_float, help="--method recursive: forgetting factor in (0, 1] (default 1)."),
+    cutoff: float = typer.Option(None, "--cutoff", parser=ascii_float, help="Low-pass cut-off (Hz); default chosen from the data."),
+    damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
+    armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
+    holdout: list[Path] = typer.Option(None, "--holdout", help="Further logs to predict with the estimates (not used to estimate)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object only (files only with --out)."),
+    out: Path = typer.Option(None, "--out", help="Folder for model.json, identification.json and the figures (default runs/identify-...); with --synthesize: for the logs."),
+    synthesize: bool = typer.Option(False, "--synthesize", help="Write simulated excitation logs (sum of sines, chapter-3 noise) to --out instead."),
+    n_logs: int = typer.Option(None, "--logs", parser=ascii_int, help="--synthesize: number of logs (default 2)."),
+    duration: float = typer.Option(None, "--duration", parser=ascii_float, help="--synthesize: length of each log (s) (default 30)."),
+    rate: float = typer.Option(None, "--rate", parser=ascii_float, help="--synthesize: sampling rate (Hz) (default 250)."),
+    sigma_deg: float = typer.Option(None, "--sigma-deg", parser=ascii_float, help="--synthesize: position-noise sigma (deg) (default 0.0818)."),
+    seed: int = typer.Option(None, "--seed", parser=ascii_int, help="--synthesize: seed of the phases and noise (default 0)."),
+    set_: str = typer.Option(None, "--set", help="--synthesize: true parameter values NAME=VALUE,... (default the model's)."),
+    topic: str = typer.Option(None, "--topic", help="Bags: the JointState topic (default the only one)."),
+    joints: str = typer.Option(None, "--joints", help="Bags: the joint names to read, in the model's order (default the URDF's)."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr."),
+) -> None:
+    """Identify a model's parameters from logs of positions and torques (or synthesize logs to try it on)."""
+    from rovo.identification import IdentificationError, identify, predict
+    from rovo.logs.log import LogError
+    from rovo.models import with_friction_offset
+    from rovo._util.progress import Progress, choose_mode
+
+    arm = with_friction_offset(load_arm(model, urdf, damping, armature))  # Coulomb friction and offsets can be estimated
+    logs = logs or []
+    synth_options = {"--logs": n_logs, "--duration": duration, "--rate": rate, "--sigma-deg": sigma_deg, "--seed": seed, "--set": set_}
+    if synthesize:
+        if logs or holdout:
+            fail("--synthesize writes logs; give no LOG files (or --holdout) with it")
+        if out is None:
+            fail("--synthesize needs --out DIR for the logs")
+        for option, value in (("--params", params), ("--cutoff", cutoff), ("--forgetting", forgetting)):
+            if value is not None:
+                fail(f"{option} applies to the identification, not to --synthesize")
+        _synthesize_excitation(arm, out, as_json, n_logs=n_logs, duration=duration, rate=rate, sigma_deg=sigma_deg,
+                               seed=seed, set_=set_)
+        return
+    require_logs(logs, synth_options)
+    if params is None:
+        fail(f"--params is required: names of {arm.name!r} ({', '.join(arm.param_names[:12])}{', ...' if len(arm.param_names) > 12 else ''}) or base / payload / all")
+    if method not in ("batch", "recursive"):
+        fail(f"--method must be batch or recursive, got {method!r}")
+    if forgetting is not None and method != "recursive":
+        fail("--forgetting applies to --method recursive only")
+    try:
+        with Progress(choose_mode(quiet)) as progress:
+            with progress.task(f"identifying from {len(logs)} log{'s' if len(logs) > 1 else ''}", measured=False):
+                data = [read_input(p, arm, topic, joints) for p in logs]
+                result = identify(arm, data, params, method=method, cutoff=cutoff,
+                                  forgetting=1.0 if forgetting is None else forgetting, warn=False,
+                                  log_names=[str(p) for p in logs])
+            held = [read_input(p, arm, topic, joints) for p in holdout or []]
+            held_fits = predict(result, held, log_names=[str(p) for p in holdout]) if held else []
+    except (IdentificationError, LogError, ValueError) as exc:
+        fail(in_option_terms(str(exc), IDENTIFY_OPTIONS))
+    payload = result.to_json()
+    payload["holdout_relative_rms_error"] = {f.name: f.relative_rms_error.tolist() for f in held_fits}
+    folder = out
+    if folder is None and not as_json:
+        folder = Path("runs") / f"identify-{arm.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    if folder is not None:
+        _write_identification(result, held_fits, payload, folder)
+    if as_json:
+        sys.stdout.write(strict_json.dumps(payload) + "\n")
+        return
+    _print_identification(arm, result, held_fits)
+    console.print(f"results: {folder} (the identified model: {payload['model_file']}, for --model-file)", highlight=False)
+
+
+def _synthesize_excitation(arm, out: Path, as_json: bool, *, n_logs, duration, rate, sigma_deg, seed, set_) -> None:
+    """``rovo identify --synthesize``: excitation logs and truth.json of ``arm`` in ``out``."""
+    import numpy as np
+
+    from rovo.studies.excitation import write_synthetic_logs
+
+    truth = dict(zip(arm.param_names, np.asarray(arm.theta, dtype=float).tolist()))
+    truth.update(_parse_settings(set_, arm))
+    settings = {"n_logs": 2 if n_logs is None else n_logs, "duration": 30.0 if duration is None else duration,
+                "rate": 250.0 if rate is None else rate, "sigma": float(np.deg2rad(0.0818 if sigma_deg is None else sigma_deg)),
+                "seed": 0 if seed is None else seed}
+    non_negative(seed, "--seed")
+    try:
+        with errors.status("simulating excitation logs", spinner="dots") if not as_json else contextlib.nullcontext():
+            with atomic_directory(out) as build:
+                theta = [truth[n] for n in arm.param_names]
+                paths = [out / p.name for p in write_synthetic_logs(build, arm, theta=theta, **settings)]
+    except (ValueError, FloatingPointError) as exc:
+        fail(str(exc))
+    if as_json:
+        sys.stdout.write(strict_json.dumps({"written": [str(p) for p in paths], "truth": str(out / "truth.json"), **settings}) + "\n")
+    else:
+        console.print(f"wrote {len(paths)} logs and truth.json to {out}", highlight=False)
+
+
+def _write_identification(result, held_fits, payload: dict, folder: Path) -> None:
+    """The figures, model.json and identification.json of ``rovo identify`` in ``folder`` (their paths added to ``payload``)."""
+    from rovo.identification.figures import write_figures
+    from rovo.identification.model_file import write_model_file
+    from rovo.logs.log import LogError
+
+    try:
+        with atomic_directory(folder) as build:
+            figures = write_figures(result, build, extra_fits=held_fits)
+            payload["figures"] = [str(folder / p.name) for p in figures]
+            payload["model_file"] = str(folder / write_model_file(result, build).name)
+            write_text(build / "identification.json", strict_json.dumps(payload, indent=1) + "\n")
+    except (OSError, LogError) as exc:
+        fail(f"{folder}: cannot write the results ({getattr(exc, 'strerror', None) or exc})")
+
+
+def _print_identification(arm, result, held_fits) -> None:
+    """The table of estimates, the filter, the fits, notes and warnings of ``rovo identify``."""
+    table = Table(title=f"{arm.name}: {result.method} least squares on {len(result.fits)} log(s), {result.rows} samples",
+                  title_justify="left", box=box.SIMPLE_HEAD)
+    for h in ("parameter", "estimate", "std error", "model value", "excited"):
+        table.add_column(h, justify="left" if h == "parameter" else "right")
+    for name, est, se, mv, ok in zip(result.names, result.estimate, result.std_error, result.model_value, result.excited):
+        table.add_row(name, f"{est:.6g}", f"{se:.3g}", f"{mv:.6g}", "yes" if ok else "[bold red]NO[/bold red]")
+    console.print(table)
+    s = result.settings
+    console.print(f"  • condition number {result.condition_number:.3g}; filter: zero-phase Butterworth order {s.order} at "
+                  f"{s.cutoff:.3g} Hz ({s.reason}); {s.edge} samples dropped at each end", highlight=False)
+    for label, fits in (("fit", result.fits), ("held out", held_fits)):
+        for fit in fits:
+            console.print(f"  • {label} {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % of the RMS torque", highlight=False)
+    for note in result.notes:
+        console.print(f"  note: {note}", highlight=False)
+    for note in result.warnings:
+        console.print(f"  [yellow]warning:[/yellow] {note}", highlight=False)
