@@ -10,8 +10,7 @@ from typer.testing import CliRunner
 import rovo
 from rovo.cli import app, in_option_terms
 from rovo.studies import REGISTRY
-from rovo.models import REGISTRY as MODELS
-from rovo.models.urdf.robots import EXAMPLE_ROBOTS
+from rovo.models import CATALOGUE
 
 runner = CliRunner()
 
@@ -21,14 +20,13 @@ def test_version():
     assert res.exit_code == 0 and res.stdout == f"rovo {rovo.__version__}\n"
 
 
-def test_models_lists_built_in_models_and_example_arms():
+def test_models_lists_the_whole_catalogue_with_its_joints():
     res = runner.invoke(app, ["models"])
     assert res.exit_code == 0, res.output
-    for name, factory in MODELS.items():
-        assert re.search(rf"^\s*{re.escape(name)}\s+{factory().n_dof}\s+\S", res.stdout, re.M), name
-    for name, path in EXAMPLE_ROBOTS.items():
-        assert re.search(rf"^\s*{re.escape(name)}\s+{re.escape(path)}\s+(yes|no)\s*$", res.stdout, re.M), name
-    assert "[a, xi]" in res.stdout  # docstring text is not read as markup
+    for name, robot in CATALOGUE.items():
+        n = robot.model().n_dof
+        assert re.search(rf"^\s*{re.escape(name)}\s+{n}\s+(analytic|URDF)\s", res.stdout, re.M), name
+    assert "rovo[urdf]" in res.stdout  # brackets are not read as markup
 
 
 def test_list_is_a_table_with_aligned_columns():

@@ -34,7 +34,7 @@ def load_arm(model: str | None, urdf: Path | None, damping: str | None, armature
             return models.load(model)
         options = {"damping": one_or_all(parse_floats(damping, "--damping")),
                    "armature": one_or_all(parse_floats(armature, "--armature")), "locked_joints": locked_joints}
-        arm = models.from_urdf(urdf, **{k: v for k, v in options.items() if v is not None})
+        arm = models.load_urdf(str(urdf), **{k: v for k, v in options.items() if v is not None})
         warn_without_armature(armature, model, urdf)
         return arm
     except (ValueError, ImportError) as exc:
@@ -162,10 +162,11 @@ def urdf_joints(urdf: Path | None, locked: list[str] | None) -> tuple[str, ...] 
     """
     if urdf is None or locked is None:
         return None
+    from rovo.models import urdf_path
     from rovo.models.urdf import moving_joint_names
 
     try:
-        names = moving_joint_names(urdf)
+        names = moving_joint_names(urdf_path(str(urdf)))
     except (ValueError, ImportError) as exc:
         fail(str(exc))
     if set(names) <= set(locked):

@@ -1,41 +1,41 @@
-"""``rovo models``: every arm of the catalogue, and what it needs."""
+"""``rovo models``: every arm of the catalogue (:data:`rovo.models.CATALOGUE`), what it is and what it needs."""
 
 from __future__ import annotations
-
 
 from rich import box
 from rich.table import Table
 from rich.text import Text
 
-from rovo.cli.common import (app, console)
+from rovo.cli.common import app, console
+
+
+def _joints(robot) -> str:
+    """The arm's number of joints, or why it cannot be told here (a missing extra)."""
+    from rovo.models.urdf import moving_joint_names
+
+    if robot.analytic is not None:
+        return str(robot.analytic().n_dof)
+    try:
+        return str(len(moving_joint_names(robot.urdf())))
+    except (ImportError, ValueError):
+        return "-"
 
 
 @app.command("models")
 def list_models() -> None:
-    """List the built-in models and the example-robot-data arms (loaded with --urdf, needs rovo[urdf])."""
-    from rovo import models
-    from rovo.models.urdf.robots import EXAMPLE_ROBOTS, example_robot_data_dir
+    """List every arm rovo knows by name: --model NAME takes them all, --urdf NAME those with a URDF."""
+    from rovo.models import CATALOGUE
 
-    table = Table(title="Built-in models (--model NAME)", title_justify="left", box=box.SIMPLE_HEAD)
-    for h in ("model", "joints", "description"):
-        table.add_column(h, justify="right" if h == "joints" else "left", no_wrap=h == "model")
-    for name, factory in models.REGISTRY.items():
-        summary = " ".join((factory.__doc__ or "").strip().split("\n\n")[0].replace("``", "").split())
-        table.add_row(name, str(factory().n_dof), Text(summary))
+    table = Table(title=Text("Arms (--model NAME; --urdf NAME where there is a URDF, which needs rovo[urdf])"),
+                  title_justify="left", box=box.SIMPLE_HEAD)
+    for heading in ("name", "joints", "model", "URDF", "what it is"):
+        table.add_column(heading, justify="right" if heading == "joints" else "left", no_wrap=heading == "name")
+    joints = {name: _joints(robot) for name, robot in CATALOGUE.items()}
+    for name, robot in CATALOGUE.items():
+        kind = "analytic" if robot.analytic is not None else "URDF"
+        urdf = "-" if robot.urdf is None else ("shipped" if robot.source != "example-robot-data" else "example-robot-data")
+        table.add_row(name, joints[name], kind, urdf, Text(robot.summary))
     console.print(table, highlight=False)
-    try:
-        root = example_robot_data_dir()
-    except ImportError:
-        root = None
-    table = Table(title="example-robot-data arms (--urdf PATH, needs rovo[urdf])", title_justify="left", box=box.SIMPLE_HEAD)
-    for h in ("arm", "URDF under robots/", "installed"):
-        table.add_column(h, no_wrap=True)
-    for name, rel in EXAMPLE_ROBOTS.items():
-        table.add_row(name, rel, "yes" if root and (root / rel).is_file() else "no")
-    console.print(Text(table.title), highlight=False)
-    table.title = None
-    console.print(table, highlight=False)
-    console.print(f"  robots/ is {root}" if root else "  example-robot-data is not installed: pip install 'rovo[urdf]'",
-                  highlight=False, markup=False)
-    console.print("  The path of an arm: python3 -c \"from rovo.models.urdf import example_robot; print(example_robot('ur5'))\"",
-                  highlight=False, markup=False)
+    if "-" in joints.values():
+        console.print("  joints '-': the arm's URDF cannot be read here: pip install 'rovo[urdf]'", highlight=False,
+                      markup=False)

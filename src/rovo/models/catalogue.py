@@ -62,7 +62,7 @@ class Robot:
 
     def model(self) -> ArmModel:
         """The arm's model: the analytic one where there is one, else its URDF's."""
-        return self.analytic() if self.analytic is not None else from_urdf(self.urdf(), **self.urdf_options)
+        return self.analytic() if self.analytic is not None else load_urdf(self.name)
 
 
 def _example_robot(name: str) -> Callable[[], Path]:
@@ -89,8 +89,8 @@ CATALOGUE: dict[str, Robot] = {robot.name: robot for robot in (
           "thesis", Puma560ThreeDof),
     Robot("two-link-point-mass", "the two-link point-mass arm of 2.2 (Fig. 2.3)", "thesis", two_link_point_mass),
     Robot("servo", "the linear servo-actuator of 1.1, (1.4)", "thesis", LinearServo),
-    *(Robot(name, f"example-robot-data's {rel.split('/')[0].removesuffix('_description')} ({rel})", "example-robot-data",
-            urdf=_example_robot(name)) for name, rel in _example_robots().items()),
+    *(Robot(name, f"serial arm of example-robot-data: robots/{rel}", "example-robot-data", urdf=_example_robot(name))
+      for name, rel in _example_robots().items()),
 )}
 
 
@@ -98,16 +98,14 @@ CATALOGUE: dict[str, Robot] = {robot.name: robot for robot in (
 REGISTRY: dict[str, Callable[[], ArmModel]] = {name: r.analytic for name, r in CATALOGUE.items() if r.analytic is not None}
 
 
-def _robot(name: str, urdf: bool = False) -> Robot:
-    names = [n for n, r in CATALOGUE.items() if r.urdf is not None] if urdf else list(CATALOGUE)
-    if not isinstance(name, str) or name not in names:
-        what = "an arm with a URDF" if urdf else "a model"
-        raise ValueError(f"{what} must be one of {', '.join(names)} (rovo models) or a path to a .urdf file, got {name!r}")
-    return CATALOGUE[name]
+def _entry(name) -> Robot | None:
+    """The catalogue's entry ``name`` (a file of that name takes precedence), or ``None``."""
+    key = str(name) if isinstance(name, (str, PathLike)) else None
+    return CATALOGUE[key] if key in CATALOGUE and not Path(key).is_file() else None
 
 
-def _is_urdf_path(name) -> bool:
-    return isinstance(name, PathLike) or (isinstance(name, str) and name.lower().endswith(".urdf"))
+def _names(urdf: bool = False) -> str:
+    return ", ".join(name for name, r in CATALOGUE.items() if r.urdf is not None or not urdf)
 
 
 def load(name) -> ArmModel:
@@ -120,16 +118,28 @@ def load(name) -> ArmModel:
     ImportError
         For a URDF arm without the ``urdf`` extra.
     """
-    if _is_urdf_path(name):
+    robot = _entry(name)
+    if robot is not None:
+        return robot.model()
+    if isinstance(name, PathLike) or (isinstance(name, str) and name.lower().endswith(".urdf")):
         return from_urdf(name)
-    return _robot(name).model()
+    raise ValueError(f"model must be one of {_names()} (rovo models) or a path to a .urdf file, got {name!r}")
 
 
 def urdf_path(name) -> Path:
-    """The URDF file of the catalogue's arm ``name``, or ``name`` itself if it is a path."""
-    if _is_urdf_path(name) or (isinstance(name, str) and name not in CATALOGUE and Path(name).suffix):
-        return Path(name)
-    return _robot(name, urdf=True).urdf()
+    """The URDF file of the catalogue's arm ``name``, or the path ``name`` itself."""
+    robot = _entry(name)
+    if robot is None:
+        path = Path(name)
+        if not path.is_file():
+            looks_like_a_path = path.suffix.lower() == ".urdf" or len(path.parts) > 1
+            raise ValueError(f"path: no URDF file at {str(path)!r}" + ("" if looks_like_a_path else
+                             f", and no arm of that name in the catalogue with a URDF (rovo models): {_names(urdf=True)}"))
+        return path
+    if robot.urdf is None:
+        raise ValueError(f"{robot.name!r} is an analytic model without a URDF: give it as --model {robot.name}, or a "
+                         f"URDF arm ({_names(urdf=True)})")
+    return robot.urdf()
 
 
 def load_urdf(name, **options) -> ArmModel:
@@ -137,12 +147,12 @@ def load_urdf(name, **options) -> ArmModel:
 
     ``options`` go to :func:`rovo.models.urdf.from_urdf` (``damping``,
     ``armature``, ``locked_joints``, ...); they take precedence over the
-    options the entry's URDF needs (:attr:`Robot.urdf_options`).
+    options the entry's URDF needs (:attr:`Robot.urdf_options`). A
+    catalogue arm's model is named as the catalogue names it.
     """
-    if _is_urdf_path(name) or (isinstance(name, str) and name not in CATALOGUE):
-        return from_urdf(name, **options)
-    robot = _robot(name, urdf=True)
-    return from_urdf(robot.urdf(), **{**robot.urdf_options, **options})
+    robot = _entry(name)
+    defaults = {"name": robot.name, **robot.urdf_options} if robot is not None else {}
+    return from_urdf(urdf_path(name), **{**defaults, **options})
 
 
 def from_urdf(path, **options) -> ArmModel:
