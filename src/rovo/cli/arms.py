@@ -132,27 +132,25 @@ def with_payload_option(arm, text: str | None, spec=None):
     """``arm`` with the payload of ``--payload MASS[,CX,CY,CZ]`` (:func:`rovo.models.add_payload`).
 
     Refused where the estimator of ``spec`` estimates model parameters
-    that the payload sets (on ``puma560-2dof-payload`` the adaptive
-    observer estimates the payload mass ``a9`` itself).
+    that the payload sets (:func:`rovo.models.add_known_payload`; on
+    ``puma560-2dof-payload`` the adaptive observer estimates the payload
+    mass ``a9`` itself).
     """
-    from rovo.models import add_payload
+    from rovo.models import PayloadSetsUnknown, add_known_payload, add_payload
 
     values = parse_floats(text, "--payload")
     if values is None:
         return arm
     if len(values) not in (1, 4):
         fail(f"--payload must be MASS or MASS,CX,CY,CZ (kg, then m), got {text!r}")
+    estimated = spec is not None and spec.parameter_estimate
     try:
-        loaded = add_payload(arm, values[0], values[1:] or None)
+        return (add_known_payload if estimated else add_payload)(arm, values[0], values[1:] or None)
+    except PayloadSetsUnknown as exc:
+        fail(f"--payload sets {', '.join(exc.parameters)} of {arm.name!r}, which --method {spec.name} estimates itself "
+             "(from 0): give no --payload with it")
     except ValueError as exc:
         fail(f"--payload: {exc}")
-    if spec is not None and spec.parameter_estimate:
-        index = [arm.param_names.index(name) for name in arm.unknown]
-        set_ = [name for name, k in zip(arm.unknown, index) if loaded.theta[k] != arm.theta[k]]
-        if set_:
-            fail(f"--payload sets {', '.join(set_)} of {arm.name!r}, which --method {spec.name} estimates itself "
-                 "(from 0): give no --payload with it")
-    return loaded
 
 
 def urdf_joints(urdf: Path | None, locked: list[str] | None) -> tuple[str, ...] | None:

@@ -8,6 +8,7 @@ import os
 import re
 import sys
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich import box
@@ -86,6 +87,12 @@ def require_logs(logs, synthesis_options: dict) -> None:
         fail(f"{given[0]} applies only with --synthesize")
     if not logs:
         fail("give at least one LOG file (or --synthesize --out DIR)")
+
+
+# options that several commands declare alike: ``damping: UrdfDamping = None``
+UrdfDamping = Annotated[str, typer.Option("--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's).")]
+UrdfArmature = Annotated[str, typer.Option("--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0).")]
+Quiet = Annotated[bool, typer.Option("--quiet", help="No progress on stderr.")]
 
 
 FORCE_HELP = ("Replace a read-only output, or a symbolic link given as the output (the link itself, not what it points "

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import typer
 
-from rovo.cli.common import (app, console, fail, in_option_terms, parse_floats, ascii_int, writes_output, parse_names, _short)
+from rovo.cli.common import (app, console, fail, in_option_terms, parse_floats, ascii_int, writes_output, parse_names, _short,
+                             UrdfArmature, UrdfDamping)
 from rovo.cli.arms import (read_input, report_repair, estimate_arm)
 
 
@@ -75,8 +76,8 @@ def estimate(
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
     model_file: Path = typer.Option(None, "--model-file", help="An identified model: the model.json of rovo identify --out (instead of --model/--urdf)."),
     urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo[urdf])."),
-    damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
-    armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
+    damping: UrdfDamping = None,
+    armature: UrdfArmature = None,
     method: str = typer.Option("observer", help="A registered estimator (see --list-methods), or auto: per joint, the estimator and parameters chosen from the log alone."),
     param: list[str] = typer.Option(None, "--param", help="NAME=VALUE[,VALUE...]: a parameter or option of the method (repeatable)."),
     K: str = typer.Option(None, "--K", help="Alias of --param K=...: observer gains, 1 or n values (1/s)."),
@@ -95,11 +96,6 @@ def estimate(
     locked_joints: str = typer.Option(None, "--locked-joints", help="--urdf: joints made fixed (at 0, or mid-range where 0 is outside their limits), comma-separated; --damping, --armature and --v0 then take values for the other joints. A CSV log holds the other joints' columns, or every joint's (the locked ones are dropped)."),
 ) -> None:
     """Estimate joint velocities from a logged run and write them as CSV."""
-    from rovo.logs.log import LogError
-    from rovo.logs.csv import write_velocities
-    from rovo.observers import get
-    from rovo.observers.whole_log import check_model_on_log, estimate_log
-
     if list_methods:
         print_methods()
         return
@@ -107,14 +103,29 @@ def estimate(
         fail("give a LOG file and -o OUTPUT.csv (or --list-methods)")
     locked = parse_names(locked_joints, "--locked-joints")
     if method == "auto":
-        if param or K is not None or K_f is not None or discretisation is not None:
-            fail("--method auto chooses the parameters itself: give no --param, --K, --Kf or --discretisation")
-        if v0 is not None:
-            fail("--v0 applies to a named --method, not to auto (its choice may be an estimator that takes no initial velocity)")
+        refuse_named_options(param, K, K_f, discretisation, v0)
         arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload)
         return estimate_auto(log, output, arm, topic, joints, repair, explain, trials, candidates, all_joints)
     if explain or candidates is not None:
         fail("--explain and --candidates apply only with --method auto")
+    spec, keywords = method_keywords(method, param, K, K_f, discretisation, v0)
+    arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload, spec)
+    start = parse_v0(v0, arm.n_dof)
+    estimate_named(log, output, arm, spec, keywords, start, topic, joints, repair, all_joints)
+
+
+def refuse_named_options(param, K, K_f, discretisation, v0) -> None:
+    """``--method auto``: none of the options of a named method."""
+    if param or K is not None or K_f is not None or discretisation is not None:
+        fail("--method auto chooses the parameters itself: give no --param, --K, --Kf or --discretisation")
+    if v0 is not None:
+        fail("--v0 applies to a named --method, not to auto (its choice may be an estimator that takes no initial velocity)")
+
+
+def method_keywords(method: str, param, K, K_f, discretisation, v0):
+    """The registered estimator ``method`` and its keywords from ``--param`` and the alias options, checked."""
+    from rovo.observers import get
+
     try:
         keywords = estimator_keywords(method, param, {("K", "--K"): K, ("K_f", "--Kf"): K_f,
                                                       ("discretisation", "--discretisation"): discretisation})
@@ -127,15 +138,23 @@ def estimate(
         spec.check_keywords(keywords)
     except ValueError as exc:  # a required parameter without an alias option is named as --param NAME
         fail(in_option_terms(str(exc), {**{p.name: f"--param {p.name}" for p in spec.parameters}, **ESTIMATE_OPTIONS}))
-    arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload, spec)
-    start = parse_v0(v0, arm.n_dof)
+    return spec, keywords
+
+
+def estimate_named(log: Path, output: Path, arm, spec, keywords: dict, start, topic, joints, repair: bool,
+                   all_joints: tuple[str, ...] | None) -> None:
+    """``rovo estimate --method NAME``: the log read, the estimate written (:func:`rovo.observers.whole_log.estimate_log`)."""
+    from rovo.logs.log import LogError
+    from rovo.logs.csv import write_velocities
+    from rovo.observers.whole_log import check_model_on_log, estimate_log
+
     try:
         data = read_input(log, arm, topic, joints, all_joints)
         if repair:
             data = report_repair(data)
         if spec.needs_model:
             check_model_on_log(arm, data)
-        result = estimate_log(arm, data, method, v0=start, **keywords)
+        result = estimate_log(arm, data, spec.name, v0=start, **keywords)
         columns = parameter_columns(spec, arm, result.extras)
         write_velocities(output, data.t, result.v_hat, extra=columns)
     except (LogError, ValueError, FloatingPointError) as exc:

@@ -14,7 +14,8 @@ from rich.table import Table
 from rovo._util import strict_json
 from rovo._util.checks import number_from_text
 from rovo._util.atomic import atomic_directory, write_text
-from rovo.cli.common import (app, console, errors, fail, in_option_terms, ascii_int, ascii_float, require_logs, writes_output, non_negative)
+from rovo.cli.common import (app, console, errors, fail, in_option_terms, ascii_int, ascii_float, require_logs, writes_output, non_negative,
+                             Quiet, UrdfArmature, UrdfDamping)
 from rovo.cli.arms import (load_arm, read_input)
 
 
@@ -49,8 +50,8 @@ def identify_command(
     method: str = typer.Option("batch", "--method", help="batch | recursive."),
     forgetting: float = typer.Option(None, "--forgetting", parser=ascii_float, help="--method recursive: forgetting factor in (0, 1] (default 1)."),
     cutoff: float = typer.Option(None, "--cutoff", parser=ascii_float, help="Low-pass cut-off (Hz); default chosen from the data."),
-    damping: str = typer.Option(None, "--damping", help="--urdf: joint damping, 1 or n values (N m s/rad; default the URDF's)."),
-    armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2; default 0)."),
+    damping: UrdfDamping = None,
+    armature: UrdfArmature = None,
     holdout: list[Path] = typer.Option(None, "--holdout", help="Further logs to predict with the estimates (not used to estimate)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object only (files only with --out)."),
     out: Path = typer.Option(None, "--out", help="Folder for model.json, identification.json and the figures (default runs/identify-...); with --synthesize: for the logs."),
@@ -63,46 +64,21 @@ def identify_command(
     set_: str = typer.Option(None, "--set", help="--synthesize: true parameter values NAME=VALUE,... (default the model's)."),
     topic: str = typer.Option(None, "--topic", help="Bags: the JointState topic (default the only one)."),
     joints: str = typer.Option(None, "--joints", help="Bags: the joint names to read, in the model's order (default the URDF's)."),
-    quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr."),
+    quiet: Quiet = False,
 ) -> None:
     """Identify a model's parameters from logs of positions and torques (or synthesize logs to try it on)."""
-    from rovo.identification import IdentificationError, identify, predict
-    from rovo.logs.log import LogError
     from rovo.models import with_friction_offset
-    from rovo._util.progress import Progress, choose_mode
 
     arm = with_friction_offset(load_arm(model, urdf, damping, armature))  # Coulomb friction and offsets can be estimated
     logs = logs or []
-    synth_options = {"--logs": n_logs, "--duration": duration, "--rate": rate, "--sigma-deg": sigma_deg, "--seed": seed, "--set": set_}
     if synthesize:
-        if logs or holdout:
-            fail("--synthesize writes logs; give no LOG files (or --holdout) with it")
-        if out is None:
-            fail("--synthesize needs --out DIR for the logs")
-        for option, value in (("--params", params), ("--cutoff", cutoff), ("--forgetting", forgetting)):
-            if value is not None:
-                fail(f"{option} applies to the identification, not to --synthesize")
+        _refuse_with_synthesize(logs, holdout, out, {"--params": params, "--cutoff": cutoff, "--forgetting": forgetting})
         _synthesize_excitation(arm, out, as_json, n_logs=n_logs, duration=duration, rate=rate, sigma_deg=sigma_deg,
                                seed=seed, set_=set_)
         return
-    require_logs(logs, synth_options)
-    if params is None:
-        fail(f"--params is required: names of {arm.name!r} ({', '.join(arm.param_names[:12])}{', ...' if len(arm.param_names) > 12 else ''}) or base / payload / all")
-    if method not in ("batch", "recursive"):
-        fail(f"--method must be batch or recursive, got {method!r}")
-    if forgetting is not None and method != "recursive":
-        fail("--forgetting applies to --method recursive only")
-    try:
-        with Progress(choose_mode(quiet)) as progress:
-            with progress.task(f"identifying from {len(logs)} log{'s' if len(logs) > 1 else ''}", measured=False):
-                data = [read_input(p, arm, topic, joints) for p in logs]
-                result = identify(arm, data, params, method=method, cutoff=cutoff,
-                                  forgetting=1.0 if forgetting is None else forgetting, warn=False,
-                                  log_names=[str(p) for p in logs])
-            held = [read_input(p, arm, topic, joints) for p in holdout or []]
-            held_fits = predict(result, held, log_names=[str(p) for p in holdout]) if held else []
-    except (IdentificationError, LogError, ValueError) as exc:
-        fail(in_option_terms(str(exc), IDENTIFY_OPTIONS))
+    require_logs(logs, {"--logs": n_logs, "--duration": duration, "--rate": rate, "--sigma-deg": sigma_deg, "--seed": seed, "--set": set_})
+    _check_identification_options(arm, params, method, forgetting)
+    result, held_fits = _identify_logs(arm, logs, holdout, params, method, cutoff, forgetting, topic, joints, quiet)
     payload = result.to_json()
     payload["holdout_relative_rms_error"] = {f.name: f.relative_rms_error.tolist() for f in held_fits}
     folder = out
@@ -115,6 +91,48 @@ def identify_command(
         return
     _print_identification(arm, result, held_fits)
     console.print(f"results: {folder} (the identified model: {payload['model_file']}, for --model-file)", highlight=False)
+
+
+def _refuse_with_synthesize(logs: list[Path], holdout: list[Path] | None, out: Path | None, identification: dict) -> None:
+    """``--synthesize``: no logs to read, an ``--out`` folder, none of the ``identification`` options (option -> value)."""
+    if logs or holdout:
+        fail("--synthesize writes logs; give no LOG files (or --holdout) with it")
+    if out is None:
+        fail("--synthesize needs --out DIR for the logs")
+    for option, value in identification.items():
+        if value is not None:
+            fail(f"{option} applies to the identification, not to --synthesize")
+
+
+def _check_identification_options(arm, params: str | None, method: str, forgetting: float | None) -> None:
+    """``--params`` given, ``--method`` batch or recursive, ``--forgetting`` only with recursive."""
+    if params is None:
+        fail(f"--params is required: names of {arm.name!r} ({', '.join(arm.param_names[:12])}{', ...' if len(arm.param_names) > 12 else ''}) or base / payload / all")
+    if method not in ("batch", "recursive"):
+        fail(f"--method must be batch or recursive, got {method!r}")
+    if forgetting is not None and method != "recursive":
+        fail("--forgetting applies to --method recursive only")
+
+
+def _identify_logs(arm, logs: list[Path], holdout: list[Path] | None, params: str, method: str, cutoff: float | None,
+                   forgetting: float | None, topic: str | None, joints: str | None, quiet: bool):
+    """The identification from ``logs`` (:func:`rovo.identification.identify`) and its fits of the ``holdout`` logs."""
+    from rovo.identification import IdentificationError, identify, predict
+    from rovo.logs.log import LogError
+    from rovo._util.progress import Progress, choose_mode
+
+    try:
+        with Progress(choose_mode(quiet)) as progress:
+            with progress.task(f"identifying from {len(logs)} log{'s' if len(logs) > 1 else ''}", measured=False):
+                data = [read_input(p, arm, topic, joints) for p in logs]
+                result = identify(arm, data, params, method=method, cutoff=cutoff,
+                                  forgetting=1.0 if forgetting is None else forgetting, warn=False,
+                                  log_names=[str(p) for p in logs])
+            held = [read_input(p, arm, topic, joints) for p in holdout or []]
+            held_fits = predict(result, held, log_names=[str(p) for p in holdout]) if held else []
+    except (IdentificationError, LogError, ValueError) as exc:
+        fail(in_option_terms(str(exc), IDENTIFY_OPTIONS))
+    return result, held_fits
 
 
 def _synthesize_excitation(arm, out: Path, as_json: bool, *, n_logs, duration, rate, sigma_deg, seed, set_) -> None:

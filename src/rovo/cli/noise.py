@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import sys
 from pathlib import Path
 
@@ -12,71 +13,94 @@ from rich.table import Table
 from rovo._util import strict_json
 from rovo._util.atomic import atomic_directory, write_text
 from rovo.cli.common import (app, console, fail, parse_floats, ascii_int, ascii_float, require_logs, writes_output, non_negative)
+from rovo.logs import noise as nc
+
+
+#: The keywords of :func:`rovo.logs.noise.synthesize` and the options that give them.
+SYNTHESIS_OPTIONS = {"sigma_deg": "--sigma-deg", "ensembles": "--ensembles", "rate": "--rate", "duration": "--duration",
+                     "seed": "--seed", "joints": "--joints"}
+#: What ``--synthesize`` uses for an option not given: the defaults of :func:`rovo.logs.noise.synthesize`.
+SYNTHESIS_DEFAULTS = {name: inspect.signature(nc.synthesize).parameters[name].default for name in SYNTHESIS_OPTIONS}
 
 
 @app.command()
 @writes_output("out", inputs=("logs",), folder=True)
 def noise(
     logs: list[Path] = typer.Argument(None, help="Position logs with header t,q1..qn (s, rad), one ensemble per file."),
-    band: str = typer.Option(None, help="Band edges lo,hi in Hz; lo is the separation cut-off (default 30 Hz to fs/2)."),
+    band: str = typer.Option(None, help=f"Band edges lo,hi in Hz; lo is the separation cut-off (default {nc.DEFAULT_CUTOFF_HZ:g} Hz to fs/2)."),
     as_json: bool = typer.Option(False, "--json", help="Print the results as one JSON object only."),
     out: Path = typer.Option(None, help="Folder for the figures and noise.json (with --synthesize: for the logs)."),
     synthesize: bool = typer.Option(False, "--synthesize", help="Write synthetic logs (smooth motion + white noise) to --out instead."),
-    sigma_deg: float = typer.Option(None, "--sigma-deg", parser=ascii_float, help="--synthesize: per-sample noise sigma (deg) (default 0.0818)."),
-    ensembles: int = typer.Option(None, parser=ascii_int, help="--synthesize: number of logs (default 20)."),
-    rate: float = typer.Option(None, parser=ascii_float, help="--synthesize: sampling rate (Hz) (default 150)."),
-    duration: float = typer.Option(None, parser=ascii_float, help="--synthesize: length of each log (s) (default 11)."),
-    seed: int = typer.Option(None, parser=ascii_int, help="--synthesize: random seed (default 0)."),
-    joints: int = typer.Option(None, parser=ascii_int, help="--synthesize: number of joints (default 2)."),
+    sigma_deg: float = typer.Option(None, "--sigma-deg", parser=ascii_float, help=f"--synthesize: per-sample noise sigma (deg) (default {SYNTHESIS_DEFAULTS['sigma_deg']:g})."),
+    ensembles: int = typer.Option(None, parser=ascii_int, help=f"--synthesize: number of logs (default {SYNTHESIS_DEFAULTS['ensembles']})."),
+    rate: float = typer.Option(None, parser=ascii_float, help=f"--synthesize: sampling rate (Hz) (default {SYNTHESIS_DEFAULTS['rate']:g})."),
+    duration: float = typer.Option(None, parser=ascii_float, help=f"--synthesize: length of each log (s) (default {SYNTHESIS_DEFAULTS['duration']:g})."),
+    seed: int = typer.Option(None, parser=ascii_int, help=f"--synthesize: random seed (default {SYNTHESIS_DEFAULTS['seed']})."),
+    joints: int = typer.Option(None, parser=ascii_int, help=f"--synthesize: number of joints (default {SYNTHESIS_DEFAULTS['joints']})."),
 ) -> None:
     """Characterise position-measurement noise (thesis Appendix A), or synthesize logs to try it on."""
-    from rovo.logs import noise as nc
-
     logs = logs or []
-    options = {"--sigma-deg": sigma_deg, "--ensembles": ensembles, "--rate": rate, "--duration": duration, "--seed": seed, "--joints": joints}
+    given = {"sigma_deg": sigma_deg, "ensembles": ensembles, "rate": rate, "duration": duration, "seed": seed, "joints": joints}
     if synthesize:
-        if logs:
-            fail("--synthesize writes logs; give no LOG files with it")
-        if band is not None:
-            fail("--band applies to the analysis, not to --synthesize")
-        if out is None:
-            fail("--synthesize needs --out DIR for the logs")
-        defaults = {"sigma_deg": 0.0818, "ensembles": 20, "rate": 150.0, "duration": 11.0, "seed": 0, "joints": 2}
-        given = dict(sigma_deg=sigma_deg, ensembles=ensembles, rate=rate, duration=duration, seed=seed, joints=joints)
-        settings = {k: defaults[k] if v is None else v for k, v in given.items()}
-        non_negative(seed, "--seed")
-        try:
-            with atomic_directory(out) as build:
-                paths = [out / p.name for p in nc.write_synthetic_logs(build, **settings)]
-        except ValueError as exc:
-            fail(str(exc))
-        if as_json:
-            sys.stdout.write(strict_json.dumps({"written": [str(p) for p in paths], **settings}) + "\n")
-        else:
-            console.print(f"wrote {len(paths)} logs to {out}", highlight=False)
+        return synthesize_logs(logs, band, out, as_json, given)
+    require_logs(logs, {SYNTHESIS_OPTIONS[name]: value for name, value in given.items()})
+    result = characterise_logs(logs, band)
+    payload = result.to_json()
+    if out is not None:
+        payload["figures"] = write_results(result, payload, out)
+    if as_json:
+        sys.stdout.write(strict_json.dumps(payload) + "\n")
         return
-    require_logs(logs, options)
+    print_noise(result, payload)
+
+
+def synthesize_logs(logs: list[Path], band: str | None, out: Path | None, as_json: bool, given: dict) -> None:
+    """``rovo noise --synthesize``: synthetic logs in ``out``, the options not given at the library's defaults."""
+    if logs:
+        fail("--synthesize writes logs; give no LOG files with it")
+    if band is not None:
+        fail("--band applies to the analysis, not to --synthesize")
+    if out is None:
+        fail("--synthesize needs --out DIR for the logs")
+    settings = {name: SYNTHESIS_DEFAULTS[name] if value is None else value for name, value in given.items()}
+    non_negative(given["seed"], "--seed")
+    try:
+        with atomic_directory(out) as build:
+            paths = [out / p.name for p in nc.write_synthetic_logs(build, **settings)]
+    except ValueError as exc:
+        fail(str(exc))
+    if as_json:
+        sys.stdout.write(strict_json.dumps({"written": [str(p) for p in paths], **settings}) + "\n")
+    else:
+        console.print(f"wrote {len(paths)} logs to {out}", highlight=False)
+
+
+def characterise_logs(logs: list[Path], band: str | None):
+    """The noise of ``logs`` in the band of ``--band`` (:func:`rovo.logs.noise.characterise_files`)."""
     edges = parse_floats(band, "--band")
     if edges is not None and len(edges) != 2:
         fail(f"--band must be two numbers lo,hi in Hz, got {band!r}")
     try:
-        result = nc.characterise_files(logs, edges)
+        return nc.characterise_files(logs, edges)
     except ValueError as exc:
         fail(str(exc))
-    payload = result.to_json()
-    if out is not None:
-        from rovo.logs.noise_figures import write_figures
 
-        try:
-            with atomic_directory(out) as build:
-                figures = [out / p.name for p in write_figures(result, build)]
-                write_text(build / "noise.json", strict_json.dumps(payload, indent=1) + "\n")
-        except OSError as exc:
-            fail(f"{out}: cannot write the figures ({exc.strerror or exc})")
-        payload["figures"] = [str(p) for p in figures]
-    if as_json:
-        sys.stdout.write(strict_json.dumps(payload) + "\n")
-        return
+
+def write_results(result, payload: dict, out: Path) -> list[str]:
+    """The figures and ``noise.json`` (``payload``) of ``rovo noise --out`` in ``out``; the figures' paths."""
+    from rovo.logs.noise_figures import write_figures
+
+    try:
+        with atomic_directory(out) as build:
+            figures = [out / p.name for p in write_figures(result, build)]
+            write_text(build / "noise.json", strict_json.dumps(payload, indent=1) + "\n")
+    except OSError as exc:
+        fail(f"{out}: cannot write the figures ({exc.strerror or exc})")
+    return [str(p) for p in figures]
+
+
+def print_noise(result, payload: dict) -> None:
+    """The table of the noise per joint, the flatness verdict and the figures written (if any)."""
     table = Table(
         title=f"Noise of {payload['files']} log(s) at {result.fs:.4g} Hz, band {result.band[0]:g}-{result.band[1]:g} Hz",
         title_justify="left",
@@ -99,5 +123,5 @@ def noise(
         f"(max/min of {nc.SUB_BANDS} sub-band levels <= {result.flatness_threshold_db:g} dB)",
         highlight=False,
     )
-    if out is not None:
+    if "figures" in payload:
         console.print(f"figures: {', '.join(payload['figures'])}", highlight=False)

@@ -13,7 +13,7 @@ from rich.table import Table
 
 from rovo._util import strict_json
 from rovo._util.atomic import atomic_directory
-from rovo.cli.common import (app, console, fail, ascii_int, writes_output, non_negative, parse_seeds, _rich_table)
+from rovo.cli.common import (app, console, fail, ascii_int, writes_output, non_negative, parse_seeds, _rich_table, Quiet)
 
 
 @app.command("list")
@@ -60,7 +60,7 @@ def run(
     as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON only (the run folder is written only with --out)."),
     quick: bool = typer.Option(False, "--quick", help="A first look in about a minute: the slow studies on fewer seeds, trials and sub-steps."),
     jobs: int = typer.Option(None, "--jobs", parser=ascii_int, help="Experiments run at once, each in its own process (default: the cores available)."),
-    quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr."),
+    quiet: Quiet = False,
 ) -> None:
     """Run an experiment (or all) and write its tables, figures and report."""
     non_negative(seed, "--seed")

@@ -11,7 +11,7 @@ import typer
 
 from rovo._util import strict_json
 from rovo._util.atomic import atomic_directory, check_not_input
-from rovo.cli.common import (app, console, fail, in_option_terms, ascii_int, writes_output, non_negative)
+from rovo.cli.common import (app, console, fail, in_option_terms, ascii_int, writes_output, non_negative, Quiet)
 
 
 TUNE_OPTIONS = {"method": "--method", "n_trials": "--n-trials", "seeds": "--seeds"}
@@ -29,7 +29,7 @@ def tune(
     out: Path = typer.Option(None, "--out", help="Run folder (default runs/tune-EXPERIMENT-METHOD-TIME)."),
     sampler_seed: int = typer.Option(None, "--sampler-seed", parser=ascii_int, help="TPE seed (default random, as parallel workers need)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as JSON only."),
-    quiet: bool = typer.Option(False, "--quiet", help="No progress on stderr."),
+    quiet: Quiet = False,
 ) -> None:
     """Tune a method's gains under the torque-chatter limit (Optuna, one batched run of all seeds per trial)."""
     from rovo.studies import get_problem

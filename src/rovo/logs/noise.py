@@ -110,7 +110,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
 
 from rovo._util.checks import positive_scalar
 from rovo.logs.csv import format_rows, prepare_directory, read_table, write_atomic
@@ -210,6 +209,8 @@ def separation_filter(fs: float, cutoff: float, order: int = FILTER_ORDER) -> np
         raise ValueError(f"cutoff must be below fs/2 = {fs / 2:g} Hz, got {cutoff:g} Hz")
     if int(order) != order or order < 2 or order % 2:
         raise ValueError(f"order must be an even integer >= 2, got {order!r}")
+    from scipy import signal  # imported here: scipy.signal takes most of a second to load, and the CLI reads this module
+
     return signal.firwin(int(order) + 1, cutoff, fs=fs)
 
 
@@ -240,12 +241,16 @@ def separate_noise(q, taps: np.ndarray) -> np.ndarray:
     m = (len(taps) - 1) // 2
     if q.ndim != 2 or q.shape[0] < len(taps):
         raise ValueError(f"q must have shape (N, n) with N >= {len(taps)}, got shape {q.shape}")
+    from scipy import signal
+
     smooth = signal.convolve(q, np.asarray(taps, dtype=float)[:, None], mode="valid")
     return q[m : q.shape[0] - m] - smooth
 
 
 def _density(w: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
     """One-sided Welch PSD of ``w`` (N, n) with every bin at the density level (DC, Nyquist doubled)."""
+    from scipy import signal
+
     f, p = signal.welch(w, fs, window="hann", nperseg=SEGMENT, noverlap=SEGMENT // 2, detrend="constant", axis=0)
     p = p.copy()
     p[0] *= 2

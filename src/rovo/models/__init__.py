@@ -7,7 +7,9 @@
 Any other arm: ``from_urdf(path)`` (or ``load("arm.urdf")``), a Pinocchio model
 of a URDF file (:mod:`rovo.models.urdf`, the ``urdf`` extra). An identified
 model (``rovo identify --out DIR``): ``load_identified("DIR/model.json")``
-(:mod:`rovo.models.identified`). A payload: ``add_payload(model, mass, com)``.
+(:mod:`rovo.models.identified`). A payload: ``add_payload(model, mass, com)``;
+one that must leave the parameters an adaptive law estimates as they are:
+``add_known_payload(model, mass, com)``.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from rovo.models.catalogue import CATALOGUE, REGISTRY, Robot, from_urdf, load, l
 from rovo.models.friction_offset import FrictionOffset, with_friction_offset
 from rovo.models.identified import load_identified
 from rovo.models.parameterisation import LinearParameterisation
-from rovo.models.payload import add_payload
+from rovo.models.payload import PayloadSetsUnknown, add_known_payload, add_payload
 from rovo.models.planar_two_link import PlanarTwoLink
 from rovo.models.puma560_2dof import Puma560TwoDofParams, puma560_2dof
 from rovo.models.puma560_3dof import Puma560ThreeDof, Puma560ThreeDofParams
@@ -26,6 +28,7 @@ from rovo.models.servo import LinearServo, ServoParams
 from rovo.models.two_link_point_mass import TwoLinkPointMassParams, two_link_point_mass
 
 __all__ = [
+    "add_known_payload",
     "add_payload",
     "ArmModel",
     "CATALOGUE",
@@ -36,6 +39,7 @@ __all__ = [
     "load",
     "load_identified",
     "load_urdf",
+    "PayloadSetsUnknown",
     "PlanarTwoLink",
     "puma560_2dof",
     "puma560_payload",

@@ -1,4 +1,4 @@
-"""A payload added to an arm's model: :func:`add_payload`."""
+"""A payload added to an arm's model: :func:`add_payload`; one an estimator of the unknown parameters is told of: :func:`add_known_payload`."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 from rovo.models.base import ArmModel
 from rovo.models.parameterisation import Parameterised
 
-__all__ = ["add_payload"]
+__all__ = ["PayloadSetsUnknown", "add_known_payload", "add_payload", "unknown_set_by"]
 
 
 def add_payload(model: ArmModel, mass: float, com=None) -> ArmModel:
@@ -73,3 +73,44 @@ def add_payload(model: ArmModel, mass: float, com=None) -> ArmModel:
     theta = np.array(model.theta, dtype=float)
     theta[..., model.param_names.index(name)] += mass
     return model.with_theta(theta)
+
+
+class PayloadSetsUnknown(ValueError):
+    """A payload that goes into parameters an adaptive law estimates (:attr:`~rovo.models.base.ArmModel.unknown`).
+
+    An estimator of those parameters starts them from 0, so it is not told
+    of such a payload. ``parameters`` names them.
+    """
+
+    def __init__(self, model: ArmModel, parameters):
+        self.parameters = tuple(parameters)
+        super().__init__(f"the payload sets {', '.join(self.parameters)} of {model.name!r}, which an estimator of its "
+                         "unknown parameters estimates itself (from 0)")
+
+
+def unknown_set_by(model: ArmModel, loaded: ArmModel) -> tuple[str, ...]:
+    """The unknown parameters of ``model`` (``model.unknown``) whose value ``loaded``, ``model`` with a payload, changes."""
+    index = [model.param_names.index(name) for name in model.unknown]
+    return tuple(name for name, k in zip(model.unknown, index) if loaded.theta[k] != model.theta[k])
+
+
+def add_known_payload(model: ArmModel, mass: float, com=None) -> ArmModel:
+    """:func:`add_payload` for an estimator of ``model``'s unknown parameters: the payload must leave them as they are.
+
+    On ``puma560-2dof-payload`` the payload mass is the unknown ``a9``: an
+    adaptive observer estimates it itself, from 0, and a payload added to
+    it would be lost. On a URDF arm the payload goes into the payload
+    link's body and the unknown ``payload.*`` parameters stay 0.
+
+    Raises
+    ------
+    PayloadSetsUnknown
+        Where the payload changes one of ``model.unknown``.
+    ValueError
+        As :func:`add_payload`.
+    """
+    loaded = add_payload(model, mass, com)
+    changed = unknown_set_by(model, loaded)
+    if changed:
+        raise PayloadSetsUnknown(model, changed)
+    return loaded

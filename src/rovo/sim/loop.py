@@ -151,17 +151,12 @@ def simulate(
     -------
     Trace
     """
-    dt = positive_scalar(dt, "dt")
-    duration = positive_scalar(duration, "duration")
-    seeds = [int(s) for s in np.atleast_1d(seeds)]
-    if not seeds:
-        raise ValueError("seeds must hold at least one seed")
+    dt, N, seeds = _run_length(dt, duration, seeds)
     n, B = model.n_dof, len(seeds)
     q, v, v_hat = _initial_state(n, B, q0, v0, v_hat0)
     plant = RK4Plant(model, substeps, environment) if plant is None else plant
     reference = trajectory if reference is None else reference
 
-    N = int(round(duration / dt)) + 1
     t = np.arange(N) * dt
     desired = trajectory(t)
     handed = desired if reference is trajectory else reference(t)
@@ -194,6 +189,16 @@ def simulate(
     signals, extras = records.batch_major()
     return Trace(t, q_ref=desired.q, v_ref=desired.v, a_ref=desired.a, dt=dt, diverged=diverged,
                  extras=extras, **signals)
+
+
+def _run_length(dt, duration, seeds) -> tuple[float, int, list[int]]:
+    """The sampling period, the number of samples ``t = 0, dt, ..., duration`` and the seeds of a run, checked."""
+    dt = positive_scalar(dt, "dt")
+    duration = positive_scalar(duration, "duration")
+    seeds = [int(s) for s in np.atleast_1d(seeds)]
+    if not seeds:
+        raise ValueError("seeds must hold at least one seed")
+    return dt, int(round(duration / dt)) + 1, seeds
 
 
 def _initial_state(n: int, B: int, q0, v0, v_hat0):

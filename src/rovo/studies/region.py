@@ -103,7 +103,7 @@ from rovo.observers.quarantine import Quarantined
 from rovo.sim import RK4Plant, simulate
 from rovo.sim.trajectories import Step
 from rovo.analysis.bounds import DEFAULT_MIN_DET_RATIO, coriolis_extremum, workspace_samples
-from rovo.analysis.stability import ADAPTIVE_THEOREMS, DEFAULT_BETA, JOINT_SPACE_THEOREMS
+from rovo.analysis.stability import ADAPTIVE_THEOREMS, JOINT_SPACE_THEOREMS
 from rovo.analysis.stability_study import StabilityResult, check_inputs, evaluate
 from rovo.models import load
 
@@ -500,17 +500,18 @@ def analyse(
     Kp=None,
     Kd=None,
     *,
-    vmax: float | None = None,
-    gamma=None,
-    beta: float = DEFAULT_BETA,
     q=None,
-    unequal_kd: str = "diagonal",
     constants: str = "derived",
     empirical: bool = False,
     empirical_options: dict | None = None,
     min_det_ratio: float = DEFAULT_MIN_DET_RATIO,
+    **inputs,
 ) -> StabilityResult:
     """Evaluate Theorem ``theorem`` for ``model`` and gains; optionally measure the region by simulation.
+
+    The theorem's inputs (``theorem``, ``K``, ``Kp``, ``Kd`` and the keywords
+    ``vmax``, ``gamma``, ``beta``, ``unequal_kd`` of ``inputs``) are those of
+    :func:`~rovo.analysis.stability_study.check_inputs`, which checks them.
 
     Parameters
     ----------
@@ -545,9 +546,8 @@ def analyse(
         Also measure the region by simulation (Theorems 1–5, :func:`with_empirical` with ``empirical_options``).
     """
     arm = load(model) if isinstance(model, str) else model
-    inputs = check_inputs(arm, theorem, K, Kp, Kd, vmax=vmax, gamma=gamma, beta=beta, unequal_kd=unequal_kd,
-                          empirical=empirical)
-    result = evaluate(arm, inputs, q=q, constants=constants, min_det_ratio=min_det_ratio)
+    checked = check_inputs(arm, theorem, K, Kp, Kd, empirical=empirical, **inputs)
+    result = evaluate(arm, checked, q=q, constants=constants, min_det_ratio=min_det_ratio)
     return with_empirical(result, arm, **(empirical_options or {})) if empirical else result
 
 

@@ -96,29 +96,16 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
         for sigma in sigmas:
             progress(done / n_batches, f"{law_name} law, sigma = {sigma:g} deg")
             done += 1
-            batch = simulate(
-                model, law, estimator, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
-                v_hat0=deg(np.array(OBSERVER_V0_DEG_S)), sensor=PositionSensor(float(deg(sigma))), seeds=batch_seeds,
-                allow_divergence=True,
-            )
+            batch = _simulate(model, law, estimator, trajectory, held, sigma, batch_seeds)
             for g_index, g in enumerate(GAMMAS):
                 name = method_name(law_name, sigma, g)
                 tr = batch[list(range(g_index * n_seeds, (g_index + 1) * n_seeds))]
-                m = adaptive_metrics(tr, model)
-                late = tr.t >= tr.t[-1] - BIAS_WINDOW_S
-                bias = tr.extras["a_hat"][:, late, 0].mean(axis=1, keepdims=True) - A9_TRUE_KG
-                m["a9_bias_kg"] = np.where(tr.diverged[:, None], np.nan, bias)
-                m["diverged"] = tr.diverged[:, None].astype(float)
-                traces[name], table[name] = tr, m
+                traces[name], table[name] = tr, _sweep_metrics(tr, model)
     for law_name, (update, projected) in ablations.items():
         progress(done / n_batches, f"{law_name} at sigma = 0.0818 deg")
         done += 1
         estimator = observer_controller(model, trajectory, law=update, projected=projected)
-        tr = simulate(
-            model, law, estimator, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
-            v_hat0=deg(np.array(OBSERVER_V0_DEG_S)), sensor=PositionSensor(float(deg(0.0818))), seeds=run_seeds,
-            allow_divergence=True,
-        )
+        tr = _simulate(model, law, estimator, trajectory, held, 0.0818, run_seeds)
         name = method_name(law_name, 0.0818, 5.0)
         traces[name], table[name] = tr, adaptive_metrics(tr, model)
         table[name]["diverged"] = tr.diverged[:, None].astype(float)
@@ -129,7 +116,32 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
                                "only, and no ablations.")
     result.tables = sweep_tables(result, n_seeds)
     result.notes = __doc__.split("\n\n", 1)[1]
-    result.figures = [
+    result.figures = _figures()
+    return result
+
+
+def _simulate(model, law, estimator, trajectory, held, sigma_deg: float, seeds: list[int]):
+    """One batch of the set-up of ``adaptive``: the loop of ``law`` and ``estimator`` at noise ``sigma_deg`` (deg), divergence allowed."""
+    return simulate(
+        model, law, estimator, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
+        v_hat0=deg(np.array(OBSERVER_V0_DEG_S)), sensor=PositionSensor(float(deg(sigma_deg))), seeds=seeds,
+        allow_divergence=True,
+    )
+
+
+def _sweep_metrics(tr, model) -> dict:
+    """The metrics of one point of the sweep: ``adaptive_metrics``, the payload estimate's late bias and the runs that diverged."""
+    m = adaptive_metrics(tr, model)
+    late = tr.t >= tr.t[-1] - BIAS_WINDOW_S
+    bias = tr.extras["a_hat"][:, late, 0].mean(axis=1, keepdims=True) - A9_TRUE_KG
+    m["a9_bias_kg"] = np.where(tr.diverged[:, None], np.nan, bias)
+    m["diverged"] = tr.diverged[:, None].astype(float)
+    return m
+
+
+def _figures() -> list[FigureSpec]:
+    """The study's figures: the final â9 and the position error against σ, and â9(t) at the thesis's σ and γ."""
+    return [
         FigureSpec("a9_final_vs_sigma.png", "Final payload estimate against noise (median and quartiles over seeds)",
                    lambda r: sweep_figure(r, "a9_final_kg", "final a9 estimate (kg)", truth=A9_TRUE_KG, ylim=(-1.0, 5.0))),
         FigureSpec("pos_err_vs_sigma.png", "Largest position error after 1 s (worse joint) against noise",
@@ -140,7 +152,6 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
                        {law: r.traces[method_name(law, 0.0818, 5.0)] for law in reversed(LAWS)}, 0, A9_TRUE_KG,
                        "a9 estimate (kg)")),
     ]
-    return result
 
 
 def _stat(result, name, metric, fn=np.median):
