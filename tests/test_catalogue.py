@@ -17,6 +17,7 @@ WITH_URDF = [name for name, robot in CATALOGUE.items() if robot.urdf is not None
 def test_every_catalogue_name_loads(name):
     model = load(name)
     assert model.n_dof >= 1 and model.name == name
+    assert CATALOGUE[name].n_dof == model.n_dof  # what rovo models lists without loading the URDF
 
 
 @pytest.mark.parametrize("name", WITH_URDF)

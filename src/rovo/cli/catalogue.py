@@ -9,18 +9,6 @@ from rich.text import Text
 from rovo.cli.common import app, console
 
 
-def _joints(robot) -> str:
-    """The arm's number of joints, or why it cannot be told here (a missing extra)."""
-    from rovo.models.urdf import moving_joint_names
-
-    if robot.analytic is not None:
-        return str(robot.analytic().n_dof)
-    try:
-        return str(len(moving_joint_names(robot.urdf())))
-    except (ImportError, ValueError):
-        return "-"
-
-
 @app.command("models")
 def list_models() -> None:
     """List every arm rovo knows by name: --model NAME takes them all, --urdf NAME those with a URDF."""
@@ -30,12 +18,8 @@ def list_models() -> None:
                   title_justify="left", box=box.SIMPLE_HEAD)
     for heading in ("name", "joints", "model", "URDF", "what it is"):
         table.add_column(heading, justify="right" if heading == "joints" else "left", no_wrap=heading == "name")
-    joints = {name: _joints(robot) for name, robot in CATALOGUE.items()}
     for name, robot in CATALOGUE.items():
         kind = "analytic" if robot.analytic is not None else "URDF"
         urdf = "-" if robot.urdf is None else ("shipped" if robot.source != "example-robot-data" else "example-robot-data")
-        table.add_row(name, joints[name], kind, urdf, Text(robot.summary))
+        table.add_row(name, str(robot.n_dof), kind, urdf, Text(robot.summary))
     console.print(table, highlight=False)
-    if "-" in joints.values():
-        console.print("  joints '-': the arm's URDF cannot be read here: pip install 'rovo[urdf]'", highlight=False,
-                      markup=False)

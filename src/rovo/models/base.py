@@ -126,17 +126,13 @@ class ArmModel(ABC):
     # --- capabilities (module docstring), with defaults -----------------------------
 
     def recipe(self) -> dict:
-        """How to build this model again (``model.json``'s ``"nominal"``): ``{"model": NAME}`` for the catalogue's.
+        """How to build this model again (``model.json``'s ``"nominal"``): ``{"model": NAME}``, rebuilt by name.
 
         URDF models give their file and the options they were loaded with;
-        a model that cannot be rebuilt by name raises ``ValueError``.
+        :func:`rovo.models.identified.nominal_source` refuses a name the
+        catalogue does not know.
         """
-        from rovo.models.catalogue import CATALOGUE
-
-        if self.name in CATALOGUE and CATALOGUE[self.name].analytic is not None:
-            return {"model": self.name}
-        raise ValueError(f"model {self.name!r} is neither a catalogue model nor loaded from a URDF file: "
-                         "it cannot be written to model.json")
+        return {"model": self.name}
 
     @property
     def unknown(self) -> tuple[str, ...]:

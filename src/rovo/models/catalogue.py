@@ -51,6 +51,9 @@ class Robot:
         Where its URDF file is (it may need the ``urdf`` extra to find); ``None`` for an analytic model alone.
     urdf_options : mapping
         The options of :func:`from_urdf` its URDF needs (the PUMA's motor inertias, which a URDF cannot hold).
+    joints : int, optional
+        The number of joints of a URDF arm without an analytic model, as :func:`load` builds it (stated
+        here so that ``rovo models`` need not parse every URDF; ``tests/models/test_catalogue.py`` checks it).
     """
 
     name: str
@@ -59,6 +62,12 @@ class Robot:
     analytic: Callable[[], ArmModel] | None = None
     urdf: Callable[[], Path] | None = None
     urdf_options: Mapping = field(default_factory=dict)
+    joints: int | None = None
+
+    @property
+    def n_dof(self) -> int:
+        """The arm's number of joints."""
+        return self.analytic().n_dof if self.analytic is not None else self.joints
 
     def model(self) -> ArmModel:
         """The arm's model: the analytic one where there is one, else its URDF's."""
@@ -74,10 +83,10 @@ def _example_robot(name: str) -> Callable[[], Path]:
     return where
 
 
-def _example_robots() -> dict[str, str]:
-    from rovo.models.urdf.robots import EXAMPLE_ROBOTS
+def _example_robots() -> dict[str, tuple[str, int]]:
+    from rovo.models.urdf.robots import EXAMPLE_ROBOT_JOINTS, EXAMPLE_ROBOTS
 
-    return EXAMPLE_ROBOTS
+    return {name: (rel, EXAMPLE_ROBOT_JOINTS[name]) for name, rel in EXAMPLE_ROBOTS.items()}
 
 
 #: Every arm rovo knows by name.
@@ -89,8 +98,9 @@ CATALOGUE: dict[str, Robot] = {robot.name: robot for robot in (
           "thesis", Puma560ThreeDof),
     Robot("two-link-point-mass", "the two-link point-mass arm of 2.2 (Fig. 2.3)", "thesis", two_link_point_mass),
     Robot("servo", "the linear servo-actuator of 1.1, (1.4)", "thesis", LinearServo),
-    *(Robot(name, f"serial arm of example-robot-data: robots/{rel}", "example-robot-data", urdf=_example_robot(name))
-      for name, rel in _example_robots().items()),
+    *(Robot(name, f"serial arm of example-robot-data: robots/{rel}", "example-robot-data", urdf=_example_robot(name),
+            joints=joints)
+      for name, (rel, joints) in _example_robots().items()),
 )}
 
 

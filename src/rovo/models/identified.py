@@ -47,7 +47,15 @@ def nominal_source(model: ArmModel) -> dict:
     ValueError
         For a model that is neither a catalogue model nor loaded from a URDF file.
     """
-    return (model.nominal if isinstance(model, FrictionOffset) else model).recipe()
+    from rovo.models.catalogue import CATALOGUE
+
+    nominal = model.nominal if isinstance(model, FrictionOffset) else model
+    recipe = nominal.recipe()
+    name = recipe.get("model")
+    if name is not None and not (name in CATALOGUE and CATALOGUE[name].analytic is not None):
+        raise ValueError(f"model {nominal.name!r} is neither a catalogue model nor loaded from a URDF file: "
+                         "it cannot be written to model.json")
+    return recipe
 
 
 def build_nominal(source: dict, where: str = "model.json") -> ArmModel:

@@ -4,7 +4,7 @@ The theorems give *sufficient* balls of initial errors; this module measures
 how far the simulated loop really converges from, to show how conservative
 each ball is.
 
-Set-up (noise-free sensor, the functional :class:`~rovo.observers.ReducedOrder`
+Set-up (noise-free sensor, the functional :class:`~rovo.observers.ReducedOrderObserver`
 with ``discretisation="zoh"``, :func:`rovo.simulate` with its RK4 plant):
 
 * **Theorem 1** — the observer alone, :math:`e = \tilde x \in \mathbb R^n`.
@@ -23,7 +23,7 @@ with ``discretisation="zoh"``, :func:`rovo.simulate` with its RK4 plant):
   (:math:`\|\dot q_d\| \le v_{max} = m_d`); :math:`e = (\tilde x, \dot{\tilde q},
   \tilde q)` relative to :math:`(q_d(0), \dot q_d(0))`.
 * **Theorem 4** — the adaptive observer alone
-  (:class:`~rovo.observers.AdaptiveReducedOrder` without a reference, law
+  (:class:`~rovo.observers.AdaptiveObserver` without a reference, law
   (4.3)) on Theorem 1's driven sinusoid; :math:`e = (\tilde x, \tilde a) \in
   \mathbb R^{n+p}` with :math:`\tilde a = \hat a - a` over the model's ``unknown``
   parameters, so :math:`\hat a(0) = a + \tilde a(0)`.
@@ -98,7 +98,7 @@ from rovo.control import AdaptiveTracking, ModelBasedTracking, PDGravity
 from rovo.control.base import Controller
 from rovo.observers.reference import Reference
 from rovo.models.base import ArmModel, matvec
-from rovo.observers import AdaptiveReducedOrder, ParameterAdaptation, ReducedOrder
+from rovo.observers import AdaptiveObserver, ReducedOrderObserver
 from rovo.observers.quarantine import Quarantined
 from rovo.sim import RK4Plant, simulate
 from rovo.sim.trajectories import Step
@@ -132,7 +132,7 @@ class Sinusoid:
 
 
 @dataclass(frozen=True)
-class TrajectoryDriver:
+class TrajectoryDriver(Controller):
     r"""Torque that makes the arm follow ``ref`` without using the velocity estimate (Theorem 1's set-up).
 
     :math:`\tau = H(q)[\ddot q_d - \omega_n^2(q - q_d)] + C(q, \dot q_d)\dot q_d + F\dot q_d + g(q)`.
@@ -447,10 +447,10 @@ def _check_search(theorem, directions, rounds, points, dt, horizon, r_min, r_max
 def _observer_factory(model, setup: _Setup, K, gamma, projection):
     """``make_observer(a_hat0)``: the theorem's estimator, adaptive (Theorems 4-5) from ``a_hat0`` or the fixed observer."""
     if setup.theorem in ADAPTIVE_THEOREMS:
-        adaptation = ParameterAdaptation(model, DEFAULT_GAMMA if gamma is None else gamma, projection)
+        gamma = DEFAULT_GAMMA if gamma is None else gamma
         reference = setup.trajectory if setup.theorem == 5 else None
-        return lambda a0: AdaptiveReducedOrder(adaptation, K, "zoh", "euler", reference, a0)
-    fixed = ReducedOrder(model, K, "zoh")
+        return lambda a0: AdaptiveObserver(model, K, gamma, a0, "zoh", "euler", projection, reference)
+    fixed = ReducedOrderObserver(model, K, "zoh")
     return lambda a0: fixed
 
 

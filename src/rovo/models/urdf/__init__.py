@@ -78,7 +78,7 @@ J_{1:3}\dot q`.
 
 >>> import rovo                                                        # doctest: +SKIP
 >>> arm = rovo.models.from_urdf(rovo.models.urdf.example_robot("ur5"))  # doctest: +SKIP
->>> obs = rovo.ReducedOrderObserver(arm, K=10.0, dt=0.002)              # doctest: +SKIP
+>>> obs = rovo.ReducedOrderObserver(arm, K=10.0).stream(dt=0.002)      # doctest: +SKIP
 """
 
 from rovo.models.urdf.inertia import INERTIAL_NAMES, payload_parameters

@@ -18,6 +18,10 @@ EXAMPLE_ROBOTS = {
     "double-pendulum": "double_pendulum_description/urdf/double_pendulum.urdf",
 }
 
+#: Their numbers of moving joints as :func:`rovo.models.load` builds them (grippers locked).
+EXAMPLE_ROBOT_JOINTS = {"ur3": 6, "ur5": 6, "ur10": 6, "panda": 7, "kinova": 6, "xarm7": 7, "z1": 7, "so101": 6,
+                        "talos-left-arm": 6, "double-pendulum": 2}
+
 
 def example_robot_data_dir() -> Path:
     """Folder ``robots/`` of the installed ``example-robot-data`` package.
