@@ -121,17 +121,6 @@ def positive_scalar(value, name: str) -> float:
     return x
 
 
-def explicit_step_stable(gain, dt: float, gain_name: str, remedy: str) -> None:
-    r"""Reject an explicit (Euler) update with ``gain * dt >= 2`` on some joint, where it diverges.
-
-    The linear part :math:`x(i) = (1 - k\Delta)x(i-1) + \dots` of such an
-    update is stable only for :math:`0 < k\Delta < 2`.
-    """
-    worst = float(np.max(np.asarray(gain) * dt))
-    if worst >= 2.0:
-        raise ValueError(f"{gain_name} * dt must be < 2 on every joint (got {worst:.3g} with dt = {dt:g}); {remedy}")
-
-
 def choice(value: str, name: str, options) -> str:
     """Return ``value`` if it is one of ``options``, else raise naming ``name``."""
     if value not in options:

@@ -34,6 +34,8 @@ class Tunable:
         The arm's registry name (its torque limits set the chatter limit).
     dt : float
         The sampling period (s): an explicit update's gain is capped below its stability limit.
+    estimator : callable
+        ``estimator(method, gains) -> Estimator``: the method's estimator, which names its explicit gains.
     """
 
     gains: dict
@@ -43,6 +45,7 @@ class Tunable:
     penalty: float
     model: str
     dt: float
+    estimator: Callable
 
 
 @dataclass(frozen=True)

@@ -29,5 +29,6 @@ def problems(study: Study) -> dict[str, TuningProblem]:
     if t is None:
         return {}
     tau_max = tuple(float(x) for x in load(t.model).tau_max)
-    return {method: TuningProblem(study.name, method, gains, t.simulate, t.metrics, t.objective, t.penalty, tau_max, t.dt)
+    return {method: TuningProblem(study.name, method, gains, t.simulate, t.metrics, t.objective, t.penalty, tau_max, t.dt,
+                                  t.estimator)
             for method, gains in t.gains.items()}

@@ -8,9 +8,12 @@ minimises one metric of the method's simulation; the problems of the
 thesis's experiments are :mod:`rovo.studies.tuning_problems`.
 
 Each gain entry is searched log-uniformly within a factor of 4 either side
-of the thesis's value; a gain of an explicit (Euler) update — the observer's
-K and the filter's K_f — is further capped at 1.9/Δ, below the explicit
-update's stability limit 2/Δ.
+of the thesis's value; a gain of an explicit (Euler) update — those the
+method's estimator names in its
+:meth:`~rovo.observers.base.Estimator.explicit_gains`, the thesis
+observer's K and the filter's K_f — is further capped where every tuner of
+rovo caps it, :func:`~rovo.observers.base.explicit_cap` (0.95 × 1.5/Δ, 5 %
+inside the limit the estimator itself enforces).
 """
 
 from __future__ import annotations
@@ -20,8 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rovo.observers.base import explicit_cap
+
 BOUND_FACTOR = 4.0
-EULER_GAINS = ("K", "K_f")
 CHATTER_FRACTION = 0.04  # 2 % of the range +-tau_max
 
 
@@ -46,7 +50,10 @@ class TuningProblem:
     tau_max : tuple
         Torque limits of the arm (N m), for the chatter limit.
     dt : float
-        The experiment's sampling period (s), for the Euler caps.
+        The experiment's sampling period (s), for the caps of explicit gains.
+    estimator : callable
+        ``estimator(method, gains) -> Estimator``: the method's estimator with
+        ``gains``, asked which of its gains are explicit.
     """
 
     experiment: str
@@ -58,6 +65,7 @@ class TuningProblem:
     penalty: float
     tau_max: tuple
     dt: float
+    estimator: Callable
 
     @property
     def chatter_limit(self) -> np.ndarray:
@@ -66,12 +74,13 @@ class TuningProblem:
 
     def bounds(self) -> dict[str, tuple[float, float]]:
         """Search interval of every gain entry, named ``"<gain>_<j>"`` (1-based)."""
+        explicit = self.estimator(self.method, self.thesis_gains).explicit_gains()
         out = {}
         for gain, values in self.thesis_gains.items():
             for j, value in enumerate(values, start=1):
                 lo, hi = value / BOUND_FACTOR, value * BOUND_FACTOR
-                if gain in EULER_GAINS:
-                    hi = min(hi, 1.9 / self.dt)
+                if gain in explicit:
+                    hi = min(hi, explicit_cap(self.dt))
                 out[f"{gain}_{j}"] = (lo, hi)
         return out
 

@@ -31,7 +31,7 @@ import numpy as np
 from rovo.sim import metrics
 from rovo.control import AdaptiveTracking
 from rovo.models import load
-from rovo.observers import AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
+from rovo.observers import AdaptiveObserver, ParameterAdaptation, SlotineLiAdaptation
 from rovo._util.progress import ProgressCallback, silent
 from rovo.sim import Trace, simulate
 from rovo.sim.trajectories import HeldSetPoints, quintic_test_trajectory
@@ -69,7 +69,7 @@ def observer_controller(model, trajectory, *, law: str, gamma=GAMMA, K=(30.0, 20
     """The adaptive observer-controller's estimator for ``law`` (set points held every 12 ms)."""
     bounds = A9_BOUNDS_KG if projected else None
     held = HeldSetPoints(trajectory, SET_POINT_PERIOD_S)
-    return AdaptiveReducedOrder(ParameterAdaptation(model, gamma, bounds), K, "euler", law, held)
+    return AdaptiveObserver(model, K, gamma, discretisation="euler", law=law, bounds=bounds, reference=held)
 
 
 @nan_where_diverged
@@ -101,20 +101,24 @@ GAINS = {
 }
 
 
+def estimator(method: str, gains: dict):
+    """The estimator of ``method`` with ``gains``: the adaptive observer-controller or Slotine-Li's adaptation."""
+    model, trajectory = load(MODEL), quintic_test_trajectory()
+    if method.startswith("observer"):
+        published = method == "observer-published"
+        return observer_controller(model, trajectory, law="euler" if published else "decorrelated",
+                                   gamma=gains["gamma"], K=gains["K"], projected=not published)
+    held = HeldSetPoints(trajectory, SET_POINT_PERIOD_S)
+    return SlotineLiAdaptation(ParameterAdaptation(model, gains["gamma"]), gains["K_f"], held, method == "slotine-li")
+
+
 def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
     """One method of the study with the given gains (keys as in ``GAINS``), over ``seeds`` as one batch."""
     model, trajectory = load(MODEL), quintic_test_trajectory()
     held = HeldSetPoints(trajectory, SET_POINT_PERIOD_S)
     law = AdaptiveTracking(model, gains["K_p"], gains["K_d"])
-    if method.startswith("observer"):
-        published = method == "observer-published"
-        estimator = observer_controller(model, trajectory, law="euler" if published else "decorrelated",
-                                        gamma=gains["gamma"], K=gains["K"], projected=not published)
-        v_hat0 = deg(np.array(OBSERVER_V0_DEG_S))
-    else:
-        adaptation = ParameterAdaptation(model, gains["gamma"])
-        estimator, v_hat0 = SlotineLiAdaptation(adaptation, gains["K_f"], held, method == "slotine-li"), None
-    return simulate(model, law, estimator, trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
+    v_hat0 = deg(np.array(OBSERVER_V0_DEG_S)) if method.startswith("observer") else None
+    return simulate(model, law, estimator(method, gains), trajectory, reference=held, dt=DT, duration=DURATION_S, q0=trajectory(0.0).q,
                     v_hat0=v_hat0, sensor=noisy_sensor(), seeds=seeds, allow_divergence=True)
 
 
@@ -164,4 +168,5 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
 
 
 #: This study, declared (:class:`rovo.studies.study.Study`).
-STUDY = Study(NAME, TITLE, run, tuning=Tunable(GAINS, simulate_method, method_metrics, "pos_err_mean_deg", np.inf, MODEL, DT))
+STUDY = Study(NAME, TITLE, run, tuning=Tunable(GAINS, simulate_method, method_metrics, "pos_err_mean_deg", np.inf, MODEL, DT,
+                                                 estimator))

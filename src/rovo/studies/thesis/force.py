@@ -37,7 +37,7 @@ from rovo.control import ContactForceControl, HoganImpedance
 from rovo.sim.environment import Wall
 from rovo.models import load
 from rovo.logs.sensor import PositionSensor
-from rovo.observers import FilteredDifference, ReducedOrder
+from rovo.observers import FilteredDifference, ReducedOrderObserver
 from rovo._util.progress import ProgressCallback, silent
 from rovo.sim import Trace, simulate
 from rovo.sim.trajectories import TruncatedEllipse
@@ -81,8 +81,13 @@ GAINS = {
 def build(model, method: str, gains: dict):
     """Controller and estimator of ``method`` with ``gains`` (keys as in ``GAINS``)."""
     if method == "observer":
-        return ContactForceControl(model, gains["G"], gains["B"]), ReducedOrder(model, gains["K"], "euler")
+        return ContactForceControl(model, gains["G"], gains["B"]), ReducedOrderObserver(model, gains["K"], "euler")
     return HoganImpedance(model, gains["M"], gains["B"], gains["G"]), FilteredDifference(model.n_dof, gains["K_f"])
+
+
+def estimator(method: str, gains: dict):
+    """The estimator of ``method`` with ``gains``."""
+    return build(load(MODEL), method, gains)[1]
 
 
 def simulate_method(method: str, gains: dict, seeds: Sequence[int], *, substeps: int = SUBSTEPS) -> Trace:
@@ -228,4 +233,5 @@ def _velocity_figure(result, model, *, estimated: bool):
 
 
 #: This study, declared (:class:`rovo.studies.study.Study`); ``expected_s``: rough run time on one core: in processes the longest start first.
-STUDY = Study(NAME, TITLE, run, expected_s=30, tuning=Tunable(GAINS, simulate_method, method_metrics, "force_err_mean_n", np.inf, MODEL, DT))
+STUDY = Study(NAME, TITLE, run, expected_s=30, tuning=Tunable(GAINS, simulate_method, method_metrics, "force_err_mean_n", np.inf,
+                                                                 MODEL, DT, estimator))

@@ -25,7 +25,7 @@ from rovo.sim import metrics
 from rovo.control import AdaptiveTracking, ModelBasedTracking, PDGravity
 from rovo.models import load
 from rovo._util.progress import ProgressCallback, silent
-from rovo.observers import ReducedOrder
+from rovo.observers import ReducedOrderObserver
 from rovo.sim.trajectories import HeldSetPoints, Step, quintic_test_trajectory
 from rovo.studies import figures
 from rovo.studies.thesis.chapter3 import DT, STEP_START_DEG, STEP_TARGET_DEG, deg, noisy_sensor, puma, step_study_metrics
@@ -44,7 +44,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     """Run each gain set over ``seeds`` (``quick`` changes nothing: the study takes seconds)."""
     model, sensor = puma(), noisy_sensor()
     progress(0.0, "p2p-3.7.1")
-    observer = ReducedOrder(model, [100.0, 100.0], "euler")
+    observer = ReducedOrderObserver(model, [100.0, 100.0], "euler")
     p2p = simulate(
         model, PDGravity(model, [1000.0, 750.0], [200.0, 150.0]), observer, Step(deg(np.array(STEP_TARGET_DEG))),
         dt=DT, duration=3.0, q0=deg(np.array(STEP_START_DEG)), sensor=sensor, seeds=seeds, saturate=True,

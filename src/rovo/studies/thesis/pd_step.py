@@ -18,7 +18,7 @@ import numpy as np
 
 from rovo.control import PDGravity
 from rovo.models import load
-from rovo.observers import FilteredDifference, ReducedOrder
+from rovo.observers import FilteredDifference, ReducedOrderObserver
 from rovo.sim.trajectories import Step
 from rovo.studies import figures
 from rovo._util.progress import ProgressCallback, silent
@@ -41,15 +41,20 @@ GAINS = {
 }
 
 
+def estimator(method: str, gains: dict):
+    """The estimator of ``method`` with ``gains``: the filtered difference or the thesis observer (Euler)."""
+    model = load(MODEL)
+    if method == "filtered-pd":
+        return FilteredDifference(model.n_dof, gains["K_f"])
+    return ReducedOrderObserver(model, gains["K"], "euler")
+
+
 def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
     """One loop of the study with the given gains (keys as in ``GAINS``), over ``seeds`` as one batch."""
     model = load(MODEL)
     law = PDGravity(model, gains["K_p"], gains["K_d"])
-    if method == "filtered-pd":
-        estimator, v_hat0 = FilteredDifference(model.n_dof, gains["K_f"]), None
-    else:
-        estimator, v_hat0 = ReducedOrder(model, gains["K"], "euler"), -deg(np.array(OBSERVER_ERROR_DEG_S))
-    return simulate(model, law, estimator, Step(deg(np.array(STEP_TARGET_DEG))), dt=DT, duration=DURATION_S,
+    v_hat0 = None if method == "filtered-pd" else -deg(np.array(OBSERVER_ERROR_DEG_S))
+    return simulate(model, law, estimator(method, gains), Step(deg(np.array(STEP_TARGET_DEG))), dt=DT, duration=DURATION_S,
                     q0=deg(np.array(STEP_START_DEG)), v_hat0=v_hat0, sensor=noisy_sensor(), seeds=seeds,
                     allow_divergence=True)
 
@@ -83,4 +88,5 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
 
 
 #: This study, declared (:class:`rovo.studies.study.Study`).
-STUDY = Study(NAME, TITLE, run, tuning=Tunable(GAINS, simulate_method, method_metrics, "settling_time_s", DURATION_S, MODEL, DT))
+STUDY = Study(NAME, TITLE, run, tuning=Tunable(GAINS, simulate_method, method_metrics, "settling_time_s", DURATION_S, MODEL, DT,
+                                                 estimator))

@@ -51,7 +51,7 @@ from rovo.sim import metrics
 from rovo.observers.reference import Reference
 from rovo.models import LinearServo
 from rovo.logs.sensor import PositionSensor
-from rovo.observers.linear_servo import LinearFullOrder, LinearReducedOrder, full_order_error_matrix, reduced_order_error_matrix
+from rovo.observers.linear_servo import LinearFullOrderObserver, LinearReducedOrderObserver, full_order_error_matrix, reduced_order_error_matrix
 from rovo._util.progress import ProgressCallback, silent
 from rovo.sim import simulate
 from rovo.studies import figures
@@ -132,8 +132,8 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     ``quick`` changes nothing: the study takes a second.
     """
     model = LinearServo()
-    full = LinearFullOrder.from_poles(model, [POLE, POLE])
-    reduced = LinearReducedOrder.from_pole(model, POLE)
+    full = LinearFullOrderObserver.from_poles(model, [POLE, POLE])
+    reduced = LinearReducedOrderObserver.from_pole(model, POLE)
     setups = {
         "full-order": (replace(full, position_offset=float(deg(POSITION_ERROR_DEG))), 0.0),
         "full-order-no-position-error": (full, 0.0),
@@ -164,7 +164,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     return result
 
 
-def _findings(result: ExperimentResult, full: LinearFullOrder, reduced: LinearReducedOrder) -> None:
+def _findings(result: ExperimentResult, full: LinearFullOrderObserver, reduced: LinearReducedOrderObserver) -> None:
     med = result.median
     over = {m: float(med(m, "vel_est_overshoot_deg_s")[0]) for m in ("full-order", "full-order-no-position-error", "reduced-order")}
     settle = {m: float(med(m, "vel_est_settling_time_s")[0]) for m in over}

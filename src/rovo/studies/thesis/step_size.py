@@ -19,7 +19,7 @@ import numpy as np
 from rovo.sim import metrics
 from rovo.control import PDGravity
 from rovo.logs.sensor import PositionSensor
-from rovo.observers import ReducedOrder
+from rovo.observers import ReducedOrderObserver
 from rovo._util.progress import ProgressCallback, silent
 from rovo.sim.trajectories import Step
 from rovo.studies import figures
@@ -39,7 +39,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     """Run the noise-free step at both periods (the seed only labels the run; ``quick`` changes nothing)."""
     model = puma()
     law = PDGravity(model, [1000.0, 750.0], [200.0, 150.0])
-    observer = ReducedOrder(model, [100.0, 100.0], "euler")
+    observer = ReducedOrderObserver(model, [100.0, 100.0], "euler")
     setups = {name: (law, observer, {"dt": dt}) for name, dt in PERIODS.items()}
     traces = run_methods(
         model, setups, seeds, trajectory=Step(deg(np.array(STEP_TARGET_DEG))), duration=DURATION_S,

@@ -19,7 +19,7 @@ import numpy as np
 from rovo.sim import metrics
 from rovo.control import ComputedTorque, ModelBasedTracking
 from rovo.models import load
-from rovo.observers import FilteredDifference, ReducedOrder
+from rovo.observers import FilteredDifference, ReducedOrderObserver
 from rovo.sim.trajectories import quintic_test_trajectory
 from rovo.studies import figures
 from rovo._util.progress import ProgressCallback, silent
@@ -53,7 +53,12 @@ def build(model, method: str, gains: dict):
     """Controller and estimator of ``method`` with ``gains`` (keys as in ``GAINS``)."""
     if method == "computed-torque":
         return ComputedTorque(model, gains["K_p"], gains["K_d"]), FilteredDifference(model.n_dof, gains["K_f"])
-    return ModelBasedTracking(model, gains["K_p"], gains["K_d"]), ReducedOrder(model, gains["K"], "euler")
+    return ModelBasedTracking(model, gains["K_p"], gains["K_d"]), ReducedOrderObserver(model, gains["K"], "euler")
+
+
+def estimator(method: str, gains: dict):
+    """The estimator of ``method`` with ``gains``."""
+    return build(load(MODEL), method, gains)[1]
 
 
 def simulate_method(method: str, gains: dict, seeds: Sequence[int]) -> Trace:
@@ -101,4 +106,5 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
 
 
 #: This study, declared (:class:`rovo.studies.study.Study`).
-STUDY = Study(NAME, TITLE, run, tuning=Tunable(GAINS, simulate_method, method_metrics, "pos_err_mean_deg", np.inf, MODEL, DT))
+STUDY = Study(NAME, TITLE, run, tuning=Tunable(GAINS, simulate_method, method_metrics, "pos_err_mean_deg", np.inf, MODEL, DT,
+                                                 estimator))
