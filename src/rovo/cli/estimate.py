@@ -29,14 +29,11 @@ def parse_candidates(text: str | None) -> list[str] | None:
     return names
 
 
-def estimator_keywords(method: str, params: list[str], aliases: dict[tuple[str, str], str | None]) -> dict:
-    """The keywords of ``--param NAME=VALUE`` items and of the alias options for ``method``.
+def estimator_keywords(spec, params: list[str], aliases: dict[tuple[str, str], str | None]) -> dict:
+    """The keywords of ``--param NAME=VALUE`` items and of the alias options for the estimator ``spec``.
 
     ``aliases`` maps ``(keyword, option)``, e.g. ``("K_f", "--Kf")``, to the option's text.
     """
-    from rovo.observers import get
-
-    spec = get(method)
     given = {}
     items = [item.partition("=") for item in params or []]
     for name, sep, value in items:
@@ -123,22 +120,21 @@ def refuse_named_options(param, K, K_f, discretisation, v0) -> None:
 
 
 def method_keywords(method: str, param, K, K_f, discretisation, v0):
-    """The registered estimator ``method`` and its keywords from ``--param`` and the alias options, checked."""
+    """The registered estimator ``method`` (resolved once, here) and its keywords from ``--param`` and the alias options, checked."""
     from rovo.observers import get
 
     try:
-        keywords = estimator_keywords(method, param, {("K", "--K"): K, ("K_f", "--Kf"): K_f,
-                                                      ("discretisation", "--discretisation"): discretisation})
+        spec = get(method)
+        keywords = estimator_keywords(spec, param, {("K", "--K"): K, ("K_f", "--Kf"): K_f,
+                                                    ("discretisation", "--discretisation"): discretisation})
     except ValueError as exc:
         fail(str(exc))
-    spec = get(method)
     if v0 is not None and not spec.accepts_v0:
         fail(f"--v0: method {method!r} takes no initial velocity (its estimate is a function of the positions alone); give no --v0")
     try:
-        spec.check_keywords(keywords)
+        return spec, spec.check_keywords(keywords)
     except ValueError as exc:  # a required parameter without an alias option is named as --param NAME
         fail(in_option_terms(str(exc), {**{p.name: f"--param {p.name}" for p in spec.parameters}, **ESTIMATE_OPTIONS}))
-    return spec, keywords
 
 
 def estimate_named(log: Path, output: Path, arm, spec, keywords: dict, start, topic, joints, repair: bool,
@@ -154,7 +150,7 @@ def estimate_named(log: Path, output: Path, arm, spec, keywords: dict, start, to
             data = report_repair(data)
         if spec.needs_model:
             check_model_on_log(arm, data)
-        result = estimate_log(arm, data, spec.name, v0=start, **keywords)
+        result = estimate_log(arm, data, spec.create(arm, data.n_dof, keywords), v0=start)
         columns = parameter_columns(spec, arm, result.extras)
         write_velocities(output, data.t, result.v_hat, extra=columns)
     except (LogError, ValueError, FloatingPointError) as exc:

@@ -151,6 +151,7 @@ def inspect_log(log: Log, model=None, *, name: str = "log", joint_names=None) ->
             rms, rel, split = residual.fit.rms_error, residual.fit.relative_rms_error, residual.notes
         except SmoothingError as exc:
             note = str(exc)
-    noise = position_noise(clean.q, tick_grid(clean.t).ticks)
-    return Inspection(name, tuple(joint_names), len(log), float(log.t[-1] - log.t[0]), tick_grid(log.t), repeated,
+    grid = tick_grid(log.t)
+    noise = position_noise(clean.q, np.delete(grid.ticks, repeated))  # the clean rows' ticks on the log's grid
+    return Inspection(name, tuple(joint_names), len(log), float(log.t[-1] - log.t[0]), grid, repeated,
                       noise, log.tau.min(axis=0), log.tau.max(axis=0), rms, rel, note, split)

@@ -258,7 +258,7 @@ def _candidates(t, q, usable, rows, sigma, horizons, p: int, m: int, motion) -> 
 
 
 def forward_reference(log: Log, sigma, *, model=None, warmup: float = WARMUP_S, horizons=HORIZONS,
-                      degrees=DEGREES) -> Reference:
+                      degrees=DEGREES, inspection=None) -> Reference:
     """The forward local-polynomial reference of ``log`` with position noise ``sigma`` (rad, per joint; module docstring).
 
     Given ``model``, the fit's error on the motion the applied torque drives
@@ -267,15 +267,18 @@ def forward_reference(log: Log, sigma, *, model=None, warmup: float = WARMUP_S, 
     the fit with the smallest estimated noise plus squared bias is kept, with
     the correction or without it (a wrong model, e.g. an identified negative
     damping whose torque-driven motion grows without bound, is not used).
+    The log's period and repeated rows are ``inspection``'s
+    (:func:`~rovo.logs.inspection.inspect_log`), measured here if not given.
     """
-    from rovo.logs.timing import repeated_rows, tick_grid
+    from rovo.logs.inspection import inspect_log
 
     t, q = log.t, log.q
     N, n = q.shape
     sigma = np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).copy()
-    P = tick_grid(t).period
+    inspection = inspection or inspect_log(log)
+    P = inspection.grid.period
     usable = np.ones(N, dtype=bool)
-    usable[repeated_rows(q)] = False
+    usable[inspection.repeated] = False
     horizons = [h for h in horizons if h >= 5 * P and h <= 0.1 * (t[-1] - t[0])] or [max(5 * P, min(horizons))]
     m = int(math.ceil(max(horizons) / P * 1.1)) + 2
     rows = (t >= t[0] + warmup) & (t <= t[-1] - 1.05 * max(horizons))
@@ -480,7 +483,8 @@ def noise_keywords(method: str, noise) -> dict:
 
 
 def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, seconds_per_method: float | None = 60.0,
-                     seed: int = 0, warmup: float = WARMUP_S, joint_names=None, progress=None) -> Selection:
+                     seed: int = 0, warmup: float = WARMUP_S, joint_names=None, progress=None,
+                     inspection=None) -> Selection:
     """Choose, per joint, an estimator and its parameters from ``log`` alone (module docstring).
 
     Parameters
@@ -505,6 +509,10 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
         Names for the report (default the model's, else ``q1..qn``).
     progress : callable, optional
         Called as ``progress(method, seconds)`` after each method.
+    inspection : Inspection, optional
+        What :func:`~rovo.logs.inspection.inspect_log` measured of ``log``
+        (its timing, repeated rows and encoder noise), if the caller has it;
+        measured here otherwise. The log is measured once either way.
 
     Returns
     -------
@@ -522,8 +530,9 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
 
         check_model_on_log(model, log)
     start = time.perf_counter()
-    noise = inspect_log(log).noise  # encoder step and noise, measured without the repeated rows
-    ref = forward_reference(log, noise.sigma_total, model=model, warmup=warmup)
+    inspection = inspection or inspect_log(log)
+    noise = inspection.noise  # encoder step and noise, measured without the repeated rows
+    ref = forward_reference(log, noise.sigma_total, model=model, warmup=warmup, inspection=inspection)
     if methods is None:
         methods = [m for m in REGISTRY if m not in DEFAULT_EXCLUDED and (model is not None or not get(m).needs_model)]
     for m in methods:
