@@ -41,7 +41,7 @@ def median_call_us(fn, number: int = 2000, repeat: int = 15) -> float:
 
 def bench_update() -> None:
     model = rovo.models.load("puma560-2dof")
-    obs = rovo.ReducedOrderObserver(model, K=[20, 20], dt=0.004)
+    obs = rovo.ReducedOrderObserver(model, K=[20, 20]).stream(0.004)
     q, tau = np.array([0.3, -0.2]), np.array([25.0, 5.0])
     obs.reset(q)
     rng = np.random.default_rng(0)

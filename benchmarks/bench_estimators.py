@@ -69,8 +69,8 @@ def bench_dob() -> None:
         q = model.q_reference + 0.1
         tau = model.g(q)
         K = 20.0
-        t_ro = streaming_us(ReducedOrderObserver(model, K, dt), q, tau, n)
-        t_dob = streaming_us(DisturbanceObserver(model, K, dt, K_d=1.0), q, tau, n)
+        t_ro = streaming_us(ReducedOrderObserver(model, K).stream(dt), q, tau, n)
+        t_dob = streaming_us(DisturbanceObserver(model, K, K_d=1.0).stream(dt), q, tau, n)
         print(f"{name} ({n} joints), dt = {dt * 1e3:g} ms")
         print(f"  ReducedOrderObserver.update : {t_ro:6.2f} us")
         print(f"  DisturbanceObserver.update  : {t_dob:6.2f} us   dob/observer = {t_dob / t_ro:.2f}")

@@ -32,7 +32,7 @@ def main(rows: int) -> None:
     log = Log(t, q, tau)
     log_bytes = t.nbytes + q.nbytes + tau.nbytes
 
-    obs = rovo.ReducedOrderObserver(model, [20, 20], 0.004)
+    obs = rovo.ReducedOrderObserver(model, [20, 20]).stream(0.004)
     q_rows, tau_rows = q.tolist(), tau.tolist()
     obs.reset(q_rows[0])
     t0 = time.perf_counter()

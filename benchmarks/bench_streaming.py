@@ -3,7 +3,7 @@
 For the PUMA 2-DOF (analytic) and the UR5 (URDF, Pinocchio) it prints the
 time of one ``ReducedOrderObserver.update`` (the fast single-sample path), of
 the generic :class:`~rovo.observers.streaming.StreamingEstimator` over the
-same functional :class:`~rovo.observers.ReducedOrder` (the path every other
+same functional :class:`~rovo.observers.ReducedOrderObserver` (the path every other
 estimator takes), and of one bare ``model.fdyn_point`` call, with the ratios
 update / fdyn_point and generic / fast. The first ratio is what the contract
 costs on top of the model; the second is why the observer keeps its own
@@ -29,7 +29,7 @@ import timeit
 import numpy as np
 
 import rovo
-from rovo.observers import ReducedOrder, StreamingEstimator
+from rovo.observers import ReducedOrderObserver, StreamingEstimator
 
 
 def median_call_us(fn, number: int = 2000, repeat: int = 15) -> float:
@@ -97,8 +97,8 @@ def bench_adaptive() -> None:
         n = model.n_dof
         hold = model.g(np.full(n, 0.3)).tolist()  # the arm held still: x̂ and â stay bounded over every repeat
         adaptive, reduced = best_alternating_us([
-            update_call(rovo.AdaptiveObserver(model, K, gamma, dt, bounds=bounds, a0=a0), n, hold),
-            update_call(rovo.ReducedOrderObserver(model, K, dt), n, hold),
+            update_call(rovo.AdaptiveObserver(model, K, gamma, bounds=bounds, a0=a0).stream(dt), n, hold),
+            update_call(rovo.ReducedOrderObserver(model, K).stream(dt), n, hold),
         ])
         print(f"{name:20s} {adaptive:14.2f} {reduced:9.2f} {adaptive / reduced:7.2f}")
 
@@ -107,8 +107,8 @@ def main() -> None:
     print(f"{'arm':12s} {'update (us)':>12s} {'generic (us)':>13s} {'fdyn_point (us)':>16s} {'update/fdyn':>12s} {'generic/update':>15s}")
     for name, model, dt, K in arms():
         n = model.n_dof
-        fast = time_updates(rovo.ReducedOrderObserver(model, K, dt), n)
-        generic = time_updates(StreamingEstimator(ReducedOrder(model, K), dt), n)
+        fast = time_updates(rovo.ReducedOrderObserver(model, K).stream(dt), n)
+        generic = time_updates(StreamingEstimator(ReducedOrderObserver(model, K), dt), n)
         q, v, tau = [0.3] * n, [0.1] * n, [1.0] * n
         bare = median_call_us(lambda: model.fdyn_point(q, v, tau))
         print(f"{name:12s} {fast:12.2f} {generic:13.2f} {bare:16.2f} {fast / bare:12.2f} {generic / fast:15.2f}")

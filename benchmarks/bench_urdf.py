@@ -39,7 +39,7 @@ def bench(name: str, dt: float) -> None:
     print(f"  pinocchio.aba                : {t_aba:6.2f} us")
     qs = q + 1e-4 * np.random.default_rng(0).standard_normal((4096, n))
     for disc in ("auto", "semi-implicit"):
-        obs = rovo.ReducedOrderObserver(model, 10.0, dt, discretisation=disc)
+        obs = rovo.ReducedOrderObserver(model, 10.0, discretisation=disc).stream(dt)
         obs.reset(q)
         it = iter(range(10**9))
         t_up = median_call_us(lambda: obs.update(qs[next(it) & 4095], tau))

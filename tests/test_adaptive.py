@@ -8,7 +8,7 @@ import pytest
 import rovo
 from rovo.control import AdaptiveTracking, ModelBasedTracking
 from rovo.studies.thesis import adaptive
-from rovo.observers import AdaptiveReducedOrder, ParameterAdaptation, SlotineLiAdaptation
+from rovo.observers import AdaptiveObserver, ParameterAdaptation, SlotineLiAdaptation
 from rovo.sim.trajectories import HeldSetPoints, quintic_test_trajectory
 
 deg = np.deg2rad
@@ -68,15 +68,15 @@ def moving_log(model, n: int, dt: float, sigma: float, seed: int = 3):
 
 def stream_against_functional(model, K, gamma, q, tau, dts, *, bounds=None, a0=None, law="decorrelated",
                               discretisation="auto", v0=None) -> int:
-    """Run ``AdaptiveObserver.update`` and ``AdaptiveReducedOrder.step`` over a log and assert they agree to 1e-12.
+    """Run ``AdaptiveObserver.update`` and ``AdaptiveObserver.step`` over a log and assert they agree to 1e-12.
 
     Also compares the streaming state and full estimate every 97 samples
     (reading them must not disturb the run). Returns the number of samples where â did not move
     at all: where no box holds it, the projection's rejections.
     """
     assert model.unknown_point_form is not None  # the float path is what this compares
-    obs = rovo.AdaptiveObserver(model, K, gamma, dts[0], law=law, discretisation=discretisation, bounds=bounds, a0=a0)
-    functional = AdaptiveReducedOrder(ParameterAdaptation(model, gamma, bounds), K, discretisation, law, None, a0)
+    functional = AdaptiveObserver(model, K, gamma, law=law, discretisation=discretisation, bounds=bounds, a0=a0)
+    obs = functional.stream(dts[0])
     obs.reset(q[0], v0)
     state = functional.init(q[0], None if v0 is None else np.asarray(v0, dtype=float))
     kept = 0
@@ -117,7 +117,7 @@ def test_streaming_adaptive_observer_across_a_period_that_needs_the_stiff_update
     """A long period (semi-implicit there) between short ones (ZOH): the rule switches on the float path, seamlessly."""
     n = 600
     dts = np.where(np.arange(n) % 50 == 25, 0.15, 0.004)
-    obs = rovo.AdaptiveObserver(model, [30, 20], 5.0, 0.004)
+    obs = rovo.AdaptiveObserver(model, [30, 20], 5.0).stream(0.004)
     assert (obs.estimator.resolved(0.15), obs.estimator.resolved(0.004)) == ("semi-implicit", "zoh")
     q, tau = moving_log(model, n, 0.004, 1e-3)
     stream_against_functional(model, [30, 20], 5.0, q, tau, dts, bounds=(0.0, 5.0))
@@ -134,8 +134,7 @@ def test_streaming_adaptive_observer_semi_implicit_equals_functional_form(model)
 def test_observer_controller_euler_law_is_the_derived_discrete_form(model):
     """One step of the "euler" law equals the discrete form of (4.12) written out here."""
     traj = quintic_test_trajectory()
-    ad = ParameterAdaptation(model, 5.0)
-    est = AdaptiveReducedOrder(ad, [30, 20], "euler", "euler", traj)
+    est = AdaptiveObserver(model, [30, 20], 5.0, discretisation="euler", law="euler", reference=traj)
     dt = 0.004
     q1, x1, a1 = np.array([1.2, 0.3]), np.array([0.2, -0.1]), np.array([0.7])
     state = est.init(q1, x1)._replace(a_hat=a1, t_prev=np.array(0.5))
@@ -173,7 +172,8 @@ def test_noise_free_published_law_reproduces_table_4_1(model):
 
 def test_printed_sign_drifts_without_noise(model):
     traj = quintic_test_trajectory()
-    est = AdaptiveReducedOrder(ParameterAdaptation(model, 5.0), [30, 20], "euler", "euler-printed-sign", HeldSetPoints(traj, 0.012))
+    est = AdaptiveObserver(model, [30, 20], 5.0, discretisation="euler", law="euler-printed-sign",
+                           reference=HeldSetPoints(traj, 0.012))
     m = adaptive.adaptive_metrics(_loop(model, est, 0.0, [0]), model)
     assert m["pos_err_max_deg"][0].max() > 3.0  # tracking lost
     assert m["a9_max_kg"][0, 0] > 5.0  # the estimate runs away from 1.25 kg
@@ -223,7 +223,7 @@ def test_adaptive_observer_alone_converges_under_any_controller(model):
     traj = quintic_test_trajectory()
     known = rovo.models.load("puma560-2dof")
     ctrl_law = ModelBasedTracking(known, [500.0, 500.0], [50.0, 50.0])
-    est = AdaptiveReducedOrder(ParameterAdaptation(model, 20.0, (0.0, 5.0)), [30, 20], "zoh", "decorrelated")
+    est = AdaptiveObserver(model, [30, 20], 20.0, discretisation="zoh", law="decorrelated", bounds=(0.0, 5.0))
 
     tr = rovo.simulate(model, ctrl_law, est, traj, dt=0.004, duration=6.0, q0=traj(0.0).q, v_hat0=deg(np.array([10.0, -10.0])))
     err = np.abs(tr.v_hat - tr.v)[0]
@@ -241,10 +241,10 @@ def test_slotine_li_thesis_variant_near_table_4_1(model):
 
 def test_bad_arguments_name_themselves(model):
     with pytest.raises(ValueError, match="gamma must be positive"):
-        rovo.AdaptiveObserver(model, K=[30, 20], gamma=0.0, dt=0.004)
+        rovo.AdaptiveObserver(model, K=[30, 20], gamma=0.0).stream(0.004)
     with pytest.raises(ValueError, match="no unknown parameters"):
-        rovo.AdaptiveObserver(rovo.models.load("servo"), K=[3], gamma=1.0, dt=0.004)
+        rovo.AdaptiveObserver(rovo.models.load("servo"), K=[3], gamma=1.0).stream(0.004)
     with pytest.raises(ValueError, match="law must be one of"):
-        rovo.AdaptiveObserver(model, K=[30, 20], gamma=1.0, dt=0.004, law="magic")
+        rovo.AdaptiveObserver(model, K=[30, 20], gamma=1.0, law="magic").stream(0.004)
     with pytest.raises(ValueError, match="bounds must have lo < hi"):
-        rovo.AdaptiveObserver(model, K=[30, 20], gamma=1.0, dt=0.004, bounds=(5.0, 0.0))
+        rovo.AdaptiveObserver(model, K=[30, 20], gamma=1.0, bounds=(5.0, 0.0)).stream(0.004)

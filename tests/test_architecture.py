@@ -15,7 +15,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 ROOT = "rovo"
-ESTIMATOR_BASES = {"Estimator", "ModelBasedEstimator"}
+ESTIMATOR_BASES = {"Estimator", "ModelBasedEstimator", "ModelFreeEstimator"}
 
 
 def _modules() -> dict[str, tuple[Path, bool]]:
@@ -184,7 +184,7 @@ def _estimator_classes(tree: ast.Module) -> list[str]:
 def test_estimators_are_defined_only_in_observers():
     outside = {name: _estimator_classes(tree) for name, tree in TREES.items() if _unit(name) != "rovo.observers"}
     assert not {k: v for k, v in outside.items() if v}
-    assert "ReducedOrder" in _estimator_classes(TREES["rovo.observers.reduced_order"])  # the check sees them
+    assert "ReducedOrderObserver" in _estimator_classes(TREES["rovo.observers.reduced_order"])  # the check sees them
 
 
 @pytest.mark.parametrize("source, expected", [

@@ -240,3 +240,136 @@ def test_tuning_respects_the_explicit_limit(model, run):
     assert k.high == 1000.0  # ZOH by default: no limit
     (k,) = search_space("observer", model, 2, dt_min, fixed={"discretisation": "euler"})
     assert k.high * dt_min < rovo.observers.EXPLICIT_LIMIT
+
+
+# -- every Estimator subclass of rovo, registered or not ------------------------------------
+
+
+def _estimator_classes() -> set[type]:
+    """Every :class:`~rovo.observers.base.Estimator` class of rovo one can build, found by importing each module.
+
+    One can build a class that is not abstract and is itself a dataclass (made by
+    :func:`~rovo.observers.base.estimator`), not a base that only shares code.
+    """
+    import importlib
+    import inspect
+    import pkgutil
+
+    from rovo.observers.base import Estimator
+
+    for info in pkgutil.walk_packages(rovo.__path__, "rovo."):
+        try:
+            importlib.import_module(info.name)
+        except ModuleNotFoundError as exc:  # an optional third-party package (MuJoCo, Pinocchio) that is not installed
+            if exc.name.startswith("rovo"):
+                raise
+    found, todo = set(), [Estimator]
+    while todo:
+        for sub in todo.pop().__subclasses__():
+            todo.append(sub)
+            if not inspect.isabstract(sub) and "__dataclass_params__" in vars(sub) and sub.__module__.startswith("rovo."):
+                found.add(sub)
+    return found
+
+
+class _MarkNothing:
+    """A guard of :class:`~rovo.observers.quarantine.Quarantined` that never quarantines a run."""
+
+    def mark(self, x, capped=True):
+        return np.zeros(np.shape(x)[0], dtype=bool)
+
+
+def _unregistered_examples():
+    """Class name -> (estimator, model): one built example of every estimator that is not in the registry."""
+    from rovo.observers import LinearFullOrderObserver, LinearReducedOrderObserver, ParameterAdaptation
+    from rovo.observers import ReducedOrderObserver, SlotineLiAdaptation
+    from rovo.observers.quarantine import Quarantined
+    from rovo.sim.trajectories import HeldSetPoints, quintic_test_trajectory
+
+    payload, servo, puma = (rovo.models.load(name) for name in ("puma560-2dof-payload", "servo", "puma560-2dof"))
+    held = HeldSetPoints(quintic_test_trajectory(), 0.012)
+    return {
+        "SlotineLiAdaptation": (SlotineLiAdaptation(ParameterAdaptation(payload, 5.0), [30.0, 20.0], held), payload),
+        "LinearFullOrderObserver": (LinearFullOrderObserver.from_poles(servo, [-20.0, -25.0]), servo),
+        "LinearReducedOrderObserver": (LinearReducedOrderObserver.from_pole(servo, -20.0), servo),
+        "Quarantined": (Quarantined(ReducedOrderObserver(puma, [20.0, 20.0]), _MarkNothing()), puma),
+    }
+
+
+def _jittered_run(model, n=300, seed=2):
+    """Smooth positions with noise, gravity torques and jittered periods on ``model`` (no dynamics needed here)."""
+    rng = np.random.default_rng(seed)
+    dts = 0.004 + rng.uniform(-4e-4, 4e-4, n - 1)
+    t = np.r_[0.0, np.cumsum(dts)]
+    q = 0.3 * np.sin(np.outer(t, 1.0 + np.arange(model.n_dof))) + 1e-3 * rng.standard_normal((n, model.n_dof))
+    tau = np.asarray(model.g(q)) + rng.standard_normal((n, model.n_dof))
+    return t, q, tau
+
+
+def test_every_estimator_subclass_is_registered_or_has_an_example():
+    """Nothing escapes the contract: a new Estimator subclass must be registered or added to the examples."""
+    registered = {spec.functional for spec in REGISTRY.values()}
+    names = {cls.__name__ for cls in _estimator_classes() - registered}
+    assert names == set(_unregistered_examples())
+    assert len(registered) == len(REGISTRY) == 12
+
+
+@pytest.mark.parametrize("cls", sorted(_estimator_classes(), key=lambda c: c.__name__), ids=lambda c: c.__name__)
+def test_declared_parameters_are_the_fields_with_their_defaults(cls):
+    """A parameter or option is declared once: the field of that name exists and has the declared default."""
+    from dataclasses import MISSING, fields
+
+    by_name = {f.name: f for f in fields(cls)}
+    for d in (*cls.parameters, *cls.options):
+        if isinstance(getattr(cls, d.name, None), property):  # held by a part (Γ of the adaptation)
+            continue
+        assert d.name in by_name, f"{cls.__name__}.{d.name} is declared but is no field"
+        expected = MISSING if d.default is None else d.default
+        assert by_name[d.name].default == expected, (cls.__name__, d.name)
+
+
+@pytest.mark.parametrize("name", list(_unregistered_examples()))
+def test_an_unregistered_estimator_streams_as_it_steps(name):
+    """The batched step and the stream (or, for a batch-only wrapper, the estimator it wraps) agree to 1e-12."""
+    estimator, model = _unregistered_examples()[name]
+    t, q, tau = _jittered_run(model)
+    state, batch = estimator.init(q[:1]), [np.zeros((1, model.n_dof))]
+    for i in range(1, len(t)):
+        state, out = estimator.step(state, q[i:i + 1], tau[i - 1:i], t[i] - t[i - 1])
+        batch.append(np.asarray(out.v_hat))
+    batch = np.concatenate(batch)
+    reference = estimator.inner if name == "Quarantined" else estimator
+    stream = reference.stream(0.004)
+    got = [stream.reset(q[0])] + [stream.update(q[i], tau[i - 1], dt=t[i] - t[i - 1]) for i in range(1, len(t))]
+    np.testing.assert_allclose(np.array(got), batch, rtol=0, atol=1e-12)
+    assert np.all(np.isfinite(batch)) and np.ptp(batch) > 0
+
+
+def _bad_updates(n: int):
+    """Bad ``update`` arguments for an ``n``-joint estimator and the words of their errors."""
+    return [
+        (dict(q="12"), "q must be"),
+        (dict(q=[1.0] * (n + 1)), f"q must have {n} entr"),
+        (dict(q=[np.nan] * n), "q must be finite"),
+        (dict(q=[True] * n), f"q must be a sequence of {n} real numbers"),
+        (dict(tau_prev=[1.0] * (n + 1)), f"tau_prev must have {n} entr"),
+        (dict(dt=True), "dt must be a number of seconds"),
+        (dict(dt="0.004"), "dt must be a number of seconds"),
+        (dict(dt=-0.004), "dt must be finite and > 0"),
+    ]
+
+
+@pytest.mark.parametrize("name", [n for n in _unregistered_examples() if n != "Quarantined"])
+def test_an_unregistered_estimator_refuses_bad_input_and_keeps_its_state(name):
+    estimator, model = _unregistered_examples()[name]
+    n = model.n_dof
+    stream = estimator.stream(0.004)
+    stream.reset([0.1] * n)
+    stream.update([0.1] * n, [1.0] * n)
+    before = stream.state
+    for bad, words in _bad_updates(n):
+        args = {"q": [0.1] * n, "tau_prev": [1.0] * n, **bad}
+        with pytest.raises(ValueError, match=words):
+            stream.update(args.pop("q"), args.pop("tau_prev"), **args)
+        for old, new in zip(before, stream.state):
+            np.testing.assert_array_equal(old, new)

@@ -9,7 +9,7 @@ import rovo
 from rovo.studies.excitation import synthesize_logs
 from rovo.logs import Log
 from rovo.models import LinearServo, ServoParams
-from rovo.observers import DisturbanceObserver, DisturbanceReducedOrder, ReducedOrder, ReducedOrderObserver
+from rovo.observers import DisturbanceObserver, ReducedOrderObserver
 from rovo.observers.reduced_order import zoh_factor
 from rovo.observers.whole_log import estimate_log, estimate_velocities
 
@@ -42,10 +42,10 @@ def run_functional(est, log, v0=None):
 @pytest.mark.parametrize("disc", ["euler", "zoh", "semi-implicit"])
 def test_zero_disturbance_gain_is_the_thesis_observer(noisy_log, disc):
     K = [8.0, 12.0]
-    thesis = run_functional(ReducedOrder(PUMA, K, disc), noisy_log)
-    dob = run_functional(DisturbanceReducedOrder(PUMA, K, disc, K_d=0.0), noisy_log)
+    thesis = run_functional(ReducedOrderObserver(PUMA, K, disc), noisy_log)
+    dob = run_functional(DisturbanceObserver(PUMA, K, disc, K_d=0.0), noisy_log)
     np.testing.assert_array_equal(dob, thesis)
-    stream, ref = DisturbanceObserver(PUMA, K, DT, K_d=0.0, discretisation=disc), ReducedOrderObserver(PUMA, K, DT, discretisation=disc)
+    stream, ref = DisturbanceObserver(PUMA, K, K_d=0.0, discretisation=disc).stream(DT), ReducedOrderObserver(PUMA, K, discretisation=disc).stream(DT)
     stream.reset(noisy_log.q[0])
     ref.reset(noisy_log.q[0])
     for i in range(1, 200):
@@ -77,7 +77,7 @@ def test_disturbance_converges_at_rest_exactly():
     """At rest with gravity offset by dtau, the estimate settles on v = 0 and d = dtau to rounding."""
     q = np.array([0.3, -0.4])
     dtau = np.array([3.0, 1.0])
-    est = DisturbanceObserver(PUMA, [10.0, 10.0], DT, K_d=2.0)
+    est = DisturbanceObserver(PUMA, [10.0, 10.0], K_d=2.0).stream(DT)
     est.reset(q)
     tau = (PUMA.g(q) - dtau).tolist()
     for _ in range(5000):
@@ -101,7 +101,7 @@ def test_discrete_error_poles_match_the_docstring(rule, k, k_d, dt):
     """Eigenvalues of the update's linear part on a point mass (the servo without damping) against the closed form."""
     m = 2.5
     model = LinearServo(ServoParams(m=m, b=0.0))
-    est = DisturbanceReducedOrder(model, k, rule, K_d=k_d)
+    est = DisturbanceObserver(model, k, rule, K_d=k_d)
     if rule == "euler" and k_d * dt >= 1.0:  # refused, and rightly: the docstring's matrix is not stable there
         with pytest.raises(ValueError, match="under Euler's rule"):
             est.check_dt(dt)
@@ -141,20 +141,20 @@ def test_streaming_equals_functional_on_a_stiff_urdf_arm():
     q = arm.q_reference + 0.2 * np.sin(np.outer(t, rng.uniform(1, 3, n))) + 1e-4 * rng.standard_normal((150, n))
     tau = arm.g(q) + rng.standard_normal((150, n))
     for form in ("torque", "acceleration"):
-        est = DisturbanceReducedOrder(arm, 20.0, K_d=5.0, disturbance=form)
+        est = DisturbanceObserver(arm, 20.0, K_d=5.0, disturbance=form)
         assert est.resolved(dt) == "semi-implicit"
         functional = run_functional(est, Log(t, q, tau))
-        stream = DisturbanceObserver(arm, 20.0, dt, K_d=5.0, disturbance=form)
+        stream = DisturbanceObserver(arm, 20.0, K_d=5.0, disturbance=form).stream(dt)
         got = [stream.reset(q[0])] + [stream.update(q[i], tau[i - 1]) for i in range(1, 150)]
         np.testing.assert_allclose(np.array(got), functional, rtol=0, atol=1e-12)
 
 
 def test_bad_disturbance_gain_and_form_are_named():
     with pytest.raises(ValueError, match="K_d must be >= 0"):
-        DisturbanceReducedOrder(PUMA, 10.0, K_d=-1.0)
+        DisturbanceObserver(PUMA, 10.0, K_d=-1.0)
     with pytest.raises(ValueError, match="K_d must have 2 entries"):
-        DisturbanceReducedOrder(PUMA, 10.0, K_d=[1.0, 2.0, 3.0])
+        DisturbanceObserver(PUMA, 10.0, K_d=[1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="disturbance must be one of"):
-        DisturbanceReducedOrder(PUMA, 10.0, disturbance="force")
+        DisturbanceObserver(PUMA, 10.0, disturbance="force")
     with pytest.raises(ValueError, match="K_d \\* dt must be < 1.5"):
-        DisturbanceObserver(PUMA, 10.0, 0.01, K_d=200.0)
+        DisturbanceObserver(PUMA, 10.0, K_d=200.0).stream(0.01)

@@ -9,7 +9,7 @@ import rovo
 from rovo.studies.excitation import synthesize_logs
 from rovo.logs import Log
 from rovo.models import LinearServo, ServoParams
-from rovo.observers import ExtendedKalman, ExtendedKalmanDisturbance, ExtendedKalmanDisturbanceFilter, ExtendedKalmanFilter
+from rovo.observers import ExtendedKalmanDisturbanceFilter, ExtendedKalmanFilter
 from rovo.observers.ekf import THESIS_SIGMA_Q, predicted_mean, transition
 from rovo.observers.whole_log import estimate_log
 
@@ -57,10 +57,10 @@ def test_on_a_linear_model_it_is_the_linear_kalman_filter(disturbance):
     u = 2.0 * rng.standard_normal(N)
     kw = dict(sigma_tau=0.7, sigma_q=2e-3, v0_std=0.5)
     if disturbance:
-        est = ExtendedKalmanDisturbance(servo, sigma_d=0.3, d0_std=4.0, **kw)
+        est = ExtendedKalmanDisturbanceFilter(servo, sigma_d=0.3, d0_std=4.0, **kw)
         x0, P0 = np.array([y[0], 0.1, 0.0]), np.diag([2e-3**2, 0.5**2, 4.0**2])
     else:
-        est = ExtendedKalman(servo, **kw)
+        est = ExtendedKalmanFilter(servo, **kw)
         x0, P0 = np.array([y[0], 0.1]), np.diag([2e-3**2, 0.5**2])
     xs, Ps = textbook_kalman(m, b, 0.7, 2e-3, 0.3 if disturbance else None, y, u, dts, x0, P0)
     state = est.init(np.array([y[0]]), np.array([0.1]))
@@ -78,7 +78,6 @@ def test_a_stiff_joint_is_damped_for_any_period():
     """b/m * dt = 40: an explicit step would multiply the velocity error by -39; this one by 1/41."""
     m, b, dt = 0.01, 100.0, 0.004
     servo = LinearServo(ServoParams(m=m, b=b))
-    est = ExtendedKalman(servo)
     Phi, _ = transition(*servo.fdyn_damped_derivatives(np.zeros(1), np.zeros(1), np.zeros(1), np.array([dt * b])), dt, False)
     np.testing.assert_allclose(Phi[1, 1], 1.0 / (1.0 + dt * b / m))
     rng = np.random.default_rng(1)
@@ -152,7 +151,7 @@ def test_streaming_equals_functional_on_the_panda(cls):
     t = np.r_[0.0, np.cumsum(dts)]
     q = arm.q_reference + 0.2 * np.sin(np.outer(t, rng.uniform(1, 3, n))) + THESIS_SIGMA_Q * rng.standard_normal((301, n))
     tau = arm.g(q) + rng.standard_normal((301, n))
-    stream = cls(arm, dt=0.001, sigma_tau=0.5)
+    stream = cls(arm, sigma_tau=0.5).stream(0.001)
     functional = stream.estimator
     state = functional.init(q[0])
     got = stream.reset(q[0])
@@ -166,11 +165,11 @@ def test_streaming_equals_functional_on_the_panda(cls):
 
 
 def test_bad_parameters_and_models_are_named():
-    with pytest.raises(ValueError, match="sigma_tau must be > 0"):
-        ExtendedKalman(PUMA, sigma_tau=0.0)
+    with pytest.raises(ValueError, match="sigma_tau must be positive"):
+        ExtendedKalmanFilter(PUMA, sigma_tau=0.0)
     with pytest.raises(ValueError, match="sigma_q must have 2 entries"):
-        ExtendedKalman(PUMA, sigma_q=[1e-3] * 3)
-    with pytest.raises(ValueError, match="sigma_d must be > 0"):
-        ExtendedKalmanDisturbance(PUMA, sigma_d=-1.0)
+        ExtendedKalmanFilter(PUMA, sigma_q=[1e-3] * 3)
+    with pytest.raises(ValueError, match="sigma_d must be positive"):
+        ExtendedKalmanDisturbanceFilter(PUMA, sigma_d=-1.0)
     with pytest.raises(ValueError, match="puma560-3dof-planar.*no forward-dynamics derivatives"):
         rovo.observers.get("ekf").build(rovo.models.load("puma560-3dof-planar"))

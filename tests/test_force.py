@@ -14,7 +14,7 @@ from rovo.control import ContactForceControl
 from rovo.sim.environment import Wall
 from rovo.studies.thesis import force
 from rovo.models.cartesian import cartesian_dynamics
-from rovo.observers import ReducedOrder
+from rovo.observers import ReducedOrderObserver
 from rovo.sim.trajectories import Step, TruncatedEllipse
 
 MODEL = rovo.models.load("puma560-3dof-planar")
@@ -158,16 +158,16 @@ def test_wall_force_and_truncated_ellipse():
 
 
 def test_force_observer_is_the_observer_with_the_contact_torque_removed():
-    obs = ReducedOrder(MODEL, [2.0, 2.0, 2.0], "euler")
+    obs = ReducedOrderObserver(MODEL, [2.0, 2.0, 2.0], "euler")
     state = obs.init(np.array([1.0, 2.0, -2.5]), np.array([0.1, 0.0, -0.1]))
     q, tau, f = np.array([1.001, 2.0, -2.501]), np.array([30.0, 5.0, 1.0]), np.array([19.6, 0.0, 0.0])
     with_force = obs.step(state, q, tau, 0.0025, f_ext=f)[1].v_hat
     by_hand = obs.step(state, q, tau - MODEL.jacobian(state.q_prev).T @ f, 0.0025)[1].v_hat
     np.testing.assert_allclose(with_force, by_hand, atol=1e-14)
-    stream = rovo.ReducedOrderObserver(MODEL, K=[2.0, 2.0, 2.0], dt=0.0025, discretisation="euler")
+    stream = rovo.ReducedOrderObserver(MODEL, K=[2.0, 2.0, 2.0], discretisation="euler").stream(0.0025)
     stream.reset(state.q_prev, v0=state.x_hat)
     np.testing.assert_allclose(stream.update(q, tau, f_ext=f), with_force, atol=1e-12)
-    plain = rovo.ReducedOrderObserver(rovo.models.load("puma560-2dof"), K=[2, 2], dt=0.004)
+    plain = rovo.ReducedOrderObserver(rovo.models.load("puma560-2dof"), K=[2, 2]).stream(0.004)
     plain.reset([0.0, 0.0])
     with pytest.raises(ValueError, match="kinematics"):
         plain.update([0.0, 0.0], [0.0, 0.0], f_ext=[1.0, 0.0])
@@ -179,7 +179,7 @@ def _push(substeps: int, compensate: bool = True):
     target = Step(np.array([0.65196, 0.2, 0.0]))
     return rovo.simulate(
         MODEL, ContactForceControl(MODEL, [500.0, 500.0, 100.0], [50.0, 50.0, 20.0]),
-        ReducedOrder(MODEL, [2.0, 2.0, 2.0], "euler"), target, dt=force.DT, duration=2.0, q0=q0,
+        ReducedOrderObserver(MODEL, [2.0, 2.0, 2.0], "euler"), target, dt=force.DT, duration=2.0, q0=q0,
         environment=Wall(), substeps=substeps,
     )
 

@@ -10,7 +10,7 @@ import scipy.linalg
 
 import rovo
 from rovo.models import LinearServo, ServoParams
-from rovo.observers import BackwardDifference, FilteredDifference, ReducedOrder
+from rovo.observers import BackwardDifference, FilteredDifference, ReducedOrderObserver
 
 PUMA = rovo.models.load("puma560-2dof")
 DT = 0.004
@@ -62,8 +62,8 @@ def test_reduced_order_streaming_equals_functional(disc):
     t, q_meas, tau, v = realistic_signal()
     K = [20.0, 15.0]
     v0 = np.array([0.3, -0.2])
-    stream = run_streaming(rovo.ReducedOrderObserver(PUMA, K, DT, discretisation=disc), q_meas, tau, v0)
-    func = run_functional(ReducedOrder(PUMA, K, disc), q_meas, tau, DT, v0)
+    stream = run_streaming(rovo.ReducedOrderObserver(PUMA, K, discretisation=disc).stream(DT), q_meas, tau, v0)
+    func = run_functional(ReducedOrderObserver(PUMA, K, disc), q_meas, tau, DT, v0)
     assert stream.shape == (N_STEPS + 1, 2)
     np.testing.assert_allclose(stream, func, rtol=0, atol=1e-12)
     # a realistic run: the estimate actually tracks the true velocity
@@ -74,8 +74,8 @@ def test_reduced_order_streaming_equals_functional(disc):
 @pytest.mark.parametrize(
     "make_stream, make_func",
     [
-        (lambda: rovo.FilteredDifferenceEstimator(PUMA, [30.0, 20.0], DT), lambda: FilteredDifference(PUMA, [30.0, 20.0])),
-        (lambda: rovo.BackwardDifferenceEstimator(PUMA, DT), lambda: BackwardDifference(PUMA)),
+        (lambda: rovo.FilteredDifference(PUMA, [30.0, 20.0]).stream(DT), lambda: FilteredDifference(PUMA, [30.0, 20.0])),
+        (lambda: rovo.BackwardDifference(PUMA).stream(DT), lambda: BackwardDifference(PUMA)),
     ],
     ids=["filtered", "backward"],
 )
@@ -95,10 +95,10 @@ def test_functional_batch_equals_single_streaming_runs(disc):
     tau_b = np.stack([s[2] for s in signals], 1)
     v0 = np.array([[0.0, 0.0], [0.5, -0.5], [1.0, 0.2]])
     K = [25.0, 18.0]
-    batched = run_functional(ReducedOrder(PUMA, K, disc), q_b, tau_b, DT, v0)
+    batched = run_functional(ReducedOrderObserver(PUMA, K, disc), q_b, tau_b, DT, v0)
     assert batched.shape == (n_steps + 1, B, 2)
     for b in range(B):
-        single = run_streaming(rovo.ReducedOrderObserver(PUMA, K, DT, discretisation=disc), q_b[:, b], tau_b[:, b], v0[b])
+        single = run_streaming(rovo.ReducedOrderObserver(PUMA, K, discretisation=disc).stream(DT), q_b[:, b], tau_b[:, b], v0[b])
         np.testing.assert_allclose(batched[:, b], single, rtol=0, atol=1e-12)
 
 
@@ -108,9 +108,9 @@ def test_functional_batch_of_gains_equals_single_runs():
     K = np.array([[5.0, 5.0], [20.0, 10.0], [80.0, 40.0]])
     q_b = np.repeat(q_meas[:, None], 3, 1)
     tau_b = np.repeat(tau[:, None], 3, 1)
-    batched = run_functional(ReducedOrder(PUMA, K, "zoh"), q_b, tau_b, DT)
+    batched = run_functional(ReducedOrderObserver(PUMA, K, "zoh"), q_b, tau_b, DT)
     for b in range(3):
-        single = run_streaming(rovo.ReducedOrderObserver(PUMA, K[b], DT), q_meas, tau)
+        single = run_streaming(rovo.ReducedOrderObserver(PUMA, K[b]).stream(DT), q_meas, tau)
         np.testing.assert_allclose(batched[:, b], single, rtol=0, atol=1e-12)
 
 
@@ -133,15 +133,15 @@ def test_euler_update_is_3_4a():
     q_prev, q_now = np.array([0.3, -1.1]), np.array([0.305, -1.094])
     x_prev = np.array([1.2, 0.8])
     tau_prev = np.array([40.0, -7.0])
-    obs = rovo.ReducedOrderObserver(PUMA, K, DT, discretisation="euler")
+    obs = rovo.ReducedOrderObserver(PUMA, K, discretisation="euler").stream(DT)
     obs.reset(q_prev, x_prev)
     got = obs.update(q_now, tau_prev)
     psi = _puma_psi_by_hand(q_prev, x_prev, tau_prev)
     expected = x_prev + K * (q_now - q_prev) + DT * (psi - K * x_prev)  # (3.4a)
     np.testing.assert_allclose(got, expected, rtol=1e-13, atol=1e-13)
     # the functional form agrees
-    state = ReducedOrder(PUMA, K, "euler").init(q_prev, x_prev)
-    _, (v_hat,) = ReducedOrder(PUMA, K, "euler").step(state, q_now, tau_prev, DT)
+    state = ReducedOrderObserver(PUMA, K, "euler").init(q_prev, x_prev)
+    _, (v_hat,) = ReducedOrderObserver(PUMA, K, "euler").step(state, q_now, tau_prev, DT)
     np.testing.assert_allclose(v_hat, expected, rtol=1e-13, atol=1e-13)
 
 
@@ -154,7 +154,7 @@ def test_zoh_step_is_exact_solution_of_linear_part():
     u = psi + K * (q1 - q0) / dt
     M = np.array([[-K, u], [0.0, 0.0]])
     exact = (scipy.linalg.expm(M * dt) @ np.array([x0, 1.0]))[0]
-    obs = rovo.ReducedOrderObserver(servo, [K], dt, discretisation="zoh")
+    obs = rovo.ReducedOrderObserver(servo, [K], discretisation="zoh").stream(dt)
     obs.reset([q0], [x0])
     np.testing.assert_allclose(obs.update([q1], [tau]), [exact], rtol=1e-13)
 
@@ -182,7 +182,7 @@ def test_servo_observer_error_recursion_closed_form(disc):
     q = q0 + v0 * t + u * t**2 / (2 * m)
     v = v0 + u * t / m
     x_err0 = 1.5
-    obs = rovo.ReducedOrderObserver(servo, [K], dt, discretisation=disc)
+    obs = rovo.ReducedOrderObserver(servo, [K], discretisation=disc).stream(dt)
     est = [obs.reset([q[0]], [v[0] - x_err0])[0]]
     for i in range(1, n + 1):
         est.append(obs.update([q[i]], [u])[0])
@@ -203,7 +203,7 @@ def test_zoh_tends_to_euler_as_dt_to_zero():
         q1 = q0 + qdot * dt
         res = {}
         for disc in ("euler", "zoh"):
-            obs = rovo.ReducedOrderObserver(PUMA, K, dt, discretisation=disc)
+            obs = rovo.ReducedOrderObserver(PUMA, K, discretisation=disc).stream(dt)
             obs.reset(q0, x0)
             res[disc] = obs.update(q1, tau)
         diffs.append(np.max(np.abs(res["zoh"] - res["euler"])))
@@ -233,7 +233,7 @@ def _run_exact(obs, K, n_steps, dt, x_err0):
 def test_observer_error_decays_like_exp_minus_Kt(disc):
     K, dt = 20.0, 0.002
     x_err0 = np.array([1.0, -1.0])
-    t, errs = _run_exact(rovo.ReducedOrderObserver(PUMA, [K, K], dt, discretisation=disc), K, 300, dt, x_err0)
+    t, errs = _run_exact(rovo.ReducedOrderObserver(PUMA, [K, K], discretisation=disc).stream(dt), K, 300, dt, x_err0)
     e = np.max(np.abs(errs), axis=1)
     e0 = e[0]
     floor = 5e-3  # discretisation bias of a held psi, O(dt)
@@ -250,15 +250,15 @@ def test_zoh_stable_where_euler_is_rejected():
     dt = 0.002
     K = 5.0 / dt  # K dt = 5
     with pytest.raises(ValueError, match="K \\* dt"):
-        rovo.ReducedOrderObserver(PUMA, [K, K], dt, discretisation="euler")
+        rovo.ReducedOrderObserver(PUMA, [K, K], discretisation="euler").stream(dt)
     with pytest.raises(ValueError, match="K \\* dt"):
-        rovo.ReducedOrderObserver(PUMA, [K, K], 1.0 / K * 2.0, discretisation="euler")  # K dt = 2 exactly
-    t, errs = _run_exact(rovo.ReducedOrderObserver(PUMA, [K, K], dt, discretisation="zoh"), K, 1000, dt, np.array([1.0, -1.0]))
+        rovo.ReducedOrderObserver(PUMA, [K, K], discretisation="euler").stream(1.0 / K * 2.0)  # K dt = 2 exactly
+    t, errs = _run_exact(rovo.ReducedOrderObserver(PUMA, [K, K], discretisation="zoh").stream(dt), K, 1000, dt, np.array([1.0, -1.0]))
     e = np.max(np.abs(errs), axis=1)
     assert np.all(np.isfinite(e))
     assert np.max(e[5:]) < 0.01  # converged within a few samples and stays there
     # the functional Euler step rejects K dt >= 2 as well
-    est = ReducedOrder(PUMA, [K, K], "euler")
+    est = ReducedOrderObserver(PUMA, [K, K], "euler")
     with pytest.raises(ValueError, match="K \\* dt"):
         est.step(est.init(np.zeros(2)), np.zeros(2), np.zeros(2), dt)
 
@@ -269,7 +269,7 @@ def test_zoh_stable_where_euler_is_rejected():
 def test_filtered_difference_reset_with_v0_on_ramp():
     K_f = np.array([30.0, 20.0])
     q0, v0 = np.array([0.2, -0.4]), np.array([0.9, -0.35])
-    est = rovo.FilteredDifferenceEstimator(PUMA, K_f, DT)
+    est = rovo.FilteredDifference(PUMA, K_f).stream(DT)
     assert np.array_equal(est.reset(q0, v0), v0)
     t = np.arange(1, 200) * DT
     ramp = q0 + np.outer(t, v0)
@@ -285,7 +285,7 @@ def test_filtered_difference_step_closed_form():
     K_f = np.array([30.0, 20.0])
     dt = 0.004
     q0, Q = np.array([0.1, 0.5]), np.array([0.3, 0.2])
-    est = rovo.FilteredDifferenceEstimator(PUMA, K_f, dt)
+    est = rovo.FilteredDifference(PUMA, K_f).stream(dt)
     est.reset(q0)
     out = np.array([est.update(Q) for _ in range(100)])  # samples i = 1..100
     np.testing.assert_allclose(out[0], 0.0, atol=1e-15)
@@ -298,7 +298,7 @@ def test_filtered_difference_step_closed_form():
 
 def test_backward_difference_closed_form():
     dt = 0.01
-    est = rovo.BackwardDifferenceEstimator(PUMA, dt)
+    est = rovo.BackwardDifference(PUMA).stream(dt)
     t = np.arange(50) * dt
     q = np.stack((0.3 + 2 * t**2, -1 + np.sin(t)), -1)
     est.reset(q[0])
@@ -312,9 +312,9 @@ def test_backward_difference_closed_form():
 
 def _estimators():
     return [
-        ("reduced", rovo.ReducedOrderObserver(PUMA, [20.0, 20.0], DT)),
-        ("filtered", rovo.FilteredDifferenceEstimator(PUMA, [30.0, 20.0], DT)),
-        ("backward", rovo.BackwardDifferenceEstimator(PUMA, DT)),
+        ("reduced", rovo.ReducedOrderObserver(PUMA, [20.0, 20.0]).stream(DT)),
+        ("filtered", rovo.FilteredDifference(PUMA, [30.0, 20.0]).stream(DT)),
+        ("backward", rovo.BackwardDifference(PUMA).stream(DT)),
     ]
 
 
@@ -350,7 +350,7 @@ def test_update_rejects_bad_input_naming_argument(idx, q, tau, name):
 
 
 def test_reduced_order_requires_torque():
-    est = rovo.ReducedOrderObserver(PUMA, [20.0, 20.0], DT)
+    est = rovo.ReducedOrderObserver(PUMA, [20.0, 20.0]).stream(DT)
     est.reset([0.1, 0.2])
     with pytest.raises(ValueError, match="tau_prev"):
         est.update([0.1, 0.2])
@@ -366,7 +366,7 @@ def test_reset_rejects_bad_input_naming_argument(idx, q0, v0, name):
 
 @pytest.mark.parametrize("shape", [(3, 2), (1, 2)])
 def test_reset_rejects_batched_q0_naming_it(shape):
-    est = rovo.ReducedOrderObserver(PUMA, [20.0, 20.0], DT)
+    est = rovo.ReducedOrderObserver(PUMA, [20.0, 20.0]).stream(DT)
     with pytest.raises(ValueError, match=r"\bq0\b"):
         est.reset(np.zeros(shape))
 
@@ -374,9 +374,9 @@ def test_reset_rejects_batched_q0_naming_it(shape):
 @pytest.mark.parametrize("dt", [0.0, -0.004, np.nan, np.inf])
 def test_dt_must_be_positive(dt):
     for make in (
-        lambda: rovo.ReducedOrderObserver(PUMA, [20.0, 20.0], dt),
-        lambda: rovo.FilteredDifferenceEstimator(PUMA, [30.0, 20.0], dt),
-        lambda: rovo.BackwardDifferenceEstimator(PUMA, dt),
+        lambda: rovo.ReducedOrderObserver(PUMA, [20.0, 20.0]).stream(dt),
+        lambda: rovo.FilteredDifference(PUMA, [30.0, 20.0]).stream(dt),
+        lambda: rovo.BackwardDifference(PUMA).stream(dt),
     ):
         with pytest.raises(ValueError, match=r"\bdt\b"):
             make()
@@ -389,21 +389,21 @@ def test_dt_must_be_positive(dt):
 @pytest.mark.parametrize("K", [[0.0, 20.0], [20.0, -1.0], [np.nan, 20.0], [20.0], [20.0, 20.0, 20.0], -3.0])
 def test_gains_must_be_positive_per_joint(K):
     with pytest.raises(ValueError, match=r"\bK\b"):
-        rovo.ReducedOrderObserver(PUMA, K, DT)
+        rovo.ReducedOrderObserver(PUMA, K).stream(DT)
     with pytest.raises(ValueError, match=r"\bK\b"):
-        ReducedOrder(PUMA, K)
+        ReducedOrderObserver(PUMA, K)
     with pytest.raises(ValueError, match=r"\bK_f\b"):
-        rovo.FilteredDifferenceEstimator(PUMA, K, DT)
+        rovo.FilteredDifference(PUMA, K).stream(DT)
 
 
 def test_discretisation_must_be_known():
     with pytest.raises(ValueError, match="discretisation"):
-        rovo.ReducedOrderObserver(PUMA, [20.0, 20.0], DT, discretisation="rk4")
+        rovo.ReducedOrderObserver(PUMA, [20.0, 20.0], discretisation="rk4").stream(DT)
 
 
 def test_scalar_gain_applies_to_every_joint():
-    a = run_streaming(rovo.ReducedOrderObserver(PUMA, 20.0, DT), *realistic_signal(n_steps=200)[1:3])
-    b = run_streaming(rovo.ReducedOrderObserver(PUMA, [20.0, 20.0], DT), *realistic_signal(n_steps=200)[1:3])
+    a = run_streaming(rovo.ReducedOrderObserver(PUMA, 20.0).stream(DT), *realistic_signal(n_steps=200)[1:3])
+    b = run_streaming(rovo.ReducedOrderObserver(PUMA, [20.0, 20.0]).stream(DT), *realistic_signal(n_steps=200)[1:3])
     np.testing.assert_array_equal(a, b)
 
 
@@ -416,8 +416,8 @@ def test_variable_dt_matches_functional_step(disc):
     tau = PUMA.inverse_dynamics(q, v, a)
     q_meas = q + SIGMA * rng.standard_normal(q.shape)
     K = [30.0, 20.0]
-    obs = rovo.ReducedOrderObserver(PUMA, K, 0.004, discretisation=disc)
-    func = ReducedOrder(PUMA, K, disc)
+    obs = rovo.ReducedOrderObserver(PUMA, K, discretisation=disc).stream(0.004)
+    func = ReducedOrderObserver(PUMA, K, disc)
     obs.reset(q_meas[0])
     state = func.init(q_meas[0])
     for i in range(1, len(t)):

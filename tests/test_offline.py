@@ -28,7 +28,7 @@ def trace(model):
     return rovo.simulate(
         model,
         rovo.control.ModelBasedTracking(model, [1000, 300], [120, 30]),
-        rovo.observers.ReducedOrder(model, K_OBS, "euler"),
+        rovo.observers.ReducedOrderObserver(model, K_OBS, "euler"),
         traj,
         dt=0.004,
         duration=6,
@@ -126,7 +126,7 @@ def test_difference_uses_each_interval(model, dropped):
 
 def test_estimate_matches_a_manual_streaming_loop(model, dropped):
     _, log = dropped
-    obs = rovo.ReducedOrderObserver(model, K_OBS, dt=0.004)
+    obs = rovo.ReducedOrderObserver(model, K_OBS).stream(0.004)
     expected = [obs.reset(log.q[0], [0.1, -0.2])]
     for i in range(1, len(log)):
         expected.append(obs.update(log.q[i], log.tau[i - 1], dt=log.t[i] - log.t[i - 1]))

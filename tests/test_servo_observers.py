@@ -22,11 +22,9 @@ from rovo.studies import REGISTRY
 from rovo.studies.thesis import servo as servo_experiment
 from rovo.models import LinearServo, ServoParams
 from rovo.observers import (
-    LinearFullOrder,
     LinearFullOrderObserver,
-    LinearReducedOrder,
     LinearReducedOrderObserver,
-    ReducedOrder,
+    ReducedOrderObserver,
     full_order_gains,
     full_order_poles,
     reduced_order_gain,
@@ -131,21 +129,21 @@ def test_reduced_order_pole_and_gain(model, l_r):
 def test_unstable_or_misshapen_gains_are_rejected():
     model = SERVOS[0]
     with pytest.raises(ValueError, match="left half-plane"):
-        LinearFullOrder(model, [-10.0, 1.0])
+        LinearFullOrderObserver(model, [-10.0, 1.0])
     with pytest.raises(ValueError, match="left half-plane"):
-        LinearReducedOrder(model, -ratio(model) - 0.1)
+        LinearReducedOrderObserver(model, -ratio(model) - 0.1)
     with pytest.raises(ValueError, match="l must have shape"):
-        LinearFullOrder(model, [1.0, 2.0, 3.0])
+        LinearFullOrderObserver(model, [1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="l_r must be one number"):
-        LinearReducedOrder(model, [1.0, 2.0])
+        LinearReducedOrderObserver(model, [1.0, 2.0])
     with pytest.raises(ValueError, match="conjugate pairs"):
         full_order_gains(model, [-1.0 + 1j, -2.0])
-    with pytest.raises(ValueError, match="one-joint linear model"):
-        LinearReducedOrder(rovo.models.load("puma560-2dof"), 10.0)
+    with pytest.raises(ValueError, match="model must be the linear servo"):
+        LinearReducedOrderObserver(rovo.models.load("puma560-2dof"), 10.0)
     with pytest.raises(ValueError, match="discretisation"):
-        LinearReducedOrder(model, 10.0, "rk4")
+        LinearReducedOrderObserver(model, 10.0, "rk4")
     # gain arguments of one entry are accepted (the servo has one joint)
-    assert LinearReducedOrder(model, [10.0]).l_r == 10.0
+    assert LinearReducedOrderObserver(model, [10.0]).l_r == 10.0
 
 
 # ----------------------------------------------------------------------------- discrete form
@@ -164,7 +162,7 @@ def test_sampled_plant_equals_control_c2d(dt):
 @pytest.mark.parametrize("poles", POLE_SETS, ids=["repeated", "distinct", "complex", "slow"])
 @pytest.mark.parametrize("dt", [0.004, 0.001, 0.05])
 def test_discrete_full_order_poles_are_exp_of_continuous_poles(model, poles, dt):
-    obs = LinearFullOrder.from_poles(model, poles)
+    obs = LinearFullOrderObserver.from_poles(model, poles)
     z = np.exp(np.asarray(poles) * dt)
     Phi = obs.error_matrix(dt)
     # characteristic polynomials agree (robust for the repeated pole, whose eigenvalues are ill-conditioned)
@@ -177,7 +175,7 @@ def test_discrete_full_order_poles_are_exp_of_continuous_poles(model, poles, dt)
     np.testing.assert_allclose(gamma_y, np.ravel(control.acker(sampled.A.T, C.T, z)), rtol=1e-8)
     np.testing.assert_allclose(Phi, sampled.A - np.outer(gamma_y, C), rtol=0, atol=1e-12)
     # Euler: the thesis's I + dt (A - lc), poles 1 + p dt
-    euler = LinearFullOrder(model, obs.l, "euler")
+    euler = LinearFullOrderObserver(model, obs.l, "euler")
     np.testing.assert_allclose(euler.error_matrix(dt), np.eye(2) + dt * full_order_error_matrix(model, obs.l), atol=1e-15)
 
 
@@ -185,10 +183,10 @@ def test_discrete_full_order_poles_are_exp_of_continuous_poles(model, poles, dt)
 @pytest.mark.parametrize("pole", [-20.0, -3.0, -400.0])
 @pytest.mark.parametrize("dt", [0.004, 0.00025, 0.1])
 def test_discrete_reduced_order_pole_is_exp_of_continuous_pole(model, pole, dt):
-    obs = LinearReducedOrder.from_pole(model, pole)
+    obs = LinearReducedOrderObserver.from_pole(model, pole)
     assert obs.pole == pytest.approx(pole, rel=1e-14)
     assert obs.discrete_pole(dt) == pytest.approx(math.exp(pole * dt), rel=1e-12)
-    euler = LinearReducedOrder.from_pole(model, pole, "euler")
+    euler = LinearReducedOrderObserver.from_pole(model, pole, "euler")
     assert euler.discrete_pole(dt) == pytest.approx(1.0 + pole * dt, rel=1e-12, abs=1e-15)
 
 
@@ -205,7 +203,7 @@ def test_reduced_order_error_is_first_order_exponential(model):
     n = 400
     t, q, v, u = exact_run(model, n, DT, v0=0.3)
     eps = 0.1  # rad/s
-    v_hat = run_functional(LinearReducedOrder.from_pole(model, -LAM), q, u, DT, v[0] - eps)
+    v_hat = run_functional(LinearReducedOrderObserver.from_pole(model, -LAM), q, u, DT, v[0] - eps)
     err = v - v_hat
     np.testing.assert_allclose(err, eps * np.exp(-LAM * t), rtol=1e-9, atol=1e-13)
     assert np.all(err > -1e-13) and np.all(np.diff(err) < 1e-13)  # to rounding once it is ~1e-15
@@ -214,7 +212,7 @@ def test_reduced_order_error_is_first_order_exponential(model):
     gaps = []
     for dt in (DT, DT / 4):
         t_e, q_e, v_e, u_e = exact_run(model, int(round(1.6 / dt)), dt, v0=0.3)
-        err_e = v_e - run_functional(LinearReducedOrder.from_pole(model, -LAM, "euler"), q_e, u_e, dt, v_e[0] - eps)
+        err_e = v_e - run_functional(LinearReducedOrderObserver.from_pole(model, -LAM, "euler"), q_e, u_e, dt, v_e[0] - eps)
         gaps.append(np.max(np.abs(err_e - eps * np.exp(-LAM * t_e))))
     assert gaps[0] < 0.1 * eps
     assert gaps[1] == pytest.approx(gaps[0] / 4, rel=0.1)
@@ -230,7 +228,7 @@ def test_full_order_repeated_pole_error_is_second_order_and_overshoots(model):
     a = ratio(model)
     n, dt = 2000, 0.00025
     t, q, v, u = exact_run(model, n, dt)
-    obs = LinearFullOrder.from_poles(model, [-LAM, -LAM])
+    obs = LinearFullOrderObserver.from_poles(model, [-LAM, -LAM])
     np.testing.assert_allclose(obs.l, [2 * LAM - a, (LAM - a) ** 2], rtol=1e-12)
 
     def theory(delta, eps):
@@ -264,7 +262,7 @@ def test_euler_full_order_is_the_printed_recursion():
     model = SERVOS[1]
     l = np.array([12.0, 30.0])
     x_prev, y_prev, u_prev, dt = np.array([0.2, -0.4]), 0.25, 1.7, 0.003
-    obs = LinearFullOrderObserver(model, l, dt, discretisation="euler")
+    obs = LinearFullOrderObserver(model, l, discretisation="euler").stream(dt)
     obs.reset([y_prev], [x_prev[1]], q_hat0=[x_prev[0]])
     v_hat = obs.update([0.26], [u_prev])
     A, b = model.A, model.B[:, 0]
@@ -279,7 +277,7 @@ def test_euler_reduced_order_is_the_printed_recursion_and_the_3_4_observer():
     rng = np.random.default_rng(4)
     t, q, v, u = exact_run(model, n, dt)
     q = q + np.deg2rad(0.0818) * rng.standard_normal(q.shape)
-    ours = run_functional(LinearReducedOrder(model, l_r, "euler"), q[:, None], u[:, None], dt, [0.05])
+    ours = run_functional(LinearReducedOrderObserver(model, l_r, "euler"), q[:, None], u[:, None], dt, [0.05])
     # x_r(i) = [1 + dt(c/m - l_r)] x_r(i-1) + l_r [q(i) - q(i-1)] + dt/m u(i-1), c = -b (Example 1.2)
     c_m, inv_m = -model.params.b / model.params.m, 1.0 / model.params.m
     x = [0.05]
@@ -287,17 +285,17 @@ def test_euler_reduced_order_is_the_printed_recursion_and_the_3_4_observer():
         x.append((1 + dt * (c_m - l_r)) * x[-1] + l_r * (q[i] - q[i - 1]) + dt * inv_m * u[i - 1])
     np.testing.assert_allclose(ours[:, 0], x, rtol=0, atol=1e-12)
     # for the servo (1.9) is the reduced-order observer (3.2) with K = l_r; their Euler forms coincide
-    other = run_functional(ReducedOrder(model, [l_r], "euler"), q[:, None], u[:, None], dt, [0.05])
+    other = run_functional(ReducedOrderObserver(model, [l_r], "euler"), q[:, None], u[:, None], dt, [0.05])
     np.testing.assert_allclose(ours, other, rtol=0, atol=1e-12)
 
 
 def test_euler_unstable_period_is_rejected():
     model = SERVOS[0]
     with pytest.raises(ValueError, match="unstable at dt"):
-        LinearReducedOrderObserver.from_pole(model, -600.0, 0.004, discretisation="euler")
+        LinearReducedOrderObserver.from_pole(model, -600.0, discretisation="euler").stream(0.004)
     with pytest.raises(ValueError, match="unstable at dt"):
-        LinearFullOrderObserver.from_poles(model, [-300.0, -300.0], 0.01, discretisation="euler")
-    LinearReducedOrderObserver.from_pole(model, -600.0, 0.004)  # zoh is stable for every pole
+        LinearFullOrderObserver.from_poles(model, [-300.0, -300.0], discretisation="euler").stream(0.01)
+    LinearReducedOrderObserver.from_pole(model, -600.0).stream(0.004)  # zoh is stable for every pole
 
 
 # ----------------------------------------------------------------------------- streaming contract
@@ -315,10 +313,10 @@ def test_streaming_equals_functional(kind, disc):
     model = SERVOS[0]
     t, q, v, u = noisy_log(model)
     if kind == "full":
-        func = replace(LinearFullOrder.from_poles(model, [-20, -25], disc), position_offset=0.01)
-        stream, init = LinearFullOrderObserver.from_poles(model, [-20, -25], DT, discretisation=disc), {"q_hat0": q[0] - 0.01}
+        func = replace(LinearFullOrderObserver.from_poles(model, [-20, -25], disc), position_offset=0.01)
+        stream, init = LinearFullOrderObserver.from_poles(model, [-20, -25], discretisation=disc).stream(DT), {"q_hat0": q[0] - 0.01}
     else:
-        func, stream, init = LinearReducedOrder.from_pole(model, -20, disc), LinearReducedOrderObserver.from_pole(model, -20, DT, discretisation=disc), {}
+        func, stream, init = LinearReducedOrderObserver.from_pole(model, -20, disc), LinearReducedOrderObserver.from_pole(model, -20, discretisation=disc).stream(DT), {}
     a = run_streaming(stream, q, u, [0.1], **init)
     b = run_functional(func, q, u, DT, [0.1])
     assert a.shape == (5001, 1)
@@ -339,7 +337,7 @@ def test_variable_period_log_loop(kind):
         q.append(qi)
         v.append(vi)
     q, v, u = np.array(q)[:, None], np.array(v), u[:, None]
-    make = (lambda: LinearFullOrderObserver.from_poles(model, [-15, -15], DT)) if kind == "full" else (lambda: LinearReducedOrderObserver.from_pole(model, -15, DT))
+    make = (lambda: LinearFullOrderObserver.from_poles(model, [-15, -15]).stream(DT)) if kind == "full" else (lambda: LinearReducedOrderObserver.from_pole(model, -15).stream(DT))
     a = run_streaming(make(), q, u, [0.2], dts=dts)
     b = run_functional(make().estimator, q, u, dts, [0.2])
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
@@ -354,15 +352,15 @@ def test_batched_functional_equals_single_streams(kind):
     q_b = np.stack([lg[1] for lg in logs], 1)  # (N, B, 1)
     u_b = np.stack([lg[3] for lg in logs], 1)
     v0 = np.array([[0.0], [0.3], [-0.2]])
-    func = LinearFullOrder.from_poles(model, [-20, -20]) if kind == "full" else LinearReducedOrder.from_pole(model, -20)
+    func = LinearFullOrderObserver.from_poles(model, [-20, -20]) if kind == "full" else LinearReducedOrderObserver.from_pole(model, -20)
     batched = run_functional(func, q_b, u_b, DT, v0)
     for b in range(3):
-        stream = LinearFullOrderObserver(model, func.l, DT) if kind == "full" else LinearReducedOrderObserver(model, func.l_r, DT)
+        stream = LinearFullOrderObserver(model, func.l).stream(DT) if kind == "full" else LinearReducedOrderObserver(model, func.l_r).stream(DT)
         np.testing.assert_allclose(batched[:, b], run_streaming(stream, q_b[:, b], u_b[:, b], v0[b]), rtol=0, atol=1e-12)
 
 
 def test_streaming_validation():
-    obs = LinearReducedOrderObserver.from_pole(SERVOS[0], -20.0, DT)
+    obs = LinearReducedOrderObserver.from_pole(SERVOS[0], -20.0).stream(DT)
     with pytest.raises(RuntimeError, match="reset"):
         obs.update([0.0], [1.0])
     obs.reset([0.0])
@@ -374,7 +372,7 @@ def test_streaming_validation():
         obs.update([float("nan")], [1.0])
     with pytest.raises(ValueError, match="dt"):
         obs.update([0.0], [1.0], dt=0.0)
-    full = LinearFullOrderObserver.from_poles(SERVOS[0], [-20.0, -20.0], DT)
+    full = LinearFullOrderObserver.from_poles(SERVOS[0], [-20.0, -20.0]).stream(DT)
     with pytest.raises(RuntimeError, match="reset"):
         full.position_estimate
     with pytest.raises(ValueError, match="q_hat0"):
@@ -383,7 +381,7 @@ def test_streaming_validation():
     np.testing.assert_array_equal(full.position_estimate, [0.05])
 
 
-@pytest.mark.parametrize("make", [lambda m: LinearFullOrder.from_poles(m, [-30, -30]), lambda m: LinearReducedOrder.from_pole(m, -30)], ids=["full", "reduced"])
+@pytest.mark.parametrize("make", [lambda m: LinearFullOrderObserver.from_poles(m, [-30, -30]), lambda m: LinearReducedOrderObserver.from_pole(m, -30)], ids=["full", "reduced"])
 def test_observers_close_a_pd_loop_in_simulate(make):
     model = SERVOS[0]
     trace = rovo.simulate(model, PDGravity(model, [100.0], [15.0]), make(model), Step(np.array([1.0])),

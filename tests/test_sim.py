@@ -10,7 +10,7 @@ import pytest
 import rovo
 from rovo.control import PDGravity
 from rovo.models import LinearServo, ServoParams
-from rovo.observers import FilteredDifference, ReducedOrder
+from rovo.observers import FilteredDifference, ReducedOrderObserver
 from rovo.sim.trajectories import HeldSetPoints, Step, quintic_test_trajectory
 
 PUMA = rovo.models.load("puma560-2dof")
@@ -21,7 +21,7 @@ def _pd_run(seeds, duration=1.0, **kw):
     return rovo.simulate(
         PUMA,
         PDGravity(PUMA, K_p=[400.0, 150.0], K_d=[40.0, 10.0]),
-        ReducedOrder(PUMA, [20.0, 20.0], "euler"),
+        ReducedOrderObserver(PUMA, [20.0, 20.0], "euler"),
         Step(np.array([0.5, 1.0])),
         dt=0.004,
         duration=duration,
@@ -55,7 +55,7 @@ def test_pd_gravity_reaches_set_point_without_noise():
     trace = rovo.simulate(
         PUMA,
         PDGravity(PUMA, K_p=[400.0, 150.0], K_d=[40.0, 10.0]),
-        ReducedOrder(PUMA, [20.0, 20.0], "zoh"),
+        ReducedOrderObserver(PUMA, [20.0, 20.0], "zoh"),
         Step(q_d),
         dt=0.004,
         duration=4.0,
@@ -125,7 +125,7 @@ def test_simulate_with_servo_open_loop_matches_closed_form():
     trace = rovo.simulate(
         servo,
         lambda q_n, v_hat, ref: np.full_like(q_n, u),
-        ReducedOrder(servo, [30.0], "zoh"),
+        ReducedOrderObserver(servo, [30.0], "zoh"),
         Step(np.array([0.0])),
         dt=0.005,
         duration=2.0,
@@ -140,7 +140,7 @@ def test_simulate_with_servo_open_loop_matches_closed_form():
 def test_saturate_keeps_torque_within_limits():
     kw = dict(dt=0.004, duration=1.0, q0=[-1.0, -1.0], sensor=SENSOR, seeds=[0])
     big = PDGravity(PUMA, K_p=[3000.0, 1500.0], K_d=[100.0, 30.0])
-    est = ReducedOrder(PUMA, [20.0, 20.0], "zoh")
+    est = ReducedOrderObserver(PUMA, [20.0, 20.0], "zoh")
     free = rovo.simulate(PUMA, big, est, Step(np.array([1.0, 1.5])), **kw)
     assert np.any(np.abs(free.tau) > PUMA.tau_max)  # the limits would be exceeded
     sat = rovo.simulate(PUMA, big, est, Step(np.array([1.0, 1.5])), saturate=True, **kw)
@@ -154,7 +154,7 @@ def test_q0_validated(q0):
         rovo.simulate(
             PUMA,
             PDGravity(PUMA, K_p=[400.0, 150.0], K_d=[40.0, 10.0]),
-            ReducedOrder(PUMA, [20.0, 20.0]),
+            ReducedOrderObserver(PUMA, [20.0, 20.0]),
             Step(np.array([0.5, 1.0])),
             dt=0.004,
             duration=0.1,
@@ -170,7 +170,7 @@ def test_dt_and_duration_validated(arg, value):
         rovo.simulate(
             PUMA,
             PDGravity(PUMA, K_p=[400.0, 150.0], K_d=[40.0, 10.0]),
-            ReducedOrder(PUMA, [20.0, 20.0]),
+            ReducedOrderObserver(PUMA, [20.0, 20.0]),
             Step(np.array([0.5, 1.0])),
             q0=[0.0, 0.0],
             **kw,

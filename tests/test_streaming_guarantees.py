@@ -22,7 +22,7 @@ def test_a_diverging_update_raises_and_keeps_the_last_good_state():
     from rovo.models.urdf import example_robot, from_urdf
 
     ur5 = from_urdf(example_robot("ur5"))
-    obs = rovo.ReducedOrderObserver(ur5, 10.0, 0.002)
+    obs = rovo.ReducedOrderObserver(ur5, 10.0).stream(0.002)
     obs.reset(np.zeros(6))
     with pytest.raises(FloatingPointError, match="non-finite at update \\d+.*diverged.*last good state"):
         for i in range(1, 1000):  # q ramping at 100 rad/s, no torque: the explicit Coriolis term runs away
@@ -45,7 +45,7 @@ def test_huge_finite_inputs_are_refused_before_the_state_changes(name):
 
 
 def test_a_subnormal_gain_with_zoh_is_finite():
-    obs = rovo.ReducedOrderObserver(PUMA, 5e-324, 0.004, discretisation="zoh")
+    obs = rovo.ReducedOrderObserver(PUMA, 5e-324, discretisation="zoh").stream(0.004)
     obs.reset([0.0, 0.0])
     v = obs.update([0.001, 0.0], [0.0, 0.0])
     assert np.all(np.isfinite(v))
@@ -57,13 +57,13 @@ def test_euler_is_refused_at_the_limit_and_holds_just_below_it():
 
     dt = tracking.DT
     with pytest.raises(ValueError, match=f"K \\* dt must be < {EXPLICIT_LIMIT:g}"):
-        rovo.ReducedOrderObserver(PUMA, 1.99 / dt, dt, discretisation="euler")
+        rovo.ReducedOrderObserver(PUMA, 1.99 / dt, discretisation="euler").stream(dt)
     with pytest.raises(ValueError, match="K \\* dt must be"):
-        rovo.observers.ReducedOrder(PUMA, [1.5 / dt, 1.0], "euler").check_dt(dt)
+        rovo.observers.ReducedOrderObserver(PUMA, [1.5 / dt, 1.0], "euler").check_dt(dt)
 
     def final_error(k_dt):
         gains = {**tracking.GAINS["observer"], "K": (k_dt / dt, k_dt / dt)}
-        est = rovo.observers.ReducedOrder(PUMA, gains["K"], "euler")
+        est = rovo.observers.ReducedOrderObserver(PUMA, gains["K"], "euler")
         object.__setattr__(est, "check_dt", lambda dt: None)  # run the loop the check refuses, to see why
         controller = rovo.control.ModelBasedTracking(PUMA, gains["K_p"], gains["K_d"])
         traj = rovo.sim.trajectories.quintic_test_trajectory()
@@ -78,9 +78,9 @@ def test_euler_is_refused_at_the_limit_and_holds_just_below_it():
 def test_a_batch_of_gains_is_refused_by_a_streaming_estimator():
     model = rovo.models.load("puma560-2dof-payload")
     with pytest.raises(ValueError, match="K must be a scalar or have shape \\(2,\\)"):
-        rovo.AdaptiveObserver(model, K=[[20, 20], [20, 20]], gamma=5.0, dt=0.004)
+        rovo.AdaptiveObserver(model, K=[[20, 20], [20, 20]], gamma=5.0).stream(0.004)
     with pytest.raises(ValueError, match="K must be a scalar or have shape \\(2,\\)"):
-        rovo.ReducedOrderObserver(PUMA, [[20, 20], [20, 20]], 0.004)
+        rovo.ReducedOrderObserver(PUMA, [[20, 20], [20, 20]]).stream(0.004)
 
 
 @pytest.mark.parametrize("disc", ["euler", "zoh"])
@@ -90,14 +90,14 @@ def test_explicit_rules_on_a_stiff_arm_are_refused_and_auto_is_not(disc):
 
     arm = from_urdf(example_robot("ur5"), damping=20.0)
     with pytest.raises(ValueError, match="stiff.*semi-implicit"):
-        rovo.ReducedOrderObserver(arm, 10.0, 0.002, discretisation=disc)
-    assert rovo.ReducedOrderObserver(arm, 10.0, 0.002).discretisation == "semi-implicit"
-    assert rovo.ReducedOrderObserver(arm, 10.0, 0.002, discretisation=disc, allow_stiff=True).discretisation == disc
+        rovo.ReducedOrderObserver(arm, 10.0, discretisation=disc).stream(0.002)
+    assert rovo.ReducedOrderObserver(arm, 10.0).stream(0.002).discretisation == "semi-implicit"
+    assert rovo.ReducedOrderObserver(arm, 10.0, discretisation=disc, allow_stiff=True).stream(0.002).discretisation == disc
 
 
 def test_the_adaptive_observer_defaults_to_auto():
     model = rovo.models.load("puma560-2dof-payload")
-    obs = rovo.AdaptiveObserver(model, K=[30, 20], gamma=5.0, dt=0.004)
+    obs = rovo.AdaptiveObserver(model, K=[30, 20], gamma=5.0).stream(0.004)
     assert obs.estimator.discretisation == "auto"
 
 

@@ -49,7 +49,7 @@ def test_library_gains_must_be_real_numbers(value):
     with pytest.raises(ValueError, match="q_c must be a real number or an array of real numbers"):
         rovo.estimate(model, (t, np.zeros((20, 2)), np.zeros((20, 2))), method="kalman-ca", q_c=value)
     with pytest.raises(ValueError, match="K must be a real number"):
-        rovo.ReducedOrderObserver(model, K=value, dt=0.004)
+        rovo.ReducedOrderObserver(model, K=value).stream(0.004)
 
 
 @pytest.mark.parametrize("text", ["٢٠", "２０", "2_0"])

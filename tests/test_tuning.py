@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -15,6 +16,7 @@ optuna = pytest.importorskip("optuna")
 from rovo.cli import app  # noqa: E402
 from rovo.studies import STUDIES, get_problem  # noqa: E402
 from rovo.tuning import evaluate, tune  # noqa: E402
+from rovo.observers.base import explicit_cap  # noqa: E402
 from rovo.tuning.problems import BOUND_FACTOR  # noqa: E402
 
 runner = CliRunner()
@@ -26,7 +28,15 @@ def test_problems_cover_the_four_experiments_and_their_bounds():
     np.testing.assert_allclose(p.chatter_limit, 0.04 * np.array([156.0, 63.3]))
     b = p.bounds()
     assert b["K_p_1"] == pytest.approx((1000 / BOUND_FACTOR, 1000 * BOUND_FACTOR))
-    assert b["K_1"][1] <= 1.9 / p.dt  # explicit-update gains stay below 2/dt
+    assert b["K_1"] == pytest.approx((2.0 / BOUND_FACTOR, 2.0 * BOUND_FACTOR))
+    # an explicit-update gain is capped where the estimator's own check lets it run (4 x 200 would be refused);
+    # the controller's gains are not explicit
+    fast = dataclasses.replace(p, thesis_gains={**p.thesis_gains, "K": (200.0, 200.0), "K_p": (200.0, 200.0)})
+    hi = fast.bounds()["K_1"][1]
+    assert hi == pytest.approx(explicit_cap(p.dt)) and fast.bounds()["K_p_1"][1] == pytest.approx(800.0)
+    p.estimator("observer", {**p.thesis_gains, "K": (hi, hi)}).check_dt(p.dt)
+    with pytest.raises(ValueError, match="K \\* dt must be < 1.5"):
+        p.estimator("observer", {**p.thesis_gains, "K": (hi / 0.9, hi)}).check_dt(p.dt)
     params = {name: np.sqrt(lo * hi) for name, (lo, hi) in b.items()}
     gains = p.gains_from(params)
     assert gains["K_p"] == pytest.approx((1000.0, 300.0))  # geometric centre = thesis value

@@ -7,8 +7,6 @@ PUMA 2-DOF URDF shipped with rovo (``rovo.models.urdf_path("puma560-2dof")``) is
 
 from __future__ import annotations
 
-import rovo
-
 import math
 
 import numpy as np
@@ -20,7 +18,7 @@ pin = pytest.importorskip("pinocchio")
 
 import rovo  # noqa: E402
 from rovo.models.urdf import example_robot, from_urdf, payload_parameters  # noqa: E402
-from rovo.observers import ReducedOrder, ReducedOrderObserver  # noqa: E402
+from rovo.observers import ReducedOrderObserver  # noqa: E402
 from rovo.models.base import ArmModel  # noqa: E402
 from rovo.observers.reduced_order import STIFF_THRESHOLD, stiffness  # noqa: E402
 from test_models import _torque, states  # noqa: E402
@@ -247,7 +245,7 @@ def test_streaming_adaptive_observer_on_a_stiff_urdf_arm_equals_functional_form(
     from test_adaptive import moving_log, stream_against_functional
 
     ur5 = from_urdf(example_robot("ur5"), damping=20.0, armature=0.05, coulomb=np.full(6, 2.0) if coulomb else False)
-    assert rovo.AdaptiveObserver(ur5, 10.0, 0.1, 0.002).estimator.resolved(0.002) == "semi-implicit"
+    assert rovo.AdaptiveObserver(ur5, 10.0, 0.1).stream(0.002).estimator.resolved(0.002) == "semi-implicit"
     q, tau = moving_log(ur5, 300, 0.002, 1e-3)
     gamma = np.array([2.0, 0.5, 0.5, 0.5] + [0.05] * 6)
     lo = np.array([0.0, -0.5, -0.5, -0.5] + [-0.2] * 6)
@@ -259,7 +257,7 @@ def test_adaptive_observer_controller_estimates_an_unknown_payload():
     """4.2-4.12 on a URDF arm: the payload mass is estimated through the regressor while tracking."""
     from rovo.control import AdaptiveTracking, ModelBasedTracking
     from rovo.studies.urdf_validation import quintic
-    from rovo.observers import AdaptiveReducedOrder, ParameterAdaptation
+    from rovo.observers import AdaptiveObserver
 
     model = from_urdf(example_robot("ur5"), damping=20.0)
     true = model.with_payload(2.0, com=(0.0, 0.0, 0.05))
@@ -270,9 +268,9 @@ def test_adaptive_observer_controller_estimates_an_unknown_payload():
     lo = np.array([0, -0.5, -0.5, -0.5] + [-0.2] * 6)
     gamma = np.array([2.0, 0.5, 0.5, 0.5] + [0.05] * 6)
     common = dict(dt=0.002, duration=4.0, q0=q0, sensor=rovo.PositionSensor(np.deg2rad(0.0818)), plant=rovo.RK4Plant(true))
-    est = AdaptiveReducedOrder(ParameterAdaptation(model, gamma, (lo, -lo + np.r_[5.0, [0] * 9])), 10.0, "auto", "decorrelated", traj)
+    est = AdaptiveObserver(model, 10.0, gamma, law="decorrelated", bounds=(lo, -lo + np.r_[5.0, [0] * 9]), reference=traj)
     adaptive = rovo.simulate(model, AdaptiveTracking(model, Kp, Kd), est, traj, **common)
-    fixed = rovo.simulate(model, ModelBasedTracking(model, Kp, Kd), ReducedOrder(model, 10.0), traj, **common)
+    fixed = rovo.simulate(model, ModelBasedTracking(model, Kp, Kd), ReducedOrderObserver(model, 10.0), traj, **common)
     mass = adaptive.extras["a_hat"][0, :, 0]
     assert abs(np.mean(mass[-250:]) - 2.0) < 0.4
     err = lambda tr: rovo.sim.metrics.trace_metrics(tr)["pos_err_mean_deg"][0]  # noqa: E731
@@ -295,7 +293,7 @@ def _log_of(model, dt, q0, amplitude_deg=15.0, duration=2.5, sigma_deg=0.0818):
 
 def _stream(model, trace, disc):
     """The streaming estimate over the trace; rows after a divergence (FloatingPointError) are inf."""
-    obs = ReducedOrderObserver(model, 10.0, trace.dt, discretisation=disc, allow_stiff=True)
+    obs = ReducedOrderObserver(model, 10.0, discretisation=disc, allow_stiff=True).stream(trace.dt)
     out = np.full((len(trace.t), model.n_dof), np.inf)
     out[0] = obs.reset(trace.q_meas[0, 0])
     try:
@@ -327,29 +325,29 @@ def test_explicit_updates_diverge_on_a_damped_arm_and_semi_implicit_does_not(nam
     np.testing.assert_array_equal(rms["auto"], rms["semi-implicit"])
     for disc in ("euler", "zoh"):  # refused without the override, naming the number and the rule that works
         with pytest.raises(ValueError, match=r"diverges on this arm.*= \d.*'semi-implicit'"):
-            ReducedOrderObserver(model, 10.0, dt, discretisation=disc)
+            ReducedOrderObserver(model, 10.0, discretisation=disc).stream(dt)
 
 
 def test_auto_is_zoh_on_the_thesis_arms_and_on_undamped_urdfs():
     puma = rovo.models.load("puma560-2dof")
     assert stiffness(puma, 0.004) < STIFF_THRESHOLD
-    assert ReducedOrderObserver(puma, [20, 20], 0.004).discretisation == "zoh"
+    assert ReducedOrderObserver(puma, [20, 20]).stream(0.004).discretisation == "zoh"
     if HAVE_ERD:
-        assert ReducedOrderObserver(from_urdf(example_robot("ur5")), 10.0, 0.002).discretisation == "zoh"
-        assert ReducedOrderObserver(from_urdf(example_robot("ur5"), damping=20.0), 10.0, 0.002).discretisation == "semi-implicit"
+        assert ReducedOrderObserver(from_urdf(example_robot("ur5")), 10.0).stream(0.002).discretisation == "zoh"
+        assert ReducedOrderObserver(from_urdf(example_robot("ur5"), damping=20.0), 10.0).stream(0.002).discretisation == "semi-implicit"
 
 
 def test_semi_implicit_equals_zoh_without_friction_and_streaming_equals_functional():
     model = from_urdf(PUMA_URDF, damping=0.0, armature=[4.71, 0.83])
     rng = np.random.default_rng(8)
     q_prev, x, tau, q = rng.uniform(-1, 1, (4, 2))
-    si = ReducedOrder(model, [20.0, 5.0], "semi-implicit").step(ReducedOrder(model, [20.0, 5.0]).init(q_prev, x), q, tau, 0.004)[1].v_hat
-    zoh = ReducedOrder(model, [20.0, 5.0], "zoh").step(ReducedOrder(model, [20.0, 5.0]).init(q_prev, x), q, tau, 0.004)[1].v_hat
+    si = ReducedOrderObserver(model, [20.0, 5.0], "semi-implicit").step(ReducedOrderObserver(model, [20.0, 5.0]).init(q_prev, x), q, tau, 0.004)[1].v_hat
+    zoh = ReducedOrderObserver(model, [20.0, 5.0], "zoh").step(ReducedOrderObserver(model, [20.0, 5.0]).init(q_prev, x), q, tau, 0.004)[1].v_hat
     np.testing.assert_allclose(si, zoh, rtol=1e-12, atol=1e-12)
     damped = MODELS["puma-urdf"]
     trace = _log_of(damped, 0.004, np.array([0.3, 0.5]), duration=1.0)
-    func = ReducedOrder(damped, [20.0, 5.0], "semi-implicit")
-    obs = ReducedOrderObserver(damped, [20.0, 5.0], 0.004, discretisation="semi-implicit")
+    func = ReducedOrderObserver(damped, [20.0, 5.0], "semi-implicit")
+    obs = ReducedOrderObserver(damped, [20.0, 5.0], discretisation="semi-implicit").stream(0.004)
     state, _ = func.init(trace.q_meas[:, 0]), obs.reset(trace.q_meas[0, 0])
     for i in range(1, len(trace.t)):
         state, (x_f,) = func.step(state, trace.q_meas[:, i], trace.tau[:, i - 1], 0.004)

@@ -6,7 +6,7 @@ Order Velocity Observers*, and use them for control.
 
 >>> import rovo
 >>> model = rovo.models.load("puma560-2dof")
->>> obs = rovo.ReducedOrderObserver(model, K=[20, 20], dt=0.004)
+>>> obs = rovo.ReducedOrderObserver(model, K=[20, 20]).stream(dt=0.004)
 
 The submodules and names below are imported on first use (PEP 562), so that
 ``import rovo`` and the command line start without loading NumPy, SciPy or
@@ -25,8 +25,8 @@ __version__ = "0.1.0"
 #: Public name -> submodule that defines it.
 _NAMES = {
     "AdaptiveObserver": "observers",
-    "BackwardDifferenceEstimator": "observers",
-    "FilteredDifferenceEstimator": "observers",
+    "BackwardDifference": "observers",
+    "FilteredDifference": "observers",
     "ReducedOrderObserver": "observers",
     "PositionSensor": "logs.sensor",
     "RK4Plant": "sim",
@@ -53,7 +53,7 @@ def __getattr__(name: str):
         value = getattr(importlib.import_module(f".{_NAMES[name]}", __name__), name)
         globals()[name] = value
         return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return _compat.moved_attribute(__name__, name)
 
 
 def __dir__() -> list[str]:
@@ -64,7 +64,7 @@ if TYPE_CHECKING:  # the eager imports, for type checkers and editors
     from rovo import control, logs, models, observers, sim  # noqa: F401
     from rovo.sim import metrics, trajectories  # noqa: F401
     from rovo.logs.sensor import PositionSensor  # noqa: F401
-    from rovo.observers import AdaptiveObserver, BackwardDifferenceEstimator, FilteredDifferenceEstimator, ReducedOrderObserver  # noqa: F401
+    from rovo.observers import AdaptiveObserver, BackwardDifference, FilteredDifference, ReducedOrderObserver  # noqa: F401
     from rovo.sim import RK4Plant, Trace, simulate  # noqa: F401
     from rovo.tuning.truth_free import select_estimator  # noqa: F401
     from rovo.observers.whole_log import estimate  # noqa: F401

@@ -6,8 +6,12 @@ rovo 0.2 laid its package out by layer (``rovo._util``, ``models``, ``logs``,
 old path (``rovo.readers``, ``rovo.experiments.tracking``) gives the module at
 its new path (:data:`MOVED_MODULES`); a name that left a module that still
 exists (``rovo.identification.synthesize_logs``) is found at its new place
-(:data:`MOVED_NAMES`). Each warns, naming the new path, so that code can be
-moved on; nothing here is used by rovo itself.
+(:data:`MOVED_NAMES`), and so is a renamed one: rovo 0.2 has one public class
+per estimator, batched, whose ``stream(dt)`` is the streaming form
+(``ReducedOrder`` is now ``ReducedOrderObserver``, and
+``ReducedOrderObserver(model, K, dt)``, the old streaming class, gives
+``ReducedOrderObserver(model, K).stream(dt)``). Each warns, naming the new
+path, so that code can be moved on; nothing here is used by rovo itself.
 
 The aliases are a meta-path finder installed by :func:`install` (``import
 rovo`` calls it): it imports nothing until an old path is asked for.
@@ -56,8 +60,29 @@ MOVED_MODULES = {
     **{f"rovo.render.{m}": f"rovo.report.{m}" for m in ("document", "html", "markdown", "prose")},
 }
 
-#: Module -> {old name: module that now defines it}, for names that left a module that still exists.
+_RENAMED_ESTIMATORS = {
+    "rovo.observers.reduced_order": {"ReducedOrder": "ReducedOrderObserver"},
+    "rovo.observers.disturbance": {"DisturbanceReducedOrder": "DisturbanceObserver"},
+    "rovo.observers.ekf": {"ExtendedKalman": "ExtendedKalmanFilter",
+                           "ExtendedKalmanDisturbance": "ExtendedKalmanDisturbanceFilter"},
+    "rovo.observers.linear_servo": {"LinearFullOrder": "LinearFullOrderObserver",
+                                    "LinearReducedOrder": "LinearReducedOrderObserver"},
+    "rovo.observers.adaptive": {"AdaptiveReducedOrder": None},
+    "rovo.observers.filtered_difference": {"FilteredDifferenceEstimator": None},
+    "rovo.observers.backward_difference": {"BackwardDifferenceEstimator": None},
+}
+_OLD_ESTIMATOR_NAMES = {
+    module: {old: f"{module}:{new}" if new else f"rovo._compat:{old}" for old, new in names.items()}
+    for module, names in _RENAMED_ESTIMATORS.items()
+}
+
+#: Module -> {old name: module that now defines it, or ``"module:new name"``}, for names that left a module that
+#: still exists or were renamed.
 MOVED_NAMES = {
+    **_OLD_ESTIMATOR_NAMES,
+    "rovo.observers": {k: v for names in _OLD_ESTIMATOR_NAMES.values() for k, v in names.items()},
+    "rovo": {k: _OLD_ESTIMATOR_NAMES[f"rovo.observers.{m}"][k] for m, k in (
+        ("filtered_difference", "FilteredDifferenceEstimator"), ("backward_difference", "BackwardDifferenceEstimator"))},
     "rovo.identification": {name: "rovo.studies.excitation" for name in (
         "SumOfSines", "SyntheticLog", "excitation_trajectory", "synthesize_logs", "write_synthetic_logs")},
     "rovo.analysis": {"noise_characterisation": "rovo.logs.noise"},
@@ -67,8 +92,46 @@ MOVED_NAMES = {
 }
 
 
-def _warn(old: str, new: str) -> None:
-    warnings.warn(f"{old} has moved to {new}; the old path will be removed", DeprecationWarning, stacklevel=3)
+def _warn(old: str, new: str, stacklevel: int = 3) -> None:
+    warnings.warn(f"{old} has moved to {new}; the old path will be removed", DeprecationWarning, stacklevel=stacklevel)
+
+
+def moved_attribute(module: str, attr: str):
+    """The value of the name ``attr`` that left ``module`` (:data:`MOVED_NAMES`), with a warning; ``AttributeError`` if none did."""
+    target = MOVED_NAMES.get(module, {}).get(attr)
+    if target is None:
+        raise AttributeError(f"module {module!r} has no attribute {attr!r}")
+    where, _, name = target.partition(":")
+    value = getattr(importlib.import_module(where), name or attr)
+    _warn(f"{module}.{attr}", getattr(value, "replacement", f"{where}.{name or attr}"), stacklevel=4)
+    return value
+
+
+def AdaptiveReducedOrder(adaptation, K, discretisation="auto", law="decorrelated", reference=None, a0=None):
+    """rovo 0.1's batched adaptive observer: an :class:`~rovo.observers.AdaptiveObserver` of ``adaptation``'s model, Γ and box."""
+    from rovo.observers import AdaptiveObserver
+
+    return AdaptiveObserver(adaptation.model, K, adaptation.gamma, 0.0 if a0 is None else a0, discretisation, law,
+                            adaptation.bounds, reference)
+
+
+def FilteredDifferenceEstimator(model_or_n, K_f, dt: float):
+    """rovo 0.1's streaming filtered difference: ``FilteredDifference(model_or_n, K_f).stream(dt)``."""
+    from rovo.observers import FilteredDifference
+
+    return FilteredDifference(model_or_n, K_f).stream(dt)
+
+
+def BackwardDifferenceEstimator(model_or_n, dt: float):
+    """rovo 0.1's streaming backward difference: ``BackwardDifference(model_or_n).stream(dt)``."""
+    from rovo.observers import BackwardDifference
+
+    return BackwardDifference(model_or_n).stream(dt)
+
+
+AdaptiveReducedOrder.replacement = "rovo.observers.AdaptiveObserver(model, K, gamma, ...)"
+FilteredDifferenceEstimator.replacement = "rovo.observers.FilteredDifference(n, K_f).stream(dt)"
+BackwardDifferenceEstimator.replacement = "rovo.observers.BackwardDifference(n).stream(dt)"
 
 
 class _Alias(importlib.abc.Loader):
@@ -104,8 +167,7 @@ class _WithMovedNames(importlib.abc.Loader):
 
         def __getattr__(attr):
             if attr in moved:
-                _warn(f"{name}.{attr}", f"{moved[attr]}.{attr}")
-                return getattr(importlib.import_module(moved[attr]), attr)
+                return moved_attribute(name, attr)
             if own is not None:
                 return own(attr)
             raise AttributeError(f"module {name!r} has no attribute {attr!r}")

@@ -1,7 +1,5 @@
 r"""Pieces shared by the model-free kinematic estimators (Kalman, Levant, Savitzky–Golay, high gain).
 
-* :func:`integer_parameter` — an integer keyword (a window, an order, a
-  degree) that the command line may give as ``2.0``;
 * :func:`taylor_matrix` — the transition matrix of a chain of integrators,
   :math:`F_{ij}(\Delta) = \Delta^{j-i}/(j-i)!` for :math:`j \ge i`, which
   propagates :math:`(f, \dot f, \dots, f^{(m)})` of a polynomial of degree
@@ -17,24 +15,6 @@ from numbers import Real
 import numpy as np
 
 from rovo._util.checks import per_joint
-
-
-def integer_parameter(value, name: str, low: int, high: int | None = None) -> int:
-    """``value`` as an int in ``[low, high]``; an integral float (``2.0``, from the command line) is accepted."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, Real):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if not math.isfinite(float(value)) or float(value) != int(value):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    out = int(value)
-    if out < low or (high is not None and out > high):
-        span = f">= {low}" if high is None else f"in [{low}, {high}]"
-        raise ValueError(f"{name} must be an integer {span}, got {out}")
-    return out
-
-
-def nonnegative_per_joint(value, name: str, n: int) -> np.ndarray:
-    """A per-joint quantity >= 0, broadcast to ``(..., n)`` (:func:`rovo._util.checks.per_joint`)."""
-    return per_joint(value, name, n, allow_zero=True)
 
 
 @lru_cache(maxsize=None)
@@ -53,4 +33,4 @@ def taylor_matrix(dt, size: int) -> np.ndarray:
     return coefficients * float(dt) ** exponents
 
 
-__all__ = ["integer_parameter", "nonnegative_per_joint", "taylor_matrix"]
+__all__ = ["taylor_matrix"]

@@ -63,17 +63,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from rovo._util.checks import choice, finite_array, positive_gain
+from rovo._util.checks import finite_array, positive_gain
 from rovo.models.base import ArmModel
 from rovo.observers.reference import Reference
-from rovo.observers.base import ModelBasedEstimator, Option, Parameter
+from rovo.observers.base import ModelBasedEstimator, Option, Parameter, estimator
 from rovo.observers.filtered_difference import first_order_filter
 from rovo.observers.reduced_order import (
-    DISCRETISATIONS,
+    DISCRETISATION,
     GAIN_K,
     ObserverRules,
     initial_velocity,
@@ -184,29 +185,41 @@ class ParameterAdaptation:
         return np.where(pd[..., None], a_new, a_old)
 
 
-@dataclass(frozen=True)
-class AdaptiveReducedOrder(ObserverRules, ModelBasedEstimator):
-    """Functional form of the adaptive observer (4.9)–(4.10), or of the observer-controller law (4.12).
+@estimator
+class AdaptiveObserver(ObserverRules, ModelBasedEstimator):
+    r"""The adaptive observer (4.9)–(4.10), or the observer-controller law (4.12), batched; :meth:`stream` gives its fast form.
+
+    >>> import rovo
+    >>> model = rovo.models.load("puma560-2dof-payload")
+    >>> obs = rovo.AdaptiveObserver(model, K=[30, 20], gamma=5.0).stream(dt=0.004)
+    >>> obs.reset([1.5, 0.0])
+    array([0., 0.])
 
     Parameters
     ----------
-    adaptation : ParameterAdaptation
-        Model, Γ and projection.
+    model : ArmModel
+        Model with a linear parameterisation (``parameterisation``,
+        ``with_theta``, ``split_regressor``); its ``unknown`` parameters are
+        estimated.
     K : array_like
         Observer gains (1/s).
-    discretisation : {"euler", "zoh", "semi-implicit", "auto"}
+    gamma : float or array_like
+        Adaptation gains Γ, one or one per unknown parameter.
+    a0 : array_like
+        Initial parameter estimate (default 0).
+    discretisation : {"auto", "euler", "zoh", "semi-implicit"}
         Update of x̂: the thesis's (4.9) or the ZOH, semi-implicit (stiff
-        arms) or automatic forms of
-        :mod:`rovo.observers.reduced_order`.
+        arms) or automatic forms of :mod:`rovo.observers.reduced_order`.
     law : {"euler", "decorrelated", "euler-printed-sign"}
-        Parameter update (module docstring). ``"euler-printed-sign"`` is the
-        observer-controller law with the printed sign of the Y_obsᵀx̂ term,
-        kept to show its drift.
+        Parameter update (module docstring): ``"decorrelated"`` (default,
+        unbiased under position noise) or ``"euler"`` (the thesis's (4.10)).
+        ``"euler-printed-sign"`` is the observer-controller law with the
+        printed sign of the Y_obsᵀx̂ term, kept to show its drift.
+    bounds : (lo, hi), optional
+        Box for the parameter estimate.
     reference : callable, optional
         The desired trajectory ``reference(t) -> Reference``; when given,
         the law is the observer-controller's (4.12), else the observer's (4.3).
-    a0 : array_like, optional
-        Initial parameter estimate (default 0).
     """
 
     allow_stiff: ClassVar[bool] = False
@@ -216,40 +229,38 @@ class AdaptiveReducedOrder(ObserverRules, ModelBasedEstimator):
                                     low=1e-3, high=1e3, per_joint=False),
                   Parameter("a0", "", "initial estimate of the model's unknown parameters, one or one per unknown "
                             "parameter (in the model's units)", default=0.0, low=-1e3, high=1e3, per_joint=False,
-                            log_scale=False, tuned=False))
-    options = (Option("discretisation", DISCRETISATIONS, "auto", "update rule of the velocity estimate"),
-               Option("law", LAWS, "decorrelated", "parameter update law"))
+                            log_scale=False, tuned=False, domain="real"))
+    options = (DISCRETISATION, Option("law", LAWS, "decorrelated", "parameter update law"))
 
-    adaptation: ParameterAdaptation
-    K: np.ndarray
-    discretisation: str = "auto"
-    law: str = "decorrelated"
+    model: ArmModel
+    bounds: tuple | None = None
     reference: object = None
-    a0: np.ndarray | None = None
 
-    def __post_init__(self):
-        object.__setattr__(self, "K", positive_gain(self.K, "K", self.model.n_dof))
-        choice(self.discretisation, "discretisation", DISCRETISATIONS)
-        choice(self.law, "law", LAWS)
-        object.__setattr__(self, "_rate", self.model.damping_rate)
+    def derive(self) -> None:
+        """The parameter adaptation (Γ, box); the printed-sign law only with a reference."""
         if self.law == "euler-printed-sign" and self.reference is None:
             raise ValueError("law 'euler-printed-sign' is the observer-controller law: give a reference")
+        _ = self.adaptation  # built now: a model without unknown parameters, or a bad box, is refused here
+
+    @cached_property
+    def adaptation(self) -> ParameterAdaptation:
+        """Model, Γ and projection."""
+        return ParameterAdaptation(self.model, self.gamma, self.bounds)
+
+    @cached_property
+    def _rate(self) -> float:
+        return self.model.damping_rate
 
     @classmethod
-    def create(cls, model, n_dof, *, K, gamma, discretisation="auto", law="decorrelated", bounds=None, a0=None):
+    def create(cls, model, n_dof, **params):
         """The adaptive observer (4.9)–(4.10) without a reference, from the registry's keywords."""
-        return cls(ParameterAdaptation(model, gamma, bounds), K, discretisation, law, None, a0)
-
-    @property
-    def model(self) -> ArmModel:
-        return self.adaptation.model
+        return cls(model, **params)
 
     def init(self, q0, v0=None) -> AdaptiveState:
         q0 = np.asarray(q0, dtype=float)
         x0 = initial_velocity(q0, v0)
         p_u = len(self.model.unknown)
-        a0 = np.zeros(p_u) if self.a0 is None else finite_array(self.a0, "a0")
-        a0 = np.broadcast_to(a0, q0.shape[:-1] + (p_u,)).copy()
+        a0 = np.broadcast_to(self.a0, q0.shape[:-1] + (p_u,)).copy()
         empty = np.full(q0.shape + (p_u,), np.nan)  # no regressor before the first sample
         return AdaptiveState(x0, q0.copy(), a0, np.zeros(q0.shape[:-1]), empty, empty.copy())
 
@@ -295,39 +306,9 @@ class AdaptiveReducedOrder(ObserverRules, ModelBasedEstimator):
         return new, AdaptiveEstimate(x_hat, a_hat, q)
 
 
-class AdaptiveObserver(StreamingEstimator):
-    r"""Streaming adaptive observer (4.9)–(4.10): ``update(q, tau_prev)`` returns v̂; ``a_hat`` holds â.
+class _AdaptiveStream(StreamingEstimator):
+    r"""The streaming adaptive observer (:meth:`AdaptiveObserver.stream`): ``update(q, tau_prev)`` returns v̂; ``a_hat`` holds â.
 
-    >>> import rovo
-    >>> model = rovo.models.load("puma560-2dof-payload")
-    >>> obs = rovo.AdaptiveObserver(model, K=[30, 20], gamma=5.0, dt=0.004)
-    >>> obs.reset([1.5, 0.0])
-    array([0., 0.])
-
-    Parameters
-    ----------
-    model : ArmModel
-        Model with a linear parameterisation; its ``unknown`` parameters are estimated.
-    K : array_like
-        Observer gains (1/s).
-    gamma : float or array_like
-        Adaptation gains Γ, one per unknown parameter.
-    dt : float
-        Sampling period (s).
-    law : str
-        ``"decorrelated"`` (default, unbiased under position noise) or
-        ``"euler"`` (the thesis's (4.10)); see the module docstring.
-    discretisation : {"auto", "euler", "zoh", "semi-implicit"}
-        Update of the velocity estimate: ``"auto"`` (default) as for
-        :class:`~rovo.observers.reduced_order.ReducedOrderObserver` (ZOH, or
-        semi-implicit on a stiff arm); ``"euler"`` is the thesis's (4.9).
-    bounds : (lo, hi), optional
-        Box for the parameter estimate.
-    a0 : array_like, optional
-        Initial parameter estimate (default 0).
-
-    Notes
-    -----
     On a model with a one-sample form
     (:attr:`~rovo.models.base.ArmModel.unknown_point_form`: the planar
     two-joint family and URDF arms) ``update`` runs (4.9), (4.10) and the
@@ -337,22 +318,22 @@ class AdaptiveObserver(StreamingEstimator):
     the same; where the rule is ``"semi-implicit"`` (a stiff arm), the
     friction is taken at the new estimate through the estimated model's
     damped solve (:func:`~rovo.observers.reduced_order.semi_implicit_point`).
-    It agrees with :class:`AdaptiveReducedOrder` to rounding
+    It agrees with the batched :class:`AdaptiveObserver` to rounding
     (``benchmarks/bench_streaming.py`` measures it against the
     reduced-order observer). Other models take the generic path.
     """
 
-    def __init__(self, model: ArmModel, K, gamma, dt: float, *, law: str = "decorrelated",
-                 discretisation: str = "auto", bounds=None, a0=None):
-        super().__init__(
-            AdaptiveReducedOrder(ParameterAdaptation(model, gamma, bounds), K, discretisation, law, None, a0), dt
-        )
-        self._point = model.unknown_point_form
-        ad = self.estimator.adaptation
+    def __init__(self, estimator: AdaptiveObserver, dt: float):
+        if estimator.reference is not None:
+            raise ValueError("the streaming adaptive observer has no reference: the observer-controller law (4.12) "
+                             "runs in the closed loop (rovo.control), which holds the reference")
+        super().__init__(estimator, dt)
+        self._point = estimator.model.unknown_point_form
+        ad = estimator.adaptation
         p_u = ad.gamma.size
         lo, hi = ([-math.inf] * p_u, [math.inf] * p_u) if ad.bounds is None else (b.tolist() for b in ad.bounds)
         self._law = list(zip(ad.gamma.tolist(), lo, hi))  # (Γ, lo, hi) per parameter; no box is ±inf
-        self._decorrelated = law == "decorrelated"
+        self._decorrelated = estimator.law == "decorrelated"
         self._coef_dt = None
         self._fast = None  # (x̂, q, â, coefficients of â, t, Y_obs or None) while the one-sample path runs
 
@@ -367,7 +348,7 @@ class AdaptiveObserver(StreamingEstimator):
         return self._coef
 
     def _fast_state(self) -> AdaptiveState:
-        """The one-sample path's floats as the functional state (no regressor yet: NaN, as :meth:`AdaptiveReducedOrder.init`)."""
+        """The one-sample path's floats as the functional state (no regressor yet: NaN, as :meth:`AdaptiveObserver.init`)."""
         x, q, a, _, t, y = self._fast
         if y is None:
             y_obs = np.full((len(q), len(a)), np.nan)
@@ -428,7 +409,7 @@ class AdaptiveObserver(StreamingEstimator):
         return np.array(x_hat)
 
     def _point_step(self, q, tau, dt, coef) -> list[float]:
-        r"""(4.9), (4.10) and the projection on floats, as :meth:`AdaptiveReducedOrder.step` without a reference; commits the new state.
+        r"""(4.9), (4.10) and the projection on floats, as :meth:`AdaptiveObserver.step` without a reference; commits the new state.
 
         With :math:`w = \Delta\hat x(i-1) - [q(i) - q(i-1)]`,
         :math:`\hat a(i) = \hat a(i-1) + \Gamma Y^T w`, :math:`Y` the regressor at
@@ -464,7 +445,7 @@ class SlotineLiState(NamedTuple):
     t: np.ndarray
 
 
-@dataclass(frozen=True)
+@estimator
 class SlotineLiAdaptation(ModelBasedEstimator):
     r"""Slotine–Li's adaptation with a filtered-difference velocity (baseline of 4.4.5).
 
@@ -482,17 +463,23 @@ class SlotineLiAdaptation(ModelBasedEstimator):
                   Parameter("gamma", "", "adaptation gain", low=1e-3, high=1e3, per_joint=False))
 
     adaptation: ParameterAdaptation
-    K_f: np.ndarray
-    reference: object
+    reference: object = None
     filtered_position: bool = True
     a0: np.ndarray | None = None
 
-    def __post_init__(self):
-        object.__setattr__(self, "K_f", positive_gain(self.K_f, "K_f", self.model.n_dof))
+    def derive(self) -> None:
+        """The law tracks a reference: one must be given."""
+        if self.reference is None:
+            raise ValueError("Slotine-Li's adaptation is a tracking law: give a reference")
 
     @property
     def model(self) -> ArmModel:
         return self.adaptation.model
+
+    @property
+    def gamma(self) -> np.ndarray:
+        """The adaptation gains Γ (of :attr:`adaptation`)."""
+        return self.adaptation.gamma
 
     def explicit_gains(self) -> dict[str, np.ndarray]:
         """``K_f``: the filter (3.11c) is Euler's rule."""
@@ -520,3 +507,6 @@ class SlotineLiAdaptation(ModelBasedEstimator):
         y_ctr = ad.unknown_regressor(q_ctrl, v_f, xdot_r, x_r)
         a_hat = ad.project(state.a_hat, state.a_hat - dt * ad.gamma * _tvec(y_ctr, v_f - x_r), q_ctrl)
         return SlotineLiState(q_f, q, a_hat, t), AdaptiveEstimate(v_f, a_hat, q_ctrl)
+
+
+AdaptiveObserver.streaming = _AdaptiveStream

@@ -2,13 +2,11 @@ r"""Plain backward difference, :math:`\hat v(i) = [q(i) - q(i-1)]/\Delta`."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from rovo.observers.base import Estimate, Estimator, joint_count
-from rovo.observers.streaming import StreamingEstimator
+from rovo.observers.base import Estimate, ModelFreeEstimator, estimator
 
 
 class BackwardDifferenceState(NamedTuple):
@@ -17,18 +15,12 @@ class BackwardDifferenceState(NamedTuple):
     q_prev: np.ndarray
 
 
-@dataclass(frozen=True)
-class BackwardDifference(Estimator):
-    """Functional form, batched; ``n_dof`` the number of joints (or a model, for its ``n_dof``)."""
+@estimator
+class BackwardDifference(ModelFreeEstimator):
+    """The backward difference, batched; ``n_dof`` the number of joints (or a model, for its ``n_dof``)."""
 
-    needs_model = False
     needs_torque = False
     accepts_v0 = False
-
-    n_dof: int
-
-    def __post_init__(self):
-        object.__setattr__(self, "n_dof", joint_count(self.n_dof))
 
     def init(self, q0, v0=None) -> BackwardDifferenceState:
         return BackwardDifferenceState(np.array(q0, dtype=float))
@@ -38,9 +30,3 @@ class BackwardDifference(Estimator):
         q = np.array(q, dtype=float)
         return BackwardDifferenceState(q), Estimate((q - state.q_prev) / dt)
 
-
-class BackwardDifferenceEstimator(StreamingEstimator):
-    """Streaming backward difference; ``model_or_n`` is the arm's model or its number of joints."""
-
-    def __init__(self, model_or_n, dt: float):
-        super().__init__(BackwardDifference(model_or_n), dt)

@@ -33,12 +33,16 @@ refuses a period that breaks it (:data:`EXPLICIT_LIMIT`).
 
 from __future__ import annotations
 
+import warnings
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, is_dataclass
+from math import isfinite
+from numbers import Real
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from rovo._util.checks import choice, finite_array, per_joint
 from rovo.models.base import ArmModel
 
 #: Largest admitted :math:`k\Delta` of an explicit update. The linear part is
@@ -48,6 +52,15 @@ from rovo.models.base import ArmModel
 #: :math:`10^3` rad/s at 1.9. At 1.5 the linear error factor is :math:`-0.5`,
 #: a margin of 0.5 for the model's own rates (tests/test_streaming_guarantees.py).
 EXPLICIT_LIMIT = 1.5
+
+
+def explicit_cap(dt: float) -> float:
+    r"""The largest explicit gain (1/s) a tuner searches at period ``dt``: :math:`0.95\,\ell/\Delta` (:data:`EXPLICIT_LIMIT`).
+
+    5 % inside the limit, so that a gain at the edge of the search does not
+    meet :meth:`Estimator.check_dt` on a log whose period jitters.
+    """
+    return 0.95 * EXPLICIT_LIMIT / dt
 
 
 class Estimate(NamedTuple):
@@ -83,6 +96,13 @@ class Parameter:
         Searched by the tuner. ``False`` for a property of the sensor (a
         noise level, an encoder step) that is set from the log or a data
         sheet, not fitted: the tuner holds it at the given or typical value.
+    domain : {"positive", "nonnegative", "real"}
+        The values it may take (each entry): > 0, >= 0 or any finite number.
+    minimum, maximum : int, optional
+        The admitted range of an integer parameter (``minimum`` default 1).
+
+    A :func:`estimator` class's field of this name, its default and its
+    check (:meth:`check`) all come from this declaration.
     """
 
     name: str
@@ -95,6 +115,9 @@ class Parameter:
     log_scale: bool = True
     integer: bool = False
     tuned: bool = True
+    domain: str = "positive"
+    minimum: int | None = None
+    maximum: int | None = None
 
     @property
     def required(self) -> bool:
@@ -109,24 +132,88 @@ class Parameter:
         middle = float(np.sqrt(self.low * self.high)) if self.log_scale else 0.5 * (self.low + self.high)
         return float(round(middle)) if self.integer else middle
 
+    @property
+    def annotation(self) -> str:
+        """The type of the estimator's field of this parameter."""
+        return "int" if self.integer else "np.ndarray"
+
+    def check(self, value, n: int):
+        """``value`` checked against the declaration and shaped as the estimator keeps it; ``ValueError`` naming it.
+
+        An integer is an ``int`` in ``[minimum, maximum]``; a per-joint value
+        an array broadcast to ``(..., n)``; any other a finite array. Every
+        entry must lie in :attr:`domain`.
+        """
+        if self.integer:
+            return integer_parameter(value, self.name, 1 if self.minimum is None else self.minimum, self.maximum)
+        if self.per_joint and self.domain != "real":
+            return per_joint(value, self.name, n, allow_zero=self.domain == "nonnegative")
+        arr = finite_array(value, self.name)
+        if self.per_joint:
+            return np.broadcast_to(arr, arr.shape[:-1] + (n,)).copy() if arr.ndim else np.full(n, float(arr))
+        bad = {"positive": arr <= 0, "nonnegative": arr < 0, "real": np.zeros(arr.shape, dtype=bool)}[self.domain]
+        if np.any(bad):
+            raise ValueError(f"{self.name} must be {'positive' if self.domain == 'positive' else '>= 0'}, got {value!r}")
+        return arr
+
 
 @dataclass(frozen=True)
 class Option:
-    """A non-tunable choice of an estimator (an update rule, a law)."""
+    """A non-tunable choice of an estimator (an update rule, a law); its field comes from it, as a :class:`Parameter`'s."""
 
     name: str
     choices: tuple[str, ...]
     default: str
     doc: str
 
+    annotation = "str"
+
+    def check(self, value, n: int) -> str:
+        """``value`` if it is one of :attr:`choices`; ``ValueError`` naming the option otherwise."""
+        return choice(value, self.name, self.choices)
+
+
+def estimator(cls):
+    """Make ``cls`` a frozen dataclass whose parameter and option fields are made from its declarations.
+
+    For every :class:`Parameter` and :class:`Option` of ``cls.parameters``
+    and ``cls.options`` that no base class has as a field and the class
+    does not answer by a property (the adaptive observers' ``gamma``, held
+    by their :class:`~rovo.observers.adaptive.ParameterAdaptation`), a field
+    of that name is added, with the declaration's default (none for a required
+    parameter), after the class's own fields without a default and before
+    those with one. The field is checked by the declaration when the
+    estimator is built (:meth:`Estimator.__post_init__`). So a parameter is
+    declared once: its name, unit, default, range, scale and check.
+    """
+    inherited = {f.name for base in cls.__mro__[1:] if is_dataclass(base) for f in fields(base)}
+    own = dict(cls.__dict__.get("__annotations__", {}))
+    declared = [d for d in (*cls.parameters, *cls.options)
+                if d.name not in inherited and not isinstance(getattr(cls, d.name, None), property)]
+    for d in declared:
+        if d.name in own:
+            raise TypeError(f"{cls.__name__}.{d.name} is declared as a parameter or option: give it no field of its own")
+    bare = {name: kind for name, kind in own.items() if name not in cls.__dict__}
+    rest = {name: kind for name, kind in own.items() if name in cls.__dict__}
+    made = {}
+    for d in declared:
+        made[d.name] = d.annotation
+        if d.default is not None:
+            setattr(cls, d.name, d.default)
+    cls.__annotations__ = {**bare, **made, **rest}
+    return dataclass(frozen=True)(cls)
+
 
 class Estimator(ABC):
     """Abstract base of every functional estimator (module docstring).
 
-    Subclasses are frozen dataclasses. They set the class attributes and
-    implement :meth:`init` and :meth:`step`, and have ``n_dof``: a
-    model-free estimator stores it as a field, a model-based one derives
-    from :class:`ModelBasedEstimator`.
+    Subclasses are frozen dataclasses made by :func:`estimator` (their
+    parameters' fields come from their declarations). They set the class
+    attributes, implement :meth:`init` and :meth:`step`, derive from
+    :class:`ModelFreeEstimator` (``n_dof`` a field) or
+    :class:`ModelBasedEstimator` (``n_dof`` the model's), and compute what
+    their parameters imply in :meth:`derive`. :meth:`stream` gives the
+    object a control loop holds.
     """
 
     n_dof: int
@@ -148,6 +235,56 @@ class Estimator(ABC):
     parameters: ClassVar[tuple[Parameter, ...]] = ()
     #: Named choices, keywords of the constructor.
     options: ClassVar[tuple[Option, ...]] = ()
+    #: The streaming class :meth:`stream` builds (a faster single-sample path); ``None``: the generic one.
+    streaming: ClassVar[type | None] = None
+    #: Where the period stood among the positional arguments of the streaming class of rovo 0.1 that had
+    #: this class's name (``ReducedOrderObserver(model, K, dt)``), if a number there cannot be one of the
+    #: class's own arguments; such a call, or one with ``dt=``, still gives the stream (:meth:`__new__`).
+    legacy_dt_position: ClassVar[int | None] = None
+
+    def __new__(cls, *args, **kwargs):
+        """The estimator, or for a call in the form of rovo 0.1's streaming class (a period ``dt``) its :meth:`stream`, with a ``DeprecationWarning``."""
+        at = cls.legacy_dt_position
+        if "dt" in kwargs or (at is not None and len(args) > at and isinstance(args[at], Real)
+                              and not isinstance(args[at], bool)):
+            args = list(args)
+            dt = kwargs.pop("dt") if "dt" in kwargs else args.pop(at)
+            warnings.warn(f"{cls.__name__}(..., dt) is the streaming form of rovo 0.1: build the estimator and take "
+                          f"its stream, {cls.__name__}(...).stream(dt)", DeprecationWarning, stacklevel=2)
+            return cls(*args, **kwargs).stream(dt)
+        return super().__new__(cls)
+
+    def __post_init__(self):
+        """Check every declared parameter and option (their fields as given; ``None``: the default), then :meth:`derive`."""
+        n = self._joints()
+        names = {f.name for f in fields(self)}
+        for declaration in (*self.parameters, *self.options):
+            if declaration.name in names:
+                value = getattr(self, declaration.name)
+                if value is None and declaration.default is not None:
+                    value = declaration.default
+                object.__setattr__(self, declaration.name, declaration.check(value, n))
+        self.derive()
+
+    def _joints(self) -> int:
+        return self.n_dof
+
+    def derive(self) -> None:
+        """Check what involves several parameters and compute what they imply; nothing by default.
+
+        Derived values are :func:`functools.cached_property` where they can be.
+        """
+
+    def stream(self, dt: float):
+        """The streaming form for a control loop at nominal period ``dt`` (s): ``reset(q0)``, then ``update(q, tau_prev)``.
+
+        A :class:`~rovo.observers.streaming.StreamingEstimator`, or the
+        estimator's own faster single-sample path (:attr:`streaming`),
+        tested equal to it.
+        """
+        from rovo.observers.streaming import StreamingEstimator
+
+        return (self.streaming or StreamingEstimator)(self, dt)
 
     @abstractmethod
     def init(self, q0, v0=None) -> Any:
@@ -198,6 +335,17 @@ class Estimator(ABC):
         return cls(model, **params) if cls.needs_model else cls(n_dof, **params)
 
 
+@estimator
+class ModelFreeEstimator(Estimator):
+    """An estimator that uses no model: ``n_dof`` (a number of joints, or a model for its ``n_dof``) is its first field."""
+
+    n_dof: int
+
+    def _joints(self) -> int:
+        object.__setattr__(self, "n_dof", joint_count(self.n_dof))
+        return self.n_dof
+
+
 class ModelBasedEstimator(Estimator):
     """An estimator that uses the arm's dynamic model (attribute ``model``)."""
 
@@ -206,6 +354,9 @@ class ModelBasedEstimator(Estimator):
     @property
     def n_dof(self) -> int:
         """Number of joints of the model."""
+        return self.model.n_dof
+
+    def _joints(self) -> int:
         return self.model.n_dof
 
 
@@ -229,5 +380,17 @@ def joint_count(model_or_n) -> int:
     return int(model_or_n.n_dof)
 
 
-__all__ = ["EXPLICIT_LIMIT", "Estimate", "Estimator", "ModelBasedEstimator", "Option", "Parameter", "covariance_problem",
-           "joint_count"]
+def integer_parameter(value, name: str, low: int, high: int | None = None) -> int:
+    """``value`` as an int in ``[low, high]``; an integral float (``2.0``, from the command line) is accepted."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, Real) or not isfinite(float(value)) \
+            or float(value) != int(value):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    out = int(value)
+    if out < low or (high is not None and out > high):
+        span = f">= {low}" if high is None else f"in [{low}, {high}]"
+        raise ValueError(f"{name} must be an integer {span}, got {out}")
+    return out
+
+
+__all__ = ["EXPLICIT_LIMIT", "Estimate", "explicit_cap", "Estimator", "ModelBasedEstimator", "ModelFreeEstimator", "Option", "Parameter",
+           "covariance_problem", "estimator", "integer_parameter", "joint_count"]

@@ -82,7 +82,7 @@ characteristic polynomial :math:`\lambda^2 - [1 + \epsilon - k_d\Delta(1-\varphi
 :math:`\det < 1 \iff k_d\Delta < (1-\epsilon)/(\varphi-\epsilon)`, which is
 at least 2, and :math:`1 + \text{tr} + \det > 0 \iff k_d\Delta <
 2(1+\epsilon)/(1+\epsilon-2\varphi)`, above 2. The disturbance law is thus
-explicit in :math:`K_d` (:meth:`DisturbanceReducedOrder.explicit_gains`,
+explicit in :math:`K_d` (:meth:`DisturbanceObserver.explicit_gains`,
 refused from :data:`~rovo.observers.base.EXPLICIT_LIMIT` on). Under Euler's
 rule :math:`\det = 1 - k\Delta(1 - k_d\Delta)`, so :math:`k_d\Delta < 1`
 is needed as well, and refused beyond (:data:`EULER_K_D_LIMIT`).
@@ -90,17 +90,15 @@ is needed as well, and refused beyond (:data:`EULER_K_D_LIMIT`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from rovo._util.checks import choice, per_joint
-from rovo.observers.base import Option, Parameter
+from rovo.observers.base import Option, Parameter, estimator
 from rovo.observers.streaming import TORQUE_LIMIT, broken_state, check_finite_estimate, point
 from rovo.observers.reduced_order import (
-    ReducedOrder,
     ReducedOrderObserver,
+    _ReducedOrderStream,
     contact_joint_torque,
     initial_velocity,
     observer_update,
@@ -114,7 +112,7 @@ EULER_K_D_LIMIT = 1.0
 
 #: The disturbance gain K_d (1/s per joint); 0 gives the thesis observer.
 GAIN_K_D = Parameter("K_d", "1/s", "disturbance gain per joint (the slow error pole; 0: no integral action)",
-                     default=1.0, low=1e-3, high=100.0)
+                     default=1.0, low=1e-3, high=100.0, domain="nonnegative")
 
 #: Where the disturbance enters.
 FORM = Option("disturbance", FORMS, "torque",
@@ -127,12 +125,6 @@ def integral_weight(K, dt: float, rule: str):
     if rule == "euler":
         return np.zeros_like(K)
     return 1.0 / zoh_factor(K * dt) - 1.0
-
-
-def nonnegative_gain(value, name: str, n: int) -> np.ndarray:
-    """A per-joint gain >= 0 broadcast to ``(..., n)`` (:func:`rovo._util.checks.per_joint`)."""
-    return per_joint(value, name, n, allow_zero=True)
-
 
 class DisturbanceState(NamedTuple):
     """State: estimate x̂(i), the position q(i) it was updated with, and the disturbance estimate d̂(i)."""
@@ -149,9 +141,15 @@ class DisturbanceEstimate(NamedTuple):
     d_hat: np.ndarray
 
 
-@dataclass(frozen=True)
-class DisturbanceReducedOrder(ReducedOrder):
-    """Functional form of the disturbance-estimating observer (batched; module docstring).
+@estimator
+class DisturbanceObserver(ReducedOrderObserver):
+    """The disturbance-estimating observer (module docstring), batched; :meth:`stream` gives its fast form.
+
+    >>> from rovo.models import load
+    >>> from rovo.observers import DisturbanceObserver
+    >>> obs = DisturbanceObserver(load("puma560-2dof"), K=[20, 20], K_d=1.0).stream(dt=0.004)
+    >>> _ = obs.reset([0.1, 0.2])
+    >>> v_hat, d_hat = obs.update([0.1, 0.2], [30.0, 8.0]), obs.estimate.d_hat   # rad/s, N·m
 
     Parameters
     ----------
@@ -160,25 +158,17 @@ class DisturbanceReducedOrder(ReducedOrder):
     K : array_like, shape (n,) or (..., n)
         Observer gains (1/s), > 0.
     discretisation : {"auto", "zoh", "semi-implicit", "euler"}
-        Update rule of :math:`\\hat x`, as :class:`~rovo.observers.reduced_order.ReducedOrder`.
+        Update rule of :math:`\\hat x`, as :class:`~rovo.observers.reduced_order.ReducedOrderObserver`.
     allow_stiff : bool
-        As :class:`~rovo.observers.reduced_order.ReducedOrder`.
+        As :class:`~rovo.observers.reduced_order.ReducedOrderObserver`.
     K_d : array_like, shape (n,) or (..., n)
         Disturbance gains (1/s), >= 0; 0 is the thesis observer.
     disturbance : {"torque", "acceleration"}
         The disturbance as a torque on the arm (N·m) or an acceleration per joint (rad/s²).
     """
 
-    parameters: ClassVar = ReducedOrder.parameters + (GAIN_K_D,)
-    options: ClassVar = ReducedOrder.options + (FORM,)
-
-    K_d: np.ndarray = GAIN_K_D.default
-    disturbance: str = "torque"
-
-    def __post_init__(self):
-        super().__post_init__()
-        object.__setattr__(self, "K_d", nonnegative_gain(self.K_d, "K_d", self.model.n_dof))
-        choice(self.disturbance, "disturbance", FORMS)
+    parameters: ClassVar = ReducedOrderObserver.parameters + (GAIN_K_D,)
+    options: ClassVar = ReducedOrderObserver.options + (FORM,)
 
     def init(self, q0, v0=None) -> DisturbanceState:
         """State at the first sample: position ``q0``, estimate ``v0`` (default 0), no disturbance."""
@@ -223,44 +213,18 @@ class DisturbanceReducedOrder(ReducedOrder):
         return DisturbanceState(x_hat, q, d_hat), DisturbanceEstimate(x_hat, d_hat)
 
 
-class DisturbanceObserver(ReducedOrderObserver):
-    """Streaming disturbance-estimating observer: the thesis observer's fast update with :math:`\\hat d` added.
+class _DisturbanceStream(_ReducedOrderStream):
+    """The streaming disturbance observer (:meth:`DisturbanceObserver.stream`): the thesis observer's fast update with :math:`\\hat d` added.
 
-    >>> import rovo
-    >>> model = rovo.models.load("puma560-2dof")
-    >>> obs = rovo.observers.DisturbanceObserver(model, K=[20, 20], K_d=1.0, dt=0.004)
-    >>> obs.reset([0.1, 0.2])
-    array([0., 0.])
-    >>> v_hat = obs.update([0.1, 0.2], [30.0, 8.0])
-
-    Parameters
-    ----------
-    model, K, dt, discretisation, allow_stiff
-        As :class:`~rovo.observers.reduced_order.ReducedOrderObserver`.
-    K_d : array_like, shape (n,)
-        Disturbance gains (1/s), >= 0.
-    disturbance : {"torque", "acceleration"}
-        The disturbance's form (module docstring).
-
-    Notes
-    -----
     ``update`` adds :math:`\\hat d` to the torque, runs the thesis observer's
-    float update (:meth:`ReducedOrderObserver.update`), then the disturbance
-    law with one ``inertia_product_point`` of the model; it agrees with
-    :class:`DisturbanceReducedOrder` to rounding.
+    float update, then the disturbance law with one ``inertia_product_point``
+    of the model; it agrees with :class:`DisturbanceObserver` to rounding.
     """
 
-    def __init__(self, model, K, dt: float, *, K_d=GAIN_K_D.default, disturbance: str = "torque",
-                 discretisation: str = "auto", allow_stiff: bool = False):
-        super().__init__(model, K, dt, discretisation=discretisation, allow_stiff=allow_stiff)
-        functional = DisturbanceReducedOrder(model, K, discretisation, allow_stiff, K_d, disturbance)
-        if functional.K_d.shape != (self.n_dof,):
-            raise ValueError(f"K_d must be a scalar or have shape ({self.n_dof},) (one value per joint) for a streaming "
-                             f"estimator, got {functional.K_d.shape}")
-        functional.check_dt(self.dt)
-        self.estimator = functional
-        self._K_d = functional.K_d.tolist()
-        self._torque_form = disturbance == "torque"
+    def __init__(self, estimator: DisturbanceObserver, dt: float):
+        super().__init__(estimator, dt)
+        self._K_d = estimator.K_d.tolist()
+        self._torque_form = estimator.disturbance == "torque"
         self._rho_dt = None
         self._d: list[float] = []
 
@@ -310,6 +274,8 @@ class DisturbanceObserver(ReducedOrderObserver):
         return v_hat
 
 
+DisturbanceObserver.streaming = _DisturbanceStream
+
 __all__ = [
     "FORM",
     "EULER_K_D_LIMIT",
@@ -317,8 +283,6 @@ __all__ = [
     "GAIN_K_D",
     "DisturbanceEstimate",
     "DisturbanceObserver",
-    "DisturbanceReducedOrder",
     "DisturbanceState",
     "integral_weight",
-    "nonnegative_gain",
 ]

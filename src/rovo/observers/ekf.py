@@ -77,15 +77,13 @@ with :math:`P(0) = \mathrm{diag}(\sigma_q^2, \sigma_{v0}^2, \sigma_{d0}^2)`
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import ClassVar, NamedTuple
 
 import numpy as np
 from scipy.linalg import lapack
 
-from rovo._util.checks import per_joint
 from rovo.models.base import ArmModel
-from rovo.observers.base import ModelBasedEstimator, Parameter, covariance_problem
+from rovo.observers.base import ModelBasedEstimator, Parameter, covariance_problem, estimator
 from rovo.observers.reduced_order import initial_velocity
 from rovo.observers.streaming import StreamingEstimator, broken_state, check_finite_estimate
 
@@ -98,6 +96,11 @@ SIGMA_Q = Parameter("sigma_q", "rad", "std of the position measurement noise (th
                     default=THESIS_SIGMA_Q, low=1e-5, high=1e-1, tuned=False)
 SIGMA_D = Parameter("sigma_d", "N·m/√s", "random-walk intensity of the torque disturbance",
                     default=1.0, low=1e-3, high=1e3)
+
+V0_STD = Parameter("v0_std", "rad/s", "std of the initial velocity guess (a prior; not tuned)",
+                   default=1.0, low=1e-2, high=1e2, tuned=False)
+D0_STD = Parameter("d0_std", "N·m", "std of the initial disturbance (a prior; not tuned)",
+                   default=10.0, low=1e-1, high=1e3, tuned=False)
 
 
 class EkfState(NamedTuple):
@@ -120,11 +123,6 @@ class EkfDisturbanceEstimate(NamedTuple):
     v_hat: np.ndarray
     v_var: np.ndarray
     d_hat: np.ndarray
-
-
-def positive_std(value, name: str, n: int) -> np.ndarray:
-    """A per-joint standard deviation > 0 broadcast to ``(..., n)`` (:func:`rovo._util.checks.per_joint`)."""
-    return per_joint(value, name, n, what="> 0")
 
 
 def predicted_mean(x, a, dt: float, n: int) -> np.ndarray:
@@ -157,9 +155,16 @@ def measurement_update(x, P, y, var_q) -> tuple[np.ndarray, np.ndarray]:
     return x, 0.5 * (P + np.swapaxes(P, -1, -2))
 
 
-@dataclass(frozen=True)
-class ExtendedKalman(ModelBasedEstimator):
-    """Functional form of the extended Kalman filter of position and velocity (batched; module docstring).
+@estimator
+class ExtendedKalmanFilter(ModelBasedEstimator):
+    """The extended Kalman filter of position and velocity (module docstring), batched; :meth:`stream` gives its fast form.
+
+    >>> import rovo
+    >>> model = rovo.models.load("puma560-2dof")
+    >>> ekf = rovo.observers.ExtendedKalmanFilter(model, sigma_tau=1.0).stream(dt=0.004)
+    >>> ekf.reset([0.1, 0.2])
+    array([0., 0.])
+    >>> v_hat = ekf.update([0.1, 0.2], [30.0, 8.0])
 
     Parameters
     ----------
@@ -170,26 +175,18 @@ class ExtendedKalman(ModelBasedEstimator):
         Std of the torque error held over each sample (N·m), > 0.
     sigma_q : array_like, shape (n,) or (..., n)
         Std of the position measurement noise (rad), > 0.
-    v0_std : float
-        Std of the initial velocity guess (rad/s).
+    v0_std : array_like
+        Std of the initial velocity guess (rad/s), > 0.
     """
 
     disturbance: ClassVar[bool] = False
-    parameters = (SIGMA_TAU, SIGMA_Q)
+    parameters = (SIGMA_TAU, SIGMA_Q, V0_STD)
 
     model: ArmModel
-    sigma_tau: np.ndarray = SIGMA_TAU.default
-    sigma_q: np.ndarray = SIGMA_Q.default
-    v0_std: float = 1.0
 
-    def __post_init__(self):
-        n = self.model.n_dof
-        for p in self.parameters:
-            object.__setattr__(self, p.name, positive_std(getattr(self, p.name), p.name, n))
-        for name in ("v0_std",) + (("d0_std",) if self.disturbance else ()):
-            object.__setattr__(self, name, positive_std(getattr(self, name), name, n))
-        # fail early, naming the model, if it has no derivatives
-        z = np.zeros(n)
+    def derive(self) -> None:
+        """Fail early, naming the model, if it has no derivatives."""
+        z = np.zeros(self.n_dof)
         self.model.fdyn_damped_derivatives(z, z, z, z)
 
     @property
@@ -241,54 +238,33 @@ class ExtendedKalman(ModelBasedEstimator):
         return EkfState(x, P), self._estimate(x, P)
 
 
-@dataclass(frozen=True)
-class ExtendedKalmanDisturbance(ExtendedKalman):
+@estimator
+class ExtendedKalmanDisturbanceFilter(ExtendedKalmanFilter):
     """The extended Kalman filter with a random-walk torque disturbance state (module docstring).
 
     Parameters
     ----------
     model, sigma_tau, sigma_q, v0_std
-        As :class:`ExtendedKalman`.
+        As :class:`ExtendedKalmanFilter`.
     sigma_d : array_like, shape (n,) or (..., n)
         Random-walk intensity of the disturbance (N·m/√s), > 0.
-    d0_std : float or array_like
-        Std of the initial disturbance (N·m).
+    d0_std : array_like
+        Std of the initial disturbance (N·m), > 0.
     """
 
     disturbance: ClassVar[bool] = True
-    parameters = (SIGMA_TAU, SIGMA_Q, SIGMA_D)
-
-    sigma_d: np.ndarray = SIGMA_D.default
-    d0_std: float = 10.0
+    parameters = (SIGMA_TAU, SIGMA_Q, V0_STD, SIGMA_D, D0_STD)
 
 
-class ExtendedKalmanFilter(StreamingEstimator):
-    """Streaming extended Kalman filter on preallocated arrays (one sample per ``update``).
+class _ExtendedKalmanStream(StreamingEstimator):
+    """The streaming extended Kalman filter on preallocated arrays (:meth:`ExtendedKalmanFilter.stream`).
 
-    >>> import rovo
-    >>> model = rovo.models.load("puma560-2dof")
-    >>> ekf = rovo.observers.ExtendedKalmanFilter(model, dt=0.004, sigma_tau=1.0)
-    >>> ekf.reset([0.1, 0.2])
-    array([0., 0.])
-    >>> v_hat = ekf.update([0.1, 0.2], [30.0, 8.0])
-
-    Parameters
-    ----------
-    model : ArmModel
-        The arm's model (with ``fdyn_damped_derivatives_point``).
-    dt : float
-        Nominal sampling period (s); ``update(..., dt=...)`` overrides it.
-    sigma_tau, sigma_q, v0_std
-        As :class:`ExtendedKalman`.
-
-    Notes
-    -----
     One update is one ``fdyn_damped_derivatives_point`` of the model and a
     fixed sequence of small matrix products into preallocated arrays: the
     torque noise enters as :math:`n` extra columns of :math:`\\Phi` against
     a fixed block :math:`\\mathrm{diag}(\\sigma_\\tau^2)` of an augmented
     covariance, so :math:`P^-` is two products, and :math:`K^T` one
-    Cholesky solve (LAPACK ``dposv``). It agrees with :class:`ExtendedKalman`
+    Cholesky solve (LAPACK ``dposv``). It agrees with the batched filter
     to rounding, and is about 5 times faster than running it through the
     generic :class:`~rovo.observers.streaming.StreamingEstimator` on the Panda
     (``benchmarks/bench_estimators.py``). About 20 small array operations
@@ -296,10 +272,7 @@ class ExtendedKalmanFilter(StreamingEstimator):
     dynamics, set the cost of an update.
     """
 
-    functional: ClassVar[type] = ExtendedKalman
-
-    def __init__(self, model, dt: float, **params):
-        estimator = self.functional(model, **params)
+    def __init__(self, estimator: ExtendedKalmanFilter, dt: float):
         super().__init__(estimator, dt)
         n, m = self.n_dof, estimator.state_size
         self._m, w = m, m + n
@@ -400,26 +373,22 @@ class ExtendedKalmanFilter(StreamingEstimator):
         return x_new[n:2 * n].copy()
 
 
-class ExtendedKalmanDisturbanceFilter(ExtendedKalmanFilter):
-    """Streaming :class:`ExtendedKalmanDisturbance` (parameters as it, plus ``dt``)."""
-
-    functional: ClassVar[type] = ExtendedKalmanDisturbance
+ExtendedKalmanFilter.streaming = _ExtendedKalmanStream
 
 
 __all__ = [
+    "D0_STD",
     "SIGMA_D",
     "SIGMA_Q",
     "SIGMA_TAU",
     "THESIS_SIGMA_Q",
+    "V0_STD",
     "EkfDisturbanceEstimate",
     "EkfEstimate",
     "EkfState",
-    "ExtendedKalman",
-    "ExtendedKalmanDisturbance",
     "ExtendedKalmanDisturbanceFilter",
     "ExtendedKalmanFilter",
     "measurement_update",
-    "positive_std",
     "predicted_mean",
     "transition",
 ]

@@ -15,14 +15,11 @@ sample of delay besides the filter's lag :math:`1/K_f`), and it is stable for
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from rovo._util.checks import positive_gain
-from rovo.observers.base import Estimate, Estimator, Parameter, joint_count
-from rovo.observers.streaming import StreamingEstimator
+from rovo.observers.base import Estimate, ModelFreeEstimator, Parameter, estimator
 
 
 def first_order_filter(q_f, q_prev, K_f, dt: float):
@@ -37,9 +34,9 @@ class FilteredDifferenceState(NamedTuple):
     q_prev: np.ndarray
 
 
-@dataclass(frozen=True)
-class FilteredDifference(Estimator):
-    """Functional form of (3.11a, c), batched.
+@estimator
+class FilteredDifference(ModelFreeEstimator):
+    """The filtered difference (3.11a, c), batched.
 
     Parameters
     ----------
@@ -49,16 +46,8 @@ class FilteredDifference(Estimator):
         Filter gains (1/s), > 0, one per joint (leading axes: a batch).
     """
 
-    needs_model = False
     needs_torque = False
     parameters = (Parameter("K_f", "1/s", "position-filter gain per joint", low=0.5, high=1000.0),)
-
-    n_dof: int
-    K_f: np.ndarray
-
-    def __post_init__(self):
-        object.__setattr__(self, "n_dof", joint_count(self.n_dof))
-        object.__setattr__(self, "K_f", positive_gain(self.K_f, "K_f", self.n_dof))
 
     def init(self, q0, v0=None) -> FilteredDifferenceState:
         q0 = np.asarray(q0, dtype=float)
@@ -75,12 +64,3 @@ class FilteredDifference(Estimator):
         q_f = first_order_filter(state.q_f, state.q_prev, self.K_f, dt)
         return FilteredDifferenceState(q_f, np.array(q, dtype=float)), Estimate((q_f - state.q_f) / dt)
 
-
-class FilteredDifferenceEstimator(StreamingEstimator):
-    """Streaming form of :class:`FilteredDifference`: ``update(q)`` returns q̇_f (rad/s).
-
-    ``model_or_n`` is the arm's model or its number of joints.
-    """
-
-    def __init__(self, model_or_n, K_f, dt: float):
-        super().__init__(FilteredDifference(model_or_n, K_f), dt)

@@ -60,14 +60,12 @@ error of the line between samples.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
 
-from rovo._util.checks import positive_gain
-from rovo.observers._kinematic import integer_parameter
-from rovo.observers.base import Estimate, Estimator, Parameter, joint_count
+from rovo.observers.base import Estimate, ModelFreeEstimator, Parameter, estimator
 
 #: Largest observer order (derivatives estimated).
 MAX_ORDER = 4
@@ -103,8 +101,8 @@ class HighGainState(NamedTuple):
     q_prev: np.ndarray
 
 
-@dataclass(frozen=True)
-class HighGain(Estimator):
+@estimator
+class HighGain(ModelFreeEstimator):
     r"""Linear high-gain observer, binomial poles at :math:`-1/\varepsilon`, sampled exactly, batched.
 
     Parameters
@@ -118,27 +116,21 @@ class HighGain(Estimator):
         :math:`(\hat q, \hat v)` for 1, :math:`(\hat q, \hat v, \hat a)` for 2, ...
     """
 
-    needs_model = False
     needs_torque = False
     parameters = (
         Parameter("eps", "s", "time constant: every error pole at -1/eps", default=0.02, low=1e-3, high=1.0),
         Parameter("order", "", "derivatives estimated r (integer): states q, v, ..., q^(r)",
-                  default=2, low=1, high=3, per_joint=False, log_scale=False, integer=True),
+                  default=2, low=1, high=3, per_joint=False, log_scale=False, integer=True, maximum=MAX_ORDER),
     )
 
-    n_dof: int
-    eps: np.ndarray = 0.02
-    order: int = 2
+    @cached_property
+    def _scale(self) -> np.ndarray:
+        r"""The diagonal of :math:`S = \mathrm{diag}(\varepsilon^j)`, shape ``(..., n, r + 1)``."""
+        return self.eps[..., None] ** np.arange(self.order + 1)
 
-    def __post_init__(self):
-        n = joint_count(self.n_dof)
-        object.__setattr__(self, "n_dof", n)
-        object.__setattr__(self, "eps", positive_gain(self.eps, "eps", n))
-        r = integer_parameter(self.order, "order", 1, MAX_ORDER)
-        object.__setattr__(self, "order", r)
-        j = np.arange(r + 1)
-        object.__setattr__(self, "_scale", self.eps[..., None] ** j)  # S = diag(eps^j), (..., n, r + 1)
-        object.__setattr__(self, "_terms", _exp_terms(r))
+    @cached_property
+    def _terms(self) -> np.ndarray:
+        return _exp_terms(self.order)
 
     def transition(self, dt) -> np.ndarray:
         r""":math:`\Phi(\Delta) = e^{M\Delta}` per joint, shape ``(..., n, r + 1, r + 1)``, in closed form."""

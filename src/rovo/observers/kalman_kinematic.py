@@ -72,15 +72,13 @@ values (``rovo noise`` measures σ) and search ``q_c``
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from rovo._util.checks import positive_gain
-from rovo.observers._kinematic import nonnegative_per_joint, taylor_matrix
-from rovo.observers.base import Estimator, Parameter, covariance_problem, joint_count
+from rovo.observers._kinematic import taylor_matrix
+from rovo.observers.base import ModelFreeEstimator, Parameter, covariance_problem, estimator
 
 #: Standard deviation (rad/s) of the initial velocity guess: broad, so the first samples decide.
 INITIAL_VELOCITY_STD = 10.0
@@ -138,41 +136,28 @@ def _sensor_parameters(unit: str, q_default: float, q_low: float, q_high: float,
                   default=q_default, low=q_low, high=q_high),
         Parameter("sigma", "rad", "position-noise standard deviation (the sensor's; not tuned); "
                   "R = sigma^2 + quantum^2/12",
-                  default=DEFAULT_SIGMA, low=1e-6, high=1e-1, tuned=False),
+                  default=DEFAULT_SIGMA, low=1e-6, high=1e-1, tuned=False, domain="nonnegative"),
         Parameter("quantum", "rad", "quantisation step of the position reading (0: none); R = sigma^2 + quantum^2/12",
-                  default=0.0, low=0.0, high=1e-2, log_scale=False, tuned=False),
+                  default=0.0, low=0.0, high=1e-2, log_scale=False, tuned=False, domain="nonnegative"),
     )
 
 
-@dataclass(frozen=True)
-class _KinematicKalman(Estimator):
+class _KinematicKalman(ModelFreeEstimator):
     """A chain of :attr:`order` integrators driven by white noise, one Kalman filter per joint (module docstring)."""
 
-    needs_model = False
     needs_torque = False
     #: Number of integrators: 1 (CV) or 2 (CA).
     order: ClassVar[int] = 1
 
-    n_dof: int
-    q_c: np.ndarray
-    sigma: np.ndarray = DEFAULT_SIGMA
-    quantum: np.ndarray = 0.0
-
-    def __post_init__(self):
-        n = joint_count(self.n_dof)
-        object.__setattr__(self, "n_dof", n)
-        object.__setattr__(self, "q_c", positive_gain(self.q_c, "q_c", n))
-        object.__setattr__(self, "sigma", nonnegative_per_joint(self.sigma, "sigma", n))
-        object.__setattr__(self, "quantum", nonnegative_per_joint(self.quantum, "quantum", n))
-        R = self.sigma**2 + self.quantum**2 / 12.0
-        if np.any(R <= 0):
+    def derive(self) -> None:
+        """Refuse a joint with no measurement noise (``sigma`` and ``quantum`` both 0)."""
+        if np.any(self.R <= 0):
             raise ValueError("sigma and quantum are both 0 on some joint: the measurement noise R must be > 0")
-        object.__setattr__(self, "_R", R)
 
-    @property
+    @cached_property
     def R(self) -> np.ndarray:
         r"""Measurement-noise variance per joint (rad²): :math:`\sigma^2 + s^2/12`."""
-        return self._R
+        return self.sigma**2 + self.quantum**2 / 12.0
 
     def init(self, q0, v0=None) -> KalmanState:
         q0 = np.asarray(q0, dtype=float)
@@ -217,7 +202,7 @@ class _KinematicKalman(Estimator):
         return state.P[..., :, 0] / self.R[..., None]
 
 
-@dataclass(frozen=True)
+@estimator
 class KalmanCV(_KinematicKalman):
     r"""Constant-velocity Kalman filter per joint (white acceleration), batched.
 
@@ -243,10 +228,8 @@ class KalmanCV(_KinematicKalman):
     order = 1
     parameters = _sensor_parameters("rad^2/s^3", 1.0, 1e-3, 1e5, "acceleration")
 
-    q_c: np.ndarray = 1.0
 
-
-@dataclass(frozen=True)
+@estimator
 class KalmanCA(_KinematicKalman):
     r"""Constant-acceleration Kalman filter per joint (white jerk), batched.
 
@@ -269,8 +252,6 @@ class KalmanCA(_KinematicKalman):
 
     order = 2
     parameters = _sensor_parameters("rad^2/s^5", 30.0, 1e-1, 1e9, "jerk")
-
-    q_c: np.ndarray = 30.0
 
     def _estimate(self, state: KalmanState):
         return KalmanCAEstimate(state.x[..., 1], state.x[..., 2], state.P[..., 1, 1])

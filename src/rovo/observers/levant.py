@@ -90,14 +90,13 @@ implement them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
 
-from rovo._util.checks import positive_gain
-from rovo.observers._kinematic import integer_parameter, taylor_matrix
-from rovo.observers.base import Estimate, Estimator, Parameter, joint_count
+from rovo.observers._kinematic import taylor_matrix
+from rovo.observers.base import Estimate, ModelFreeEstimator, Parameter, estimator, integer_parameter
 
 #: Levant's coefficients :math:`\lambda_0, \dots, \lambda_5` of the recursive form (Levant 2003), orders up to 5.
 LAMBDA = (1.1, 1.5, 2.0, 3.0, 5.0, 8.0)
@@ -126,8 +125,8 @@ class LevantState(NamedTuple):
     z: np.ndarray
 
 
-@dataclass(frozen=True)
-class Levant(Estimator):
+@estimator
+class Levant(ModelFreeEstimator):
     r"""Levant's arbitrary-order robust exact differentiator per joint, homogeneous discretisation, batched.
 
     Parameters
@@ -146,29 +145,24 @@ class Levant(Estimator):
         differentiator.
     """
 
-    needs_model = False
     needs_torque = False
     parameters = (
         Parameter("L", "rad/s^(order+1)", "Lipschitz bound on the order-th derivative of q (|q^(order+1)| <= L)",
                   default=100.0, low=1e-1, high=1e7),
         Parameter("order", "", "differentiation order m (integer): q^(m+1) is assumed bounded by L",
-                  default=2, low=1, high=4, per_joint=False, log_scale=False, integer=True),
+                  default=2, low=1, high=4, per_joint=False, log_scale=False, integer=True, maximum=MAX_ORDER),
     )
 
-    n_dof: int
-    L: np.ndarray = 100.0
-    order: int = 2
+    @cached_property
+    def _gain(self) -> np.ndarray:
+        r""":math:`\tilde\lambda_{m-j} L^{(j+1)/(m+1)}`, shape ``(..., n, m + 1)``."""
+        m = self.order
+        return nonrecursive_gains(m) * self.L[..., None] ** ((np.arange(m + 1) + 1) / (m + 1))
 
-    def __post_init__(self):
-        n = joint_count(self.n_dof)
-        object.__setattr__(self, "n_dof", n)
-        object.__setattr__(self, "L", positive_gain(self.L, "L", n))
-        m = integer_parameter(self.order, "order", 1, MAX_ORDER)
-        object.__setattr__(self, "order", m)
-        j = np.arange(m + 1)
-        # gain_j = lambda~_{m-j} L^{(j+1)/(m+1)}, shape (..., n, m + 1)
-        object.__setattr__(self, "_gain", nonrecursive_gains(m) * self.L[..., None] ** ((j + 1) / (m + 1)))
-        object.__setattr__(self, "_exponents", (m - j).astype(float))
+    @cached_property
+    def _exponents(self) -> np.ndarray:
+        """``m - j``, ``j = 0..m``: the powers of ``|sigma|^{1/(m+1)}`` in the corrections."""
+        return (self.order - np.arange(self.order + 1)).astype(float)
 
     def init(self, q0, v0=None) -> LevantState:
         q0 = np.asarray(q0, dtype=float)

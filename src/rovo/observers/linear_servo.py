@@ -102,13 +102,14 @@ Gains are one gain set (not batched); states are batched, shaped ``(..., 1)``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import field
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
 
 from rovo._util.checks import choice, finite_array
-from rovo.observers.base import Estimate, ModelBasedEstimator
+from rovo.observers.base import Estimate, ModelBasedEstimator, estimator
 from rovo.observers.reduced_order import initial_velocity
 from rovo.observers.streaming import StreamingEstimator
 from rovo.models.servo import LinearServo
@@ -280,9 +281,17 @@ class LinearFullOrderState(NamedTuple):
     q_prev: np.ndarray
 
 
-@dataclass(frozen=True)
-class LinearFullOrder(ModelBasedEstimator):
-    r"""Functional form of the discrete full-order observer (1.3) of the servo (batched states).
+@estimator
+class LinearFullOrderObserver(ModelBasedEstimator):
+    r"""The discrete full-order observer (1.3) of the servo (batched states); :meth:`stream` for a loop.
+
+    >>> import rovo
+    >>> from rovo.observers import LinearFullOrderObserver
+    >>> servo = rovo.models.load("servo")
+    >>> obs = LinearFullOrderObserver.from_poles(servo, [-20.0, -20.0]).stream(dt=0.004)
+    >>> obs.reset([0.0])
+    array([0.])
+    >>> v_hat = obs.update([0.001], [2.0])
 
     Parameters
     ----------
@@ -307,24 +316,29 @@ class LinearFullOrder(ModelBasedEstimator):
     ``cont2discrete``), which a log with jittered timestamps pays per row.
     """
 
+    legacy_dt_position = 2
+
     model: object
     l: np.ndarray
     discretisation: str = "zoh"
     position_offset: float = 0.0
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
-    _poles: np.ndarray = field(default=None, init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def derive(self) -> None:
+        """Check the model is the servo, ``l`` two numbers, the rule known and the poles stable."""
         plant_matrices(self.model)
         object.__setattr__(self, "l", finite_array(self.l, "l", shape=(2,)))
         choice(self.discretisation, "discretisation", DISCRETISATIONS)
-        object.__setattr__(self, "_poles", full_order_poles(self.model, self.l))
         _check_stable(self._poles, f"l = {self.l.tolist()}")
 
+    @cached_property
+    def _poles(self) -> np.ndarray:
+        return full_order_poles(self.model, self.l)
+
     @classmethod
-    def from_poles(cls, model, poles, discretisation: str = "zoh") -> "LinearFullOrder":
+    def from_poles(cls, model, poles, discretisation: str = "zoh", **legacy) -> "LinearFullOrderObserver":
         """The observer whose continuous error poles are ``poles`` (1/s)."""
-        return cls(model, full_order_gains(model, poles), discretisation)
+        return cls(model, full_order_gains(model, poles), discretisation, **legacy)
 
     @property
     def poles(self) -> np.ndarray:
@@ -391,35 +405,8 @@ class LinearFullOrder(ModelBasedEstimator):
         return LinearFullOrderState(q_new, v_new, np.array(q, dtype=float)), Estimate(v_new)
 
 
-class LinearFullOrderObserver(StreamingEstimator):
-    """Streaming full-order observer (1.3) of the servo.
-
-    >>> import rovo
-    >>> from rovo.observers import LinearFullOrderObserver
-    >>> servo = rovo.models.load("servo")
-    >>> obs = LinearFullOrderObserver.from_poles(servo, [-20.0, -20.0], dt=0.004)
-    >>> obs.reset([0.0])
-    array([0.])
-    >>> v_hat = obs.update([0.001], [2.0])
-
-    Parameters
-    ----------
-    model
-        The servo.
-    l : array_like, shape (2,)
-        Continuous gain :math:`(l_1, l_2)`; see :class:`LinearFullOrder`.
-    dt : float
-        Sampling period Δ (s); ``update(..., dt=...)`` overrides it per sample.
-    discretisation : {"zoh", "euler"}
-    """
-
-    def __init__(self, model, l, dt: float, *, discretisation: str = "zoh"):
-        super().__init__(LinearFullOrder(model, l, discretisation), dt)
-
-    @classmethod
-    def from_poles(cls, model, poles, dt: float, *, discretisation: str = "zoh") -> "LinearFullOrderObserver":
-        """The observer whose continuous error poles are ``poles`` (1/s)."""
-        return cls(model, full_order_gains(model, poles), dt, discretisation=discretisation)
+class _LinearFullOrderStream(StreamingEstimator):
+    """The streaming full-order observer (1.3) of the servo (:meth:`LinearFullOrderObserver.stream`), with its position estimate."""
 
     def reset(self, q0, v0=None, *, q_hat0=None) -> np.ndarray:
         """Start from the measured ``q0``, velocity guess ``v0`` and position estimate ``q_hat0`` (default ``q0``)."""
@@ -447,9 +434,15 @@ class LinearReducedOrderState(NamedTuple):
     q_prev: np.ndarray
 
 
-@dataclass(frozen=True)
-class LinearReducedOrder(ModelBasedEstimator):
-    r"""Functional form of the discrete reduced-order observer (1.9) of the servo (batched states).
+@estimator
+class LinearReducedOrderObserver(ModelBasedEstimator):
+    r"""The discrete reduced-order observer (1.9) of the servo (batched states); :meth:`stream` for a loop.
+
+    >>> from rovo.models import load
+    >>> from rovo.observers import LinearReducedOrderObserver
+    >>> stream = LinearReducedOrderObserver.from_pole(load("servo"), -20.0).stream(dt=0.004)
+    >>> _ = stream.reset([0.0])
+    >>> v_hat = stream.update([0.002], [1.0])
 
     Parameters
     ----------
@@ -470,21 +463,24 @@ class LinearReducedOrder(ModelBasedEstimator):
     half a millisecond, mostly ``cont2discrete``).
     """
 
+    legacy_dt_position = 2
+
     model: object
     l_r: float
     discretisation: str = "zoh"
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def derive(self) -> None:
+        """Check the model is the servo, ``l_r`` one number, the rule known and the pole stable."""
         plant_matrices(self.model)
         object.__setattr__(self, "l_r", _scalar(self.l_r, "l_r"))
         choice(self.discretisation, "discretisation", DISCRETISATIONS)
         _check_stable([self.pole], f"l_r = {self.l_r}")
 
     @classmethod
-    def from_pole(cls, model, pole, discretisation: str = "zoh") -> "LinearReducedOrder":
+    def from_pole(cls, model, pole, discretisation: str = "zoh", **legacy) -> "LinearReducedOrderObserver":
         """The observer whose continuous error pole is ``pole`` (1/s)."""
-        return cls(model, reduced_order_gain(model, pole), discretisation)
+        return cls(model, reduced_order_gain(model, pole), discretisation, **legacy)
 
     @property
     def pole(self) -> float:
@@ -549,43 +545,13 @@ class LinearReducedOrder(ModelBasedEstimator):
         return LinearReducedOrderState(v_hat, q), Estimate(v_hat)
 
 
-class LinearReducedOrderObserver(StreamingEstimator):
-    """Streaming reduced-order observer (1.9) of the servo.
-
-    >>> import rovo
-    >>> from rovo.observers import LinearReducedOrderObserver
-    >>> servo = rovo.models.load("servo")
-    >>> obs = LinearReducedOrderObserver.from_pole(servo, -20.0, dt=0.004)
-    >>> obs.reset([0.0])
-    array([0.])
-    >>> v_hat = obs.update([0.001], [2.0])
-
-    Parameters
-    ----------
-    model
-        The servo.
-    l_r : float
-        Continuous gain (1/s); see :class:`LinearReducedOrder`.
-    dt : float
-        Sampling period Δ (s); ``update(..., dt=...)`` overrides it per sample.
-    discretisation : {"zoh", "euler"}
-    """
-
-    def __init__(self, model, l_r, dt: float, *, discretisation: str = "zoh"):
-        super().__init__(LinearReducedOrder(model, l_r, discretisation), dt)
-
-    @classmethod
-    def from_pole(cls, model, pole, dt: float, *, discretisation: str = "zoh") -> "LinearReducedOrderObserver":
-        """The observer whose continuous error pole is ``pole`` (1/s)."""
-        return cls(model, reduced_order_gain(model, pole), dt, discretisation=discretisation)
+LinearFullOrderObserver.streaming = _LinearFullOrderStream
 
 
 __all__ = [
     "DISCRETISATIONS",
-    "LinearFullOrder",
     "LinearFullOrderObserver",
     "LinearFullOrderState",
-    "LinearReducedOrder",
     "LinearReducedOrderObserver",
     "LinearReducedOrderState",
     "Partition",

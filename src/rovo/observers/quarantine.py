@@ -12,11 +12,9 @@ discards those runs.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from rovo.observers.base import Estimate, Estimator
+from rovo.observers.base import Estimate, Estimator, estimator
 
 
 def _rows(mask: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -24,7 +22,7 @@ def _rows(mask: np.ndarray, x: np.ndarray) -> np.ndarray:
     return mask.reshape(mask.shape + (1,) * (np.ndim(x) - 1))
 
 
-@dataclass(frozen=True)
+@estimator
 class Quarantined(Estimator):
     """``inner`` with its runaway runs quarantined (module docstring).
 

@@ -89,14 +89,14 @@ kinematics (``has_kinematics``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
 
-from rovo._util.checks import choice, finite_array, positive_gain
+from rovo._util.checks import finite_array
 from rovo.models.base import ArmModel
-from rovo.observers.base import EXPLICIT_LIMIT, Estimate, ModelBasedEstimator, Option, Parameter
+from rovo.observers.base import EXPLICIT_LIMIT, Estimate, ModelBasedEstimator, Option, Parameter, estimator
 from rovo.observers.streaming import StreamingEstimator, check_finite_estimate, overflow_error
 
 DISCRETISATIONS = ("euler", "zoh", "semi-implicit", "auto")
@@ -259,9 +259,16 @@ class ObserverRules:
         check_not_stiff(self.resolved(dt), self._rate, dt, self.allow_stiff)
 
 
-@dataclass(frozen=True)
-class ReducedOrder(ObserverRules, ModelBasedEstimator):
-    """Functional form of the reduced-order observer (batched).
+@estimator
+class ReducedOrderObserver(ObserverRules, ModelBasedEstimator):
+    """The reduced-order observer (3.2)–(3.4), batched; :meth:`stream` gives its fast single-sample form.
+
+    >>> import rovo
+    >>> model = rovo.models.load("puma560-2dof")
+    >>> obs = rovo.ReducedOrderObserver(model, K=[20, 20]).stream(dt=0.004)
+    >>> obs.reset([0.1, 0.2])
+    array([0., 0.])
+    >>> v_hat = obs.update([0.1, 0.2], [30.0, 8.0])
 
     Parameters
     ----------
@@ -280,17 +287,14 @@ class ReducedOrder(ObserverRules, ModelBasedEstimator):
     accepts_f_ext = True
     parameters = (GAIN_K,)
     options = (DISCRETISATION,)
+    legacy_dt_position = 2
 
     model: ArmModel
-    K: np.ndarray
-    discretisation: str = "auto"
     allow_stiff: bool = False
 
-    def __post_init__(self):
-        object.__setattr__(self, "K", positive_gain(self.K, "K", self.model.n_dof))
-        choice(self.discretisation, "discretisation", DISCRETISATIONS)
-        object.__setattr__(self, "_rate", self.model.damping_rate)
-
+    @cached_property
+    def _rate(self) -> float:
+        return self.model.damping_rate
 
     def init(self, q0, v0=None) -> ReducedOrderState:
         """State at the first sample: position ``q0``, estimate ``v0`` (default 0)."""
@@ -305,43 +309,18 @@ class ReducedOrder(ObserverRules, ModelBasedEstimator):
         return ReducedOrderState(x_hat, np.array(q, dtype=float)), Estimate(x_hat)
 
 
-class ReducedOrderObserver(StreamingEstimator):
-    """Streaming reduced-order observer for a control loop.
+class _ReducedOrderStream(StreamingEstimator):
+    """The streaming reduced-order observer (:meth:`ReducedOrderObserver.stream`).
 
-    >>> import rovo
-    >>> model = rovo.models.load("puma560-2dof")
-    >>> obs = rovo.ReducedOrderObserver(model, K=[20, 20], dt=0.004)
-    >>> obs.reset([0.1, 0.2])
-    array([0., 0.])
-    >>> v_hat = obs.update([0.1, 0.2], [30.0, 8.0])
-
-    Parameters
-    ----------
-    model : ArmModel
-        The arm's model.
-    K : array_like, shape (n,)
-        Observer gains (1/s), > 0.
-    dt : float
-        Sampling period Δ (s); ``update(..., dt=...)`` overrides it per sample.
-    discretisation : {"auto", "zoh", "semi-implicit", "euler"}
-        ``"auto"`` (default): ``"zoh"`` (stable for any gain), or
-        ``"semi-implicit"`` on a model that is stiff at ``dt`` (module
-        docstring); or the thesis's Euler (3.4).
-    allow_stiff : bool
-        Run an explicit rule on a stiff arm anyway (see :class:`ReducedOrder`).
-
-    Notes
-    -----
     ``update`` runs on plain floats through the model's ``fdyn_point``, so one
     sample costs a few microseconds on the analytic models (a measured 4×
     over the generic array path, ``benchmarks/bench_core.py``); it agrees with
-    the batched :class:`ReducedOrder` to rounding.
+    the batched :class:`ReducedOrderObserver` to rounding.
     """
 
-    def __init__(self, model: ArmModel, K, dt: float, *, discretisation: str = "auto", allow_stiff: bool = False):
-        functional = ReducedOrder(model, K, discretisation, allow_stiff)
-        super().__init__(functional, dt)
-        self._K = functional.K.tolist()
+    def __init__(self, estimator: ReducedOrderObserver, dt: float):
+        super().__init__(estimator, dt)
+        self._K = estimator.K.tolist()
         self._coef_dt = None
         self._x: list[float] = []
         self._q: list[float] = []
@@ -411,12 +390,13 @@ class ReducedOrderObserver(StreamingEstimator):
         return np.array(x)
 
 
+ReducedOrderObserver.streaming = _ReducedOrderStream
+
 __all__ = [
     "DISCRETISATION",
     "DISCRETISATIONS",
     "GAIN_K",
     "ObserverRules",
-    "ReducedOrder",
     "ReducedOrderObserver",
     "ReducedOrderState",
     "STIFF_THRESHOLD",

@@ -32,16 +32,11 @@ class EstimatorSpec:
         The :class:`~rovo.observers.base.Estimator` subclass.
     summary : str
         One line for ``--list-methods``.
-    streaming : type, optional
-        A streaming class with a faster single-sample path, built as
-        ``streaming(model_or_n, dt=dt, **params)``; default the generic
-        :class:`~rovo.observers.streaming.StreamingEstimator`.
     """
 
     name: str
     functional: type
     summary: str
-    streaming: type | None = None
 
     @property
     def parameters(self) -> tuple[Parameter, ...]:
@@ -121,7 +116,7 @@ class EstimatorSpec:
         lines = []
         for p in self.parameters:
             default = "required" if p.required else f"default {p.default:g}"
-            scope = "per joint" if p.per_joint else "scalar or vector"
+            scope = "per joint" if p.per_joint else "an integer" if p.integer else "scalar or vector"
             search = f"tuned in [{p.low:g}, {p.high:g}]" if p.tuned else "not tuned (set from the log or known)"
             lines.append(f"{p.name} [{p.unit or '-'}], {scope}, {default}, {search}: {p.doc}")
         for o in self.options:
@@ -129,34 +124,38 @@ class EstimatorSpec:
         return lines
 
     def build(self, model=None, *, n_dof: int | None = None, **params) -> Estimator:
-        """The functional estimator with ``params`` (keywords checked)."""
-        params = self.check_keywords(params)
+        """The estimator with ``params``, its keywords checked (:meth:`check_keywords`, then :meth:`create`)."""
+        return self.create(model, n_dof, self.check_keywords(params))
+
+    def create(self, model, n_dof: int | None, keywords: dict) -> Estimator:
+        """The estimator with ``keywords`` that :meth:`check_keywords` returned (checked once, by the caller)."""
         if self.needs_model and model is None:
             raise ValueError(f"method {self.name!r} needs a model of the arm")
         n = joint_count(model if n_dof is None else n_dof)
-        return self.functional.create(model, n, **params)
+        return self.functional.create(model, n, **keywords)
 
     def stream(self, model=None, *, dt: float, n_dof: int | None = None, **params) -> StreamingEstimator:
-        """A ready streaming estimator at nominal period ``dt`` (s)."""
-        if self.streaming is None:
-            return StreamingEstimator(self.build(model, n_dof=n_dof, **params), dt)
-        params = self.check_keywords(params)
-        first = model if self.needs_model or n_dof is None else n_dof
-        return self.streaming(first, dt=dt, **params)
+        """A ready streaming estimator at nominal period ``dt`` (s): :meth:`build`, then its :meth:`~rovo.observers.base.Estimator.stream`."""
+        return self.build(model, n_dof=n_dof, **params).stream(dt)
 
 
 REGISTRY: dict[str, EstimatorSpec] = {}
 
 
-def register(name: str, functional: type, summary: str, *, streaming: type | None = None) -> EstimatorSpec:
-    """Add an estimator to :data:`REGISTRY` (``ValueError`` if the name is taken or the class breaks the contract)."""
+def register(name: str, functional: type, summary: str) -> EstimatorSpec:
+    """Add an estimator to :data:`REGISTRY` (``ValueError`` if the name is taken or the class breaks the contract).
+
+    ``functional`` is an :class:`~rovo.observers.base.Estimator` subclass,
+    built from the registry's keywords by its
+    :meth:`~rovo.observers.base.Estimator.create`.
+    """
     if not isinstance(name, str) or not name:
         raise ValueError(f"name must be a non-empty string, got {name!r}")
     if name in REGISTRY:
         raise ValueError(f"an estimator named {name!r} is already registered")
     if not (isinstance(functional, type) and issubclass(functional, Estimator)):
         raise ValueError(f"functional must be a subclass of rovo.observers.Estimator, got {functional!r}")
-    spec = EstimatorSpec(name, functional, summary, streaming)
+    spec = EstimatorSpec(name, functional, summary)
     REGISTRY[name] = spec
     return spec
 

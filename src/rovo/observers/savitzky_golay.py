@@ -38,13 +38,11 @@ the number of filled slots.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from rovo.observers._kinematic import integer_parameter
-from rovo.observers.base import Estimate, Estimator, Parameter, joint_count
+from rovo.observers.base import Estimate, ModelFreeEstimator, Parameter, estimator
 
 
 def slope_weights(ages, degree: int) -> np.ndarray:
@@ -85,8 +83,8 @@ class SavitzkyGolayState(NamedTuple):
     count: int
 
 
-@dataclass(frozen=True)
-class SavitzkyGolay(Estimator):
+@estimator
+class SavitzkyGolay(ModelFreeEstimator):
     """Causal Savitzky–Golay differentiator on real timestamps (module docstring), batched.
 
     Parameters
@@ -104,24 +102,17 @@ class SavitzkyGolay(Estimator):
     buffer's times are one vector).
     """
 
-    needs_model = False
     needs_torque = False
     accepts_v0 = False
     parameters = (
         Parameter("window", "samples", "number of past samples fitted (the newest included)",
-                  default=31, low=5, high=201, per_joint=False, log_scale=False, integer=True),
+                  default=31, low=5, high=201, per_joint=False, log_scale=False, integer=True, minimum=2),
         Parameter("degree", "", "degree of the fitted polynomial (integer, < window)",
-                  default=2, low=1, high=4, per_joint=False, log_scale=False, integer=True),
+                  default=2, low=1, high=4, per_joint=False, log_scale=False, integer=True, maximum=6),
     )
 
-    n_dof: int
-    window: int = 31
-    degree: int = 2
-
-    def __post_init__(self):
-        object.__setattr__(self, "n_dof", joint_count(self.n_dof))
-        object.__setattr__(self, "degree", integer_parameter(self.degree, "degree", 1, 6))
-        object.__setattr__(self, "window", integer_parameter(self.window, "window", 2))
+    def derive(self) -> None:
+        """Refuse a window too short for the degree."""
         if self.window <= self.degree:
             raise ValueError(f"window must be > degree (a degree-{self.degree} fit needs {self.degree + 1} samples), "
                              f"got window = {self.window}")

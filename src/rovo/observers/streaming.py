@@ -29,7 +29,6 @@ import numpy as np
 
 from rovo._util.checks import finite_array, positive_scalar
 from rovo.logs.log import MIN_INTERVAL
-from rovo.observers.base import Estimate
 
 
 #: Shortest and longest period of one update (s): below 1 ns (the resolution of ROS time) two samples are one;
@@ -151,7 +150,7 @@ class StreamingEstimator:
         return self._state
 
     @property
-    def estimate(self) -> Estimate | None:
+    def estimate(self):
         """The full estimate of the last sample (``v_hat`` and whatever else the estimator reports)."""
         return self._estimate
 

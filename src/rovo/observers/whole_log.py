@@ -37,7 +37,7 @@ import numpy as np
 from rovo.logs.log import Log
 from rovo.models.base import ArmModel
 from rovo.observers import get
-from rovo.observers.base import EXPLICIT_LIMIT
+from rovo.observers.base import EXPLICIT_LIMIT, Estimator
 
 __all__ = ["LogEstimate", "check_model_on_log", "estimate", "estimate_log", "estimate_velocities"]
 
@@ -67,8 +67,8 @@ def _check_stable_intervals(estimator, t: np.ndarray, dt: np.ndarray) -> None:
             )
 
 
-def estimate_log(model: ArmModel | None, log: Log, method: str, *, v0=None, **params) -> LogEstimate:
-    r"""Run the registered estimator ``method`` over every row of a log.
+def estimate_log(model: ArmModel | None, log: Log, method: str | Estimator, *, v0=None, **params) -> LogEstimate:
+    r"""Run an estimator over every row of a log.
 
     Parameters
     ----------
@@ -77,8 +77,9 @@ def estimate_log(model: ArmModel | None, log: Log, method: str, *, v0=None, **pa
         must match the log.
     log : Log
         Times, measured positions and applied torques (:func:`rovo.logs.read_log`).
-    method : str
-        A name of :data:`rovo.observers.REGISTRY` (``rovo estimate --list-methods``).
+    method : str or Estimator
+        A name of :data:`rovo.observers.REGISTRY` (``rovo estimate --list-methods``),
+        built with ``params``, or an estimator already built (then no ``params``).
     v0 : array_like, shape (n,), optional
         Velocity guess at row 0 (rad/s, default 0); it is the estimate
         returned for row 0.
@@ -90,16 +91,23 @@ def estimate_log(model: ArmModel | None, log: Log, method: str, *, v0=None, **pa
     -------
     LogEstimate
     """
-    spec = get(method)
     if not isinstance(log, Log):
         raise ValueError(f"log must be a rovo.logs.Log (see rovo.logs.read_log), got {type(log).__name__}")
     if model is not None and log.n_dof != model.n_dof:
         raise ValueError(f"the log has {log.n_dof} joints but the model has {model.n_dof}")
+    if isinstance(method, Estimator):
+        if params:
+            raise ValueError(f"an estimator already built takes no parameters, got {', '.join(params)}")
+        estimator, method = method, type(method).__name__
+    else:
+        estimator = get(method).build(model, n_dof=log.n_dof, **params)
+    if estimator.n_dof != log.n_dof:
+        raise ValueError(f"the log has {log.n_dof} joints but the estimator has {estimator.n_dof}")
     t, q, tau = log.t, log.q, log.tau
     dt = np.diff(t)
-    dt0 = float(dt[0]) if dt.size else 1.0  # the constructor's period; every update passes its own
-    est = spec.stream(model, dt=dt0, n_dof=log.n_dof, **params)
-    _check_stable_intervals(est.estimator, t, dt)
+    dt0 = float(dt[0]) if dt.size else 1.0  # the stream's nominal period; every update passes its own
+    est = estimator.stream(dt0)
+    _check_stable_intervals(estimator, t, dt)
 
     n = log.n_dof
     v_hat = np.empty((t.shape[0], n))

@@ -101,7 +101,7 @@ def setup(robot: Robot):
     """Model, plant, trajectory, start and the two methods of one arm."""
     from rovo.control import ModelBasedTracking
     from rovo.models import load_urdf
-    from rovo.observers import FilteredDifference, ReducedOrder
+    from rovo.observers import FilteredDifference, ReducedOrderObserver
     from rovo.sim.mujoco_plant import MujocoPlant
 
     model = load_urdf(robot.name, damping=DAMPING)
@@ -110,7 +110,7 @@ def setup(robot: Robot):
     h, f, w = np.diag(model.H(q0)), model.damping, BANDWIDTH
     controller = ModelBasedTracking(model, w * (w * h + f), 2.0 * w * h)
     methods = {
-        "observer": ReducedOrder(model, OBSERVER_K),
+        "observer": ReducedOrderObserver(model, OBSERVER_K),
         "filtered-difference": FilteredDifference(model.n_dof, FILTER_K),
     }
     return model, MujocoPlant(model), trajectory, q0, controller, methods
@@ -122,7 +122,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     ``quick`` changes nothing: the study takes seconds.
     """
     from rovo.logs.sensor import PositionSensor
-    from rovo.observers import ReducedOrder
+    from rovo.observers import ReducedOrderObserver
     from rovo.observers.reduced_order import stiffness
     from rovo.sim import simulate
 
@@ -153,7 +153,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
             f"difference's, and the loop's mean position error {track.min():.1f}-{track.max():.1f}x below, over the joints."
         )
         # saturated at the effort limits, so that MuJoCo's state stays finite while the estimate diverges
-        explicit = simulate(model, controller, ReducedOrder(model, OBSERVER_K, "zoh", allow_stiff=True), trajectory, saturate=True,
+        explicit = simulate(model, controller, ReducedOrderObserver(model, OBSERVER_K, "zoh", allow_stiff=True), trajectory, saturate=True,
                             allow_divergence=True, **{**common, "seeds": seeds[:1], "duration": 1.0})
         bad = ~np.all(np.isfinite(explicit.v_hat[0]), axis=-1)
         if explicit.diverged[0] or bad.any():

@@ -40,7 +40,7 @@ import numpy as np
 from rovo.logs.log import Log
 from rovo.sim.metrics import rms
 from rovo.observers import get
-from rovo.observers.base import EXPLICIT_LIMIT
+from rovo.observers.base import explicit_cap
 
 #: Score of a trial whose estimator was refused or diverged.
 FAILED_SCORE = 1.0e6
@@ -91,7 +91,7 @@ def search_space(method: str, model, n_dof: int, dt_min: float, *, per_joint: bo
     for p in spec.parameters:
         if p.name in fixed or not p.tuned:
             continue
-        high = min(p.high, 0.95 * EXPLICIT_LIMIT / dt_min) if p.name in explicit else p.high
+        high = min(p.high, explicit_cap(dt_min)) if p.name in explicit else p.high
         joints = range(n_dof) if (per_joint and p.per_joint) else [None]
         dims += [Dimension(p.name, j, p.low, high, p.log_scale, p.integer) for j in joints]
     return dims
