@@ -150,6 +150,7 @@ def estimate_named(log: Path, output: Path, arm, spec, keywords: dict, start, to
             data = report_repair(data)
         if spec.needs_model:
             check_model_on_log(arm, data)
+            warn_if_model_misses_torque(arm, data, spec)
         result = estimate_log(arm, data, spec.create(arm, data.n_dof, keywords), v0=start)
         columns = parameter_columns(spec, arm, result.extras)
         write_velocities(output, data.t, result.v_hat, extra=columns)
@@ -157,6 +158,31 @@ def estimate_named(log: Path, output: Path, arm, spec, keywords: dict, start, to
         fail(in_option_terms(str(exc), ESTIMATE_OPTIONS))
     also = f", with the parameter estimates {', '.join(columns)}" if columns else ""
     console.print(f"wrote {len(data.t)} estimates to {output}{also}", highlight=False)
+
+
+def warn_if_model_misses_torque(arm, data, spec) -> None:
+    """A warning on stderr when the model explains less than ``1 − POOR_FIT`` of a joint's logged torque.
+
+    A model-based estimate is then set by the model's error, whatever the gain
+    (:func:`rovo.logs.torque_residual.poorly_explained_joints`); the warning
+    names what helps: a model identified from the robot's own logs, the
+    truth-free choice, or a method that estimates the missing torque.
+    """
+    import sys
+
+    from rovo.logs.torque_residual import POOR_FIT, poorly_explained_joints
+
+    missed = poorly_explained_joints(arm, data)
+    if not missed:
+        return
+    names = arm.joint_names or tuple(f"joint {j + 1}" for j in range(arm.n_dof))
+    where = ", ".join(f"{names[j]} {100 * r:.0f} %" for j, r in missed.items())
+    cure = ("its disturbance state absorbs part of it" if spec.estimates_disturbance
+            else "try a method that estimates the missing torque (--method ekf-disturbance or observer-dob)")
+    sys.stderr.write(f"warning: the model {arm.name!r} misses more than {100 * POOR_FIT:.0f} % of the logged torque "
+                     f"(RMS residual over RMS torque: {where}; see rovo inspect --model); a model-based estimate "
+                     f"will be off by the model's error: identify a model from this robot's logs (rovo identify, then "
+                     f"--model-file), let --method auto choose, or {cure}\n")
 
 
 def parse_v0(text: str | None, n: int) -> list[float] | None:

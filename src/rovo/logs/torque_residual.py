@@ -26,9 +26,15 @@ import numpy as np
 from scipy import signal
 
 from rovo.logs.log import Log
-from rovo.logs.smoothing import FilterSettings, choose_cutoff, smooth_segments
+from rovo.logs.smoothing import FilterSettings, SmoothingError, choose_cutoff, smooth_segments
 
-__all__ = ["Fit", "TorqueResidual", "torque_residual"]
+__all__ = ["POOR_FIT", "Fit", "TorqueResidual", "poorly_explained_joints", "torque_residual"]
+
+#: Relative RMS torque residual of a joint (residual RMS over measured RMS, in the band of the motion)
+#: above which a model is said not to explain a log: an exactly known arm gives a few percent,
+#: an identified model 5-30 % on held-out data of a real arm, a URDF without friction or rotor
+#: inertia on a geared arm 50-100 %.
+POOR_FIT = 0.25
 
 
 @dataclass
@@ -106,3 +112,20 @@ def torque_residual(model, log: Log, *, cutoff: float | None = None, name: str =
     predicted = [signal.sosfiltfilt(sm.sos, model.inverse_dynamics(*sm.full), axis=0)[sm.keep] for sm in pieces]
     fit = Fit(name, *(np.concatenate(x) for x in ([sm.t for sm in pieces], [sm.tau for sm in pieces], predicted)))
     return TorqueResidual(fit, pieces[0].settings, tuple(notes))
+
+
+def poorly_explained_joints(model, log: Log, *, limit: float = POOR_FIT) -> dict[int, float]:
+    """The joints whose torque the model misses: ``{joint index: relative RMS residual}`` above ``limit``.
+
+    The residual is :func:`torque_residual`'s, ``‖Lτ − τ_model‖ / ‖Lτ‖`` per joint
+    (:attr:`Fit.relative_rms_error`). A model-based estimator trusts
+    :math:`\tau_{model}`: where it misses a quarter of the torque, the
+    estimate's error is set by the model rather than by the gain. Empty when
+    the log is too short to filter (nothing can be said) or its torque is zero.
+    """
+    try:
+        relative = torque_residual(model, log).fit.relative_rms_error
+    except SmoothingError:
+        return {}
+    with np.errstate(invalid="ignore"):
+        return {j: float(r) for j, r in enumerate(relative) if np.isfinite(r) and r > limit}

@@ -231,6 +231,9 @@ class Estimator(ABC):
     #: The field of the estimator's :class:`Estimate` that holds an estimate of the model's
     #: ``unknown`` parameters, in that order (the adaptive observer's ``"a_hat"``); ``None`` if none.
     parameter_estimate: ClassVar[str | None] = None
+    #: The estimator also estimates the torque the model misses (a disturbance state), so a model
+    #: that explains the log's torque badly costs it less than an estimator that trusts the model.
+    estimates_disturbance: ClassVar[bool] = False
     #: Tunable parameters, keywords of the constructor.
     parameters: ClassVar[tuple[Parameter, ...]] = ()
     #: Named choices, keywords of the constructor.

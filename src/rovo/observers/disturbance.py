@@ -167,6 +167,7 @@ class DisturbanceObserver(ReducedOrderObserver):
         The disturbance as a torque on the arm (N·m) or an acceleration per joint (rad/s²).
     """
 
+    estimates_disturbance: ClassVar[bool] = True
     parameters: ClassVar = ReducedOrderObserver.parameters + (GAIN_K_D,)
     options: ClassVar = ReducedOrderObserver.options + (FORM,)
 

@@ -253,6 +253,7 @@ class ExtendedKalmanDisturbanceFilter(ExtendedKalmanFilter):
     """
 
     disturbance: ClassVar[bool] = True
+    estimates_disturbance: ClassVar[bool] = True
     parameters = (SIGMA_TAU, SIGMA_Q, V0_STD, SIGMA_D, D0_STD)
 
 

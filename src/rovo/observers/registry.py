@@ -57,6 +57,10 @@ class EstimatorSpec:
         return self.functional.needs_torque
 
     @property
+    def estimates_disturbance(self) -> bool:
+        return self.functional.estimates_disturbance
+
+    @property
     def accepts_f_ext(self) -> bool:
         return self.functional.accepts_f_ext
 
