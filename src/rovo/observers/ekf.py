@@ -70,6 +70,47 @@ the velocity, its variance (the diagonal of :math:`P_{vv}`) and, with the
 disturbance, :math:`\hat d`. Under a constant torque offset the
 disturbance state takes it up, so the velocity has no steady-state bias.
 
+**Second-order prediction** (``prediction="ros2"``). The step above is
+first order: on an exact model its error sets a floor under the velocity
+error whatever :math:`\sigma_\tau`. ROS2, the two-stage L-stable Rosenbrock
+method (Verwer et al. 1999, :math:`\gamma = 1 + 1/\sqrt 2`), is second order
+and as stable on stiff friction. With the torque held, the augmented state
+:math:`x = (q, v[, d], u)` obeys :math:`\dot q = v`,
+:math:`\dot v = a(q, v, u + d)`, :math:`\dot d = \dot u = 0`, whose Jacobian
+at the start of the period is
+
+.. math::
+
+    J = \begin{bmatrix} 0 & I & 0 & 0 \\ J_q & J_v & B & B \\ 0 & 0 & 0 & 0 \\ 0 & 0 & 0 & 0\end{bmatrix},
+    \qquad J_q, J_v, B = \partial a/\partial(q, v, \tau)
+
+(one forward-dynamics derivative call, :math:`E = 0`), and with
+:math:`W = I - \gamma\Delta J`
+
+.. math::
+
+    W k_1 = f(x), \qquad W k_2 = f(x + \Delta k_1) - 2k_1, \qquad
+    x^- = x + \tfrac32\Delta k_1 + \tfrac12\Delta k_2
+
+(one more forward-dynamics call, at :math:`x + \Delta k_1`). :math:`W` is
+solved by block elimination, one :math:`n\times n` matrix
+:math:`S = I - \gamma\Delta J_v - \gamma^2\Delta^2 J_q` per period:
+:math:`k_v = S^{-1}[r_v + \gamma\Delta J_q r_q + \gamma\Delta B(r_d + r_u)]`,
+:math:`k_q = r_q + \gamma\Delta k_v`, :math:`k_d = r_d`, :math:`k_u = r_u`
+(:func:`ros2_solve`). The covariance propagates with the step's stability
+function at :math:`\Delta J`, the derivative of the step with :math:`J` held,
+
+.. math::
+
+    \Phi_{aug} = R(\Delta J) = W^{-2}\,[I + (1 - 2\gamma)\Delta J], \qquad
+    R(z) = \frac{1 + (1 - 2\gamma)z}{(1 - \gamma z)^2},
+
+so :math:`R(z) \to 0` as :math:`z \to -\infty` (L-stable): a stiff mode is
+damped, not reflected, at any period. :math:`\Phi` is its state block and
+:math:`\Gamma` its :math:`u` columns (a torque error held over the period);
+:math:`P^-` as above. On a linear model the filter is the exact Kalman
+filter of the ROS2 discretisation (``tests/observers/test_ekf_ros2.py``).
+
 **Initial state**: :math:`q(0) = y(0)`, :math:`v(0) = v_0`, :math:`d(0) = 0`
 with :math:`P(0) = \mathrm{diag}(\sigma_q^2, \sigma_{v0}^2, \sigma_{d0}^2)`
 (``v0_std`` 1 rad/s, ``d0_std`` 10 N·m by default).
@@ -77,13 +118,14 @@ with :math:`P(0) = \mathrm{diag}(\sigma_q^2, \sigma_{v0}^2, \sigma_{d0}^2)`
 
 from __future__ import annotations
 
+import math
 from typing import ClassVar, NamedTuple
 
 import numpy as np
 from scipy.linalg import lapack
 
 from rovo.models.base import ArmModel
-from rovo.observers.base import ModelBasedEstimator, Parameter, covariance_problem, estimator
+from rovo.observers.base import ModelBasedEstimator, Option, Parameter, covariance_problem, estimator
 from rovo.observers.reduced_order import initial_velocity
 from rovo.observers.streaming import StreamingEstimator, broken_state, check_finite_estimate
 
@@ -101,6 +143,12 @@ V0_STD = Parameter("v0_std", "rad/s", "std of the initial velocity guess (a prio
                    default=1.0, low=1e-2, high=1e2, tuned=False)
 D0_STD = Parameter("d0_std", "N·m", "std of the initial disturbance (a prior; not tuned)",
                    default=10.0, low=1e-1, high=1e3, tuned=False)
+PREDICTION = Option("prediction", ("euler", "ros2"), "euler",
+                    "the prediction over a period: euler = linearly implicit Euler (first order), "
+                    "ros2 = the L-stable Rosenbrock step ROS2 (second order)")
+
+#: :math:`\gamma` of ROS2 (L-stable, second order).
+ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
 
 class EkfState(NamedTuple):
@@ -145,6 +193,82 @@ def transition(Jq, Jv, B, dt: float, disturbance: bool) -> tuple[np.ndarray, np.
     return Phi, Gamma
 
 
+def ros2_matrix(Jq, Jv, dt: float) -> np.ndarray:
+    r""":math:`S^{-1}` ``(..., n, n)``, :math:`S = I - \gamma\Delta J_v - \gamma^2\Delta^2 J_q` (module docstring)."""
+    gh = ROS2_GAMMA * dt
+    return np.linalg.inv(np.eye(Jq.shape[-1]) - gh * Jv - gh * gh * Jq)
+
+
+def ros2_solve(S_inv, Jq, B, dt: float, r_q, r_v, r_du=None) -> tuple[np.ndarray, np.ndarray]:
+    r"""The :math:`(k_q, k_v)` blocks of :math:`W^{-1}r` for right-hand sides ``(..., n, k)`` (module docstring).
+
+    :math:`k_v = S^{-1}[r_v + \gamma\Delta J_q r_q + \gamma\Delta B\,r_{du}]`,
+    :math:`k_q = r_q + \gamma\Delta k_v`; ``r_du`` is :math:`r_d + r_u`
+    (``None``: 0); the :math:`d` and :math:`u` blocks of :math:`W^{-1}r` are
+    :math:`r_d, r_u` themselves.
+    """
+    gh = ROS2_GAMMA * dt
+    rhs = r_v + gh * (Jq @ r_q)
+    if r_du is not None:
+        rhs = rhs + gh * (B @ r_du)
+    k_v = S_inv @ rhs
+    return r_q + gh * k_v, k_v
+
+
+def ros2_transition(Jq, Jv, B, dt: float, disturbance: bool, S_inv=None) -> tuple[np.ndarray, np.ndarray]:
+    r""":math:`\Phi` ``(..., m, m)`` and :math:`\Gamma` ``(..., m, n)`` of ROS2: blocks of :math:`W^{-2}[I + (1 - 2\gamma)\Delta J]`.
+
+    The columns are those of the augmented state :math:`(q, v[, d], u)`;
+    the :math:`d` and :math:`u` rows of :math:`\Phi_{aug}` are the identity's.
+    """
+    n = Jq.shape[-1]
+    S_inv = ros2_matrix(Jq, Jv, dt) if S_inv is None else S_inv
+    c = (1.0 - 2.0 * ROS2_GAMMA) * dt
+    eye, zero = np.broadcast_to(np.eye(n), Jq.shape), np.zeros(Jq.shape)
+    inputs = [B, B] if disturbance else [B]  # the d and u columns of J's velocity rows
+    r_q = np.concatenate([eye, c * eye] + [zero] * len(inputs), axis=-1)
+    r_v = np.concatenate([c * Jq, eye + c * Jv] + [c * b for b in inputs], axis=-1)
+    r_du = np.concatenate([zero, zero] + [eye] * len(inputs), axis=-1)  # r_d + r_u of I + cJ: the identity's d, u rows
+    for _ in range(2):
+        r_q, r_v = ros2_solve(S_inv, Jq, B, dt, r_q, r_v, r_du)
+    rows = [r_q, r_v] + ([np.concatenate([zero, zero, eye, zero], axis=-1)] if disturbance else [])
+    Phi_aug = np.concatenate(rows, axis=-2)
+    m = Phi_aug.shape[-2]
+    return Phi_aug[..., :m], Phi_aug[..., m:]
+
+
+def ros2_mean(fdyn, x, tau, dt: float, n: int, a, S_inv, Jq) -> np.ndarray:
+    r"""The ROS2 prediction :math:`x^-` (module docstring) of the mean ``x`` with ``tau`` (:math:`u + d`) held.
+
+    ``a`` is :math:`f`'s acceleration at ``x``, ``fdyn(q, v, tau)`` the
+    model's forward dynamics (called once, at :math:`x + \Delta k_1`); the
+    :math:`d` and :math:`u` parts of :math:`k_1, k_2` are 0.
+    """
+    q, v = x[..., :n, None], x[..., n:2 * n, None]
+    k1_q, k1_v = ros2_solve(S_inv, Jq, None, dt, v, a[..., None])
+    q1, v1 = q + dt * k1_q, v + dt * k1_v
+    a1 = np.asarray(fdyn(q1[..., 0], v1[..., 0], tau), dtype=float)[..., None]
+    k2_q, k2_v = ros2_solve(S_inv, Jq, None, dt, v1 - 2.0 * k1_q, a1 - 2.0 * k1_v)
+    step = np.concatenate([1.5 * k1_q + 0.5 * k2_q, 1.5 * k1_v + 0.5 * k2_v], axis=-2)[..., 0]
+    return np.concatenate((x[..., :2 * n] + dt * step, x[..., 2 * n:]), axis=-1)
+
+
+def ros2_prediction(model: ArmModel, x, tau, dt: float, disturbance: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""The ROS2 prediction of the mean and :math:`(\Phi, \Gamma)` over ``dt``, batched (module docstring).
+
+    ``tau`` is the torque into the model, :math:`u + \hat d`. One
+    ``fdyn_damped_derivatives`` call (:math:`E = 0`) and one ``fdyn``.
+    """
+    n = model.n_dof
+    q, v = x[..., :n], x[..., n:2 * n]
+    zero = np.zeros(np.broadcast_shapes(q.shape, np.shape(tau)))
+    a = model.fdyn(q, v, tau)
+    Jq, Jv, B = model.fdyn_damped_derivatives(q, v, tau, zero)
+    S_inv = ros2_matrix(Jq, Jv, dt)
+    Phi, Gamma = ros2_transition(Jq, Jv, B, dt, disturbance, S_inv)
+    return ros2_mean(model.fdyn, x, tau, dt, n, np.asarray(a, dtype=float), S_inv, Jq), Phi, Gamma
+
+
 def measurement_update(x, P, y, var_q) -> tuple[np.ndarray, np.ndarray]:
     """The Kalman update with the position measurement ``y`` of variance ``var_q`` (per joint), batched."""
     n = y.shape[-1]
@@ -177,10 +301,14 @@ class ExtendedKalmanFilter(ModelBasedEstimator):
         Std of the position measurement noise (rad), > 0.
     v0_std : array_like
         Std of the initial velocity guess (rad/s), > 0.
+    prediction : {"euler", "ros2"}
+        The prediction over a period (module docstring): the first-order
+        linearly implicit Euler step (default) or the second-order L-stable ROS2.
     """
 
     disturbance: ClassVar[bool] = False
     parameters = (SIGMA_TAU, SIGMA_Q, V0_STD)
+    options = (PREDICTION,)
 
     model: ArmModel
 
@@ -219,16 +347,23 @@ class ExtendedKalmanFilter(ModelBasedEstimator):
     def state_problem(self, state: EkfState) -> str | None:
         return covariance_problem(state.x, state.P)
 
-    def step(self, state: EkfState, q, tau_prev, dt: float, f_ext=None):
-        """Predict over ``dt`` with ``tau_prev`` held, then update with the measured ``q``; returns ``(state, estimate)``."""
+    def predict(self, x, tau, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r"""The predicted mean and :math:`(\Phi, \Gamma)` from the mean ``x`` over ``dt`` with ``tau`` (:math:`u + \hat d`) held."""
+        if self.prediction == "ros2":
+            return ros2_prediction(self.model, x, tau, dt, self.disturbance)
         model, n = self.model, self.n_dof
-        x, P = state
         q_hat, v_hat = x[..., :n], x[..., n:2 * n]
-        tau = tau_prev + x[..., 2 * n:] if self.disturbance else tau_prev + np.zeros_like(q_hat)
         e = dt * model.friction_slope(v_hat)
         a = model.fdyn_damped(q_hat, v_hat, tau, e)
         Phi, Gamma = transition(*model.fdyn_damped_derivatives(q_hat, v_hat, tau, e), dt, self.disturbance)
-        x_pred = predicted_mean(x, a, dt, n)
+        return predicted_mean(x, a, dt, n), Phi, Gamma
+
+    def step(self, state: EkfState, q, tau_prev, dt: float, f_ext=None):
+        """Predict over ``dt`` with ``tau_prev`` held, then update with the measured ``q``; returns ``(state, estimate)``."""
+        n = self.n_dof
+        x, P = state
+        tau = tau_prev + x[..., 2 * n:] if self.disturbance else tau_prev + np.zeros_like(x[..., :n])
+        x_pred, Phi, Gamma = self.predict(x, tau, dt)
         P_pred = Phi @ P @ np.swapaxes(Phi, -1, -2) + (Gamma * self.sigma_tau[..., None, :] ** 2) @ np.swapaxes(Gamma, -1, -2)
         if self.disturbance:  # the random walk of d
             walk = np.zeros(P_pred.shape[:-1])
@@ -255,6 +390,7 @@ class ExtendedKalmanDisturbanceFilter(ExtendedKalmanFilter):
     disturbance: ClassVar[bool] = True
     estimates_disturbance: ClassVar[bool] = True
     parameters = (SIGMA_TAU, SIGMA_Q, V0_STD, SIGMA_D, D0_STD)
+    options = (PREDICTION,)
 
 
 class _ExtendedKalmanStream(StreamingEstimator):
@@ -291,6 +427,7 @@ class _ExtendedKalmanStream(StreamingEstimator):
         self._eye_v[:, n:2 * n] = np.eye(n)
         self._xa = np.zeros(m + n)  # (x, a)
         self._e = None
+        self._zeros = [0.0] * n
 
     def _constants(self, dt: float):
         """The period-dependent constants, recomputed when the period changes."""
@@ -329,25 +466,14 @@ class _ExtendedKalmanStream(StreamingEstimator):
     def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
         q, tau_prev, dt = self._check_update(q, tau_prev, dt, f_ext)
         self._constants(dt)
-        est, n, m = self.estimator, self.n_dof, self._m
+        est, n = self.estimator, self.n_dof
         x, xp, Phi, Pp = self._x, self._xp, self._Phi, self._Pp
-        q_hat, v_hat = x[:n], x[n:2 * n]
         tau = np.add(tau_prev, x[2 * n:]) if est.disturbance else tau_prev
-        e = self._e if self._e is not None else dt * est.model.friction_slope(v_hat)
         with np.errstate(all="ignore"):
-            a, Jq, Jv, B = est.model.fdyn_damped_derivatives_point(q_hat, v_hat, tau, e)
-            # velocity rows V = [dt Jq, I + dt Jv, (dt B,) dt B]; position rows dt/2 V + [I, dt/2 I, 0]
-            V = Phi[n:2 * n]
-            np.concatenate((Jq, Jv, B, B) if est.disturbance else (Jq, Jv, B), axis=1, out=V)
-            V *= dt
-            V += self._eye_v
-            np.multiply(V, 0.5 * dt, out=Phi[:n])
-            Phi[:n] += self._base
-            # s^-: v^- = v + dt a, q^- = q + dt/2 (v + v^-), d^- = d
-            xa = self._xa
-            xa[:m] = x
-            xa[m:] = a
-            np.matmul(xa, self._X, out=xp)
+            if est.prediction == "ros2":
+                self._predict_ros2(x, tau, dt)
+            else:
+                self._predict_euler(x, tau, dt)
             # P^- = [Phi | Gamma] [[P, 0], [0, diag(sigma_tau^2)]] [Phi | Gamma]^T (+ sigma_d^2 dt on the d block)
             np.matmul(Phi, self._Paug, out=self._T)
             np.matmul(self._T, Phi.T, out=Pp)
@@ -374,6 +500,40 @@ class _ExtendedKalmanStream(StreamingEstimator):
         return x_new[n:2 * n].copy()
 
 
+    def _predict_euler(self, x, tau, dt: float) -> None:
+        """The first-order prediction into ``_xp`` and ``[Phi | Gamma]`` (``_Phi``), in place."""
+        est, n, m, Phi = self.estimator, self.n_dof, self._m, self._Phi
+        q_hat, v_hat = x[:n], x[n:2 * n]
+        e = self._e if self._e is not None else dt * est.model.friction_slope(v_hat)
+        a, Jq, Jv, B = est.model.fdyn_damped_derivatives_point(q_hat, v_hat, tau, e)
+        # velocity rows V = [dt Jq, I + dt Jv, (dt B,) dt B]; position rows dt/2 V + [I, dt/2 I, 0]
+        V = Phi[n:2 * n]
+        np.concatenate((Jq, Jv, B, B) if est.disturbance else (Jq, Jv, B), axis=1, out=V)
+        V *= dt
+        V += self._eye_v
+        np.multiply(V, 0.5 * dt, out=Phi[:n])
+        Phi[:n] += self._base
+        # s^-: v^- = v + dt a, q^- = q + dt/2 (v + v^-), d^- = d
+        xa = self._xa
+        xa[:m] = x
+        xa[m:] = a
+        np.matmul(xa, self._X, out=self._xp)
+
+    def _predict_ros2(self, x, tau, dt: float) -> None:
+        """The ROS2 prediction (:func:`ros2_transition`, :func:`ros2_mean`) into ``_xp`` and ``_Phi``."""
+        est, n, m = self.estimator, self.n_dof, self._m
+        a, Jq, Jv, B = (np.array(z, dtype=float) for z in
+                        est.model.fdyn_damped_derivatives_point(x[:n], x[n:2 * n], tau, self._zeros))
+        S_inv = ros2_matrix(Jq, Jv, dt)
+        Phi, Gamma = ros2_transition(Jq, Jv, B, dt, est.disturbance, S_inv)
+        self._Phi[:, :m], self._Phi[:, m:] = Phi, Gamma
+        self._xp[:] = ros2_mean(self._fdyn_point, x, tau, dt, n, a, S_inv, Jq)
+
+    def _fdyn_point(self, q, v, tau) -> np.ndarray:
+        """The model's one-sample forward dynamics on arrays (ROS2's second stage)."""
+        return np.asarray(self.estimator.model.fdyn_point(q.tolist(), v.tolist(), np.asarray(tau, dtype=float).tolist()))
+
+
 ExtendedKalmanFilter.streaming = _ExtendedKalmanStream
 
 
@@ -387,9 +547,16 @@ __all__ = [
     "EkfDisturbanceEstimate",
     "EkfEstimate",
     "EkfState",
+    "PREDICTION",
+    "ROS2_GAMMA",
     "ExtendedKalmanDisturbanceFilter",
     "ExtendedKalmanFilter",
     "measurement_update",
     "predicted_mean",
+    "ros2_matrix",
+    "ros2_mean",
+    "ros2_prediction",
+    "ros2_solve",
+    "ros2_transition",
     "transition",
 ]
