@@ -13,7 +13,11 @@ on the controller's tick grid (one row per tick, as :func:`rovo.simulate` or
   own tick — stale data;
 * **jitter**: every timestamp is its tick plus Gaussian noise of standard
   deviation ``jitter`` periods, clipped to ±0.45 periods so that time still
-  increases.
+  increases;
+* **receipt latency**: every timestamp is also delayed by a latency drawn
+  uniformly in ``latency`` (periods), as when a PC stamps each sample when
+  it receives it rather than when the robot took it
+  (:func:`receipt_stamped`: no jitter, a latency in seconds).
 
 The first row is always logged and never a repeat. The truth (each row's
 tick, which rows are repeats) comes back with the log, so a test can check
@@ -29,7 +33,7 @@ import numpy as np
 from rovo.logs.log import Log
 from rovo.logs.timing import tick_grid
 
-__all__ = ["ArtefactLog", "add_logging_artefacts"]
+__all__ = ["ArtefactLog", "add_logging_artefacts", "receipt_stamped"]
 
 
 @dataclass(frozen=True)
@@ -49,6 +53,8 @@ class ArtefactLog:
         Rows that repeat the previous row's record.
     period : float
         The clean log's period (s).
+    tick_times : ndarray, shape (M,)
+        The true time of each row's tick (the clean log's timestamp of ``ticks[i]``).
     """
 
     log: Log
@@ -56,6 +62,7 @@ class ArtefactLog:
     source: np.ndarray
     repeated: np.ndarray
     period: float
+    tick_times: np.ndarray | None = None
 
     @property
     def gaps(self) -> int:
@@ -64,7 +71,7 @@ class ArtefactLog:
 
 
 def add_logging_artefacts(log: Log, rng, *, jitter: float = 0.05, repeat_fraction: float = 0.06,
-                          gap_fraction: float = 0.07, gap_ticks=(2, 3)) -> ArtefactLog:
+                          gap_fraction: float = 0.07, gap_ticks=(2, 3), latency=(0.0, 0.0)) -> ArtefactLog:
     """The log a faulty logger would write of ``log`` (module docstring).
 
     Parameters
@@ -81,6 +88,8 @@ def add_logging_artefacts(log: Log, rng, *, jitter: float = 0.05, repeat_fractio
         Probability that an interval is a gap, in [0, 1).
     gap_ticks : (int, int)
         Smallest and largest length of a gap, in ticks (2 <= lo <= hi).
+    latency : (float, float)
+        Smallest and largest receipt latency, in periods (0 <= lo <= hi).
 
     Returns
     -------
@@ -89,7 +98,8 @@ def add_logging_artefacts(log: Log, rng, *, jitter: float = 0.05, repeat_fractio
     Raises
     ------
     ValueError
-        For a log that is not on a regular grid or bad fractions.
+        For a log that is not on a regular grid, bad fractions, or a jitter
+        and latency that let time go backwards.
     """
     if not isinstance(log, Log):
         raise ValueError(f"log must be a rovo.logs.Log, got {type(log).__name__}")
@@ -102,6 +112,7 @@ def add_logging_artefacts(log: Log, rng, *, jitter: float = 0.05, repeat_fractio
     lo, hi = (int(x) for x in gap_ticks)
     if not 2 <= lo <= hi:
         raise ValueError(f"gap_ticks must be (lo, hi) with 2 <= lo <= hi, got {gap_ticks!r}")
+    late = _latency_range(latency)
     grid = tick_grid(log.t)
     if grid.missing_ticks or grid.jitter_max > 1e-6 * grid.period:
         raise ValueError("log must be on a regular grid, one row per tick")
@@ -117,5 +128,40 @@ def add_logging_artefacts(log: Log, rng, *, jitter: float = 0.05, repeat_fractio
     for i in np.nonzero(repeated)[0]:
         source[i] = source[i - 1]
     noise = np.clip(jitter * rng.standard_normal(ticks.size), -0.45, 0.45) * grid.period
+    if late[1] > 0:  # drawn only when asked for, so that the logs of a seed without latency stay as they were
+        noise = noise + rng.uniform(late[0], late[1], ticks.size) * grid.period
     t = log.t[ticks] + noise
-    return ArtefactLog(Log(t, log.q[source], log.tau[source]), ticks, source, repeated, grid.period)
+    if not np.all(np.diff(t) > 0):
+        raise ValueError(f"jitter {jitter!r} and latency {latency!r} (periods) let a timestamp come before the previous one: "
+                         "keep the latency's spread plus the jitter below a period")
+    return ArtefactLog(Log(t, log.q[source], log.tau[source]), ticks, source, repeated, grid.period, log.t[ticks])
+
+
+def _latency_range(latency) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in latency)
+    except (TypeError, ValueError):
+        raise ValueError(f"latency must be (lo, hi) in periods, got {latency!r}") from None
+    if not (np.isfinite(hi) and 0 <= lo <= hi):
+        raise ValueError(f"latency must be (lo, hi) with 0 <= lo <= hi (periods), got {latency!r}")
+    return lo, hi
+
+
+def receipt_stamped(log: Log, rng, *, latency=(1e-4, 1e-3), repeat_fraction: float = 0.06, gap_fraction: float = 0.07,
+                    gap_ticks=(2, 3)) -> ArtefactLog:
+    """The log a PC would write of ``log`` by stamping every sample when it receives it (module docstring).
+
+    Every row is stamped at its tick plus a latency drawn uniformly in
+    ``latency`` (s); ``repeat_fraction`` of the rows repeat the previous
+    row's record (the PC read the same robot sample twice) and
+    ``gap_fraction`` of the intervals span ``gap_ticks`` ticks (samples the
+    PC missed). There is no other jitter: the robot's clock is regular.
+    The defaults are those of a 1 kHz arm read over a network (latency
+    0.1-1 ms, 6 % repeats, 7 % gaps of 2-3 ticks).
+    """
+    if not isinstance(log, Log):
+        raise ValueError(f"log must be a rovo.logs.Log, got {type(log).__name__}")
+    lo, hi = _latency_range(latency)
+    period = tick_grid(log.t).period
+    return add_logging_artefacts(log, rng, jitter=0.0, repeat_fraction=repeat_fraction, gap_fraction=gap_fraction,
+                                 gap_ticks=gap_ticks, latency=(lo / period, hi / period))

@@ -13,8 +13,21 @@ Two repairs, each optional and each reported:
 * **timestamps are snapped to the tick grid** (:func:`rovo.logs.timing.tick_grid`)
   when the grid is regular, every timestamp within a quarter of a period of
   its tick: jitter that small is the logger's (when it stamped the record),
-  not the controller's, which ran on its ticks. A log whose timestamps
-  wander further is left as logged, and the report says why.
+  not the controller's, which ran on its ticks;
+* **the tick grid is rebuilt from stamps taken on receipt**
+  (:func:`rovo.logs.timing.receipt_grid`) when it is not: a PC that stamps
+  each sample when it receives it delays every stamp by a latency that
+  varies over up to nearly a period. The robot's period and phase are
+  estimated from all the stamps, each sample is given its tick, and the
+  stamps are moved onto the grid's lower envelope (the latency removed but
+  its least value, common to all and not in the log). Done when the
+  delays leave part of every period empty
+  (:data:`~rovo.logs.timing.RECEIPT_SPREAD`), so that each stamp's tick is
+  unambiguous. A log whose timestamps wander further (a free-running
+  controller, whose period itself varies) is left as logged, and the
+  report says why.
+
+Both report how far they moved the stamps (median and largest shift).
 
 Row numbers in reports count the input's data rows from 1, as the messages
 of :mod:`rovo.logs` do.
@@ -27,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rovo.logs.log import Log
-from rovo.logs.timing import GRID_FRACTION, repeated_rows, tick_grid
+from rovo.logs.timing import GRID_FRACTION, MIN_RECEIPT_ROWS, RECEIPT_SPREAD, receipt_grid, repeated_rows, tick_grid
 
 __all__ = ["Repair", "repair_log"]
 
@@ -54,6 +67,11 @@ class Repair:
         Largest timestamp change (s), at input row ``max_shift_row``.
     max_shift_row : int or None
         Input row (from 1) of the largest change.
+    median_shift : float
+        Median timestamp change (s).
+    grid : {"jitter", "receipt", None}
+        How the stamps were moved: snapped to a grid of the logger's jitter,
+        rebuilt from stamps taken on receipt, or not at all.
     """
 
     log: Log
@@ -64,6 +82,8 @@ class Repair:
     shifted_rows: int = 0
     max_shift: float = 0.0
     max_shift_row: int | None = None
+    median_shift: float = 0.0
+    grid: str | None = None
 
     @property
     def changed(self) -> bool:
@@ -76,9 +96,13 @@ class Repair:
         if self.dropped_rows:
             shown = ", ".join(map(str, self.dropped_rows[:20])) + (", ..." if len(self.dropped_rows) > 20 else "")
             lines.append(f"dropped {len(self.dropped_rows)} repeated sample(s) (rows {shown})")
-        if self.snapped:
-            lines.append(f"snapped {self.shifted_rows} timestamp(s) to the {1e3 * self.period:.6g} ms tick grid "
-                         f"(largest shift {1e6 * self.max_shift:.3g} µs, row {self.max_shift_row})")
+        moved = (f"median shift {1e6 * self.median_shift:.3g} µs, largest {1e6 * self.max_shift:.3g} µs, "
+                 f"row {self.max_shift_row}")
+        if self.grid == "receipt":
+            lines.append(f"rebuilt the {1e3 * self.period:.6g} ms tick grid from stamps taken on receipt: moved "
+                         f"{self.shifted_rows} timestamp(s) onto their ticks ({moved}); {self.reason}")
+        elif self.snapped:
+            lines.append(f"snapped {self.shifted_rows} timestamp(s) to the {1e3 * self.period:.6g} ms tick grid ({moved})")
         else:
             lines.append(f"timestamps kept: {self.reason}")
         return lines
@@ -86,19 +110,20 @@ class Repair:
     def to_json(self) -> dict:
         return {"rows_in": len(self.log) + len(self.dropped_rows), "rows_out": len(self.log),
                 "dropped_rows": list(self.dropped_rows), "snapped": self.snapped, "reason": self.reason,
-                "period_s": self.period, "shifted_rows": self.shifted_rows, "max_shift_s": self.max_shift,
-                "max_shift_row": self.max_shift_row}
+                "period_s": self.period, "grid": self.grid, "shifted_rows": self.shifted_rows,
+                "median_shift_s": self.median_shift, "max_shift_s": self.max_shift, "max_shift_row": self.max_shift_row}
 
 
 def repair_log(log: Log, *, drop_repeats: bool = True, snap: bool = True) -> Repair:
-    """Drop repeated samples and snap the timestamps to the tick grid where the jitter is the logger's (module docstring).
+    """Drop repeated samples and put the timestamps back on the tick grid where it can be found (module docstring).
 
     Parameters
     ----------
     log : Log
         The log as read.
     drop_repeats, snap : bool
-        Which repairs to make.
+        Which repairs to make (``snap``: move the stamps onto the grid,
+        of the logger's jitter or rebuilt from stamps taken on receipt).
 
     Returns
     -------
@@ -121,15 +146,27 @@ def repair_log(log: Log, *, drop_repeats: bool = True, snap: bool = True) -> Rep
     dropped_rows = tuple(int(i) + 1 for i in dropped)
     if not snap:
         return Repair(Log(t, q, tau), dropped_rows, False, "snapping not asked for", grid.period)
-    if not grid.regular:
+    if grid.regular:
+        reason = (f"jitter {1e6 * grid.jitter_rms:.3g} µs RMS, at most {100 * grid.jitter_max / grid.period:.1f} % of "
+                  "the period: the logger's")
+        return _moved(Log(grid.times(), q, tau), t, keep, dropped_rows, reason, grid.period, "jitter")
+    received = receipt_grid(t) if t.size >= MIN_RECEIPT_ROWS else None
+    if received is None or received.spread >= RECEIPT_SPREAD:
+        found = "" if received is None else (
+            f", nor stamps taken on receipt of a regular clock (their delays fill {100 * min(received.spread, 1):.0f} % "
+            "of every period)")
         reason = (f"timestamps deviate up to {1e6 * grid.jitter_max:.3g} µs ({100 * grid.jitter_max / grid.period:.0f} % "
                   f"of the {1e3 * grid.period:.6g} ms period) from the nearest tick, more than {GRID_FRACTION:g} of a "
-                  "period: the timing is not a logger's jitter on a regular grid")
+                  f"period: the timing is not a logger's jitter on a regular grid{found}")
         return Repair(Log(t, q, tau), dropped_rows, False, reason, grid.period)
-    snapped = grid.times()
-    shift = np.abs(snapped - t)
+    reason = (f"their delays span {100 * received.spread:.0f} % of a period; the least delay, common to every stamp, "
+              "is not in the log and stays")
+    return _moved(Log(received.times(), q, tau), t, keep, dropped_rows, reason, received.period, "receipt")
+
+
+def _moved(log: Log, t, keep, dropped_rows, reason: str, period: float, grid: str) -> Repair:
+    """The :class:`Repair` of stamps ``t`` (rows ``keep`` of the input) moved to ``log.t``."""
+    shift = np.abs(log.t - t)
     worst = int(np.argmax(shift))
-    reason = (f"jitter {1e6 * grid.jitter_rms:.3g} µs RMS, at most {100 * grid.jitter_max / grid.period:.1f} % of the "
-              "period: the logger's")
-    return Repair(Log(snapped, q, tau), dropped_rows, True, reason, grid.period,
-                  int(np.sum(shift > 0)), float(shift[worst]), int(keep[worst]) + 1)
+    return Repair(log, dropped_rows, True, reason, period, int(np.sum(shift > 0)), float(shift[worst]),
+                  int(keep[worst]) + 1, float(np.median(shift)), grid)
