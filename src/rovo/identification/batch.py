@@ -95,7 +95,7 @@ estimate
 with the lag window :math:`M` twice the filter's ``edge`` length and the
 sum over lags within each log only (logs are independent), times
 :math:`N/(N - p)`. It needs no model of the noise and is exact in the limit
-of long logs. On simulated PUMA logs (``tests/test_identification.py``) the
+of long logs. On simulated PUMA logs (``tests/identification/test_identification.py``) the
 true values lie within two reported standard errors on every seed, and
 within one on 70–90 % of them: the errors are honest, slightly conservative.
 

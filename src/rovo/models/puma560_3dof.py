@@ -19,7 +19,7 @@ inertias of joints 2 and 3 belong there). The Coriolis matrix is the
 Christoffel form derived from :math:`H`,
 :math:`C_{kj} = \sum_i \tfrac12(\partial_i H_{kj} + \partial_j H_{ki} - \partial_k H_{ij})\dot q_i`,
 here in closed form (below). Checked
-symbolically against the printed entries (``tests/test_force.py``), all agree
+symbolically against the printed entries (``tests/control/test_force.py``), all agree
 except :math:`C_{11}`, which is printed with two misprints:
 :math:`-m_2a_1r_{x2}\dot q_1s_2` for :math:`-m_2a_1r_{x2}\dot q_2s_2`, and
 :math:`-m_3a_1r_{x3}(\dot q_1 + \dot q_2)s_{23}` for

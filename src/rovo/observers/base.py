@@ -50,7 +50,7 @@ from rovo.models.base import ArmModel
 #: 2C)` to it: in the thesis's noise-free PUMA 2-DOF tracking loop the Euler
 #: observer holds to :math:`k\Delta = 1.7` and its error reaches
 #: :math:`10^3` rad/s at 1.9. At 1.5 the linear error factor is :math:`-0.5`,
-#: a margin of 0.5 for the model's own rates (tests/test_streaming_guarantees.py).
+#: a margin of 0.5 for the model's own rates (tests/observers/test_streaming_guarantees.py).
 EXPLICIT_LIMIT = 1.5
 
 

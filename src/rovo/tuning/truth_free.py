@@ -79,7 +79,7 @@ torque-driven correction imperfect (a wrong model). The reference's error is
 taken to lie within :data:`REFERENCE_ERROR_RANGE` times :math:`r`. By the
 triangle inequality, which holds whatever the correlation of the two
 errors, the estimator's RMS error is then **at most** :math:`D + r_{hi}`:
-the bound that is printed, and that ``tests/test_truth_free.py`` checks
+the bound that is printed, and that ``tests/tuning/test_truth_free.py`` checks
 against the truth. An estimate below the uncertainty of :math:`r^2`,
 :math:`\sqrt{r_{hi}^2 - r_{lo}^2}` (the reference's **resolution**), cannot
 be told from zero: it is reported as below the resolution, never as 0. On

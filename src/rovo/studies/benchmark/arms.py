@@ -10,7 +10,7 @@ handed the *nominal* model:
   URDF of the same arm shipped with rovo (``rovo.models.load_urdf("puma560-2dof")``) (its link parameters solved
   from the lumped constants, the motor inertias 4.71 and 0.83 kg·m² as
   armature, damping 27.6 and 4.54 N·m·s/rad), which agrees with the analytic
-  model to 1e-9 (``tests/test_urdf.py``);
+  model to 1e-9 (``tests/models/test_urdf.py``);
 * ``ur5``, ``panda`` — example-robot-data's URDFs with their own damping
   (0 and 0.003 N·m·s/rad): not stiff at 250 Hz or 1 kHz;
 * ``xarm7`` — the stiff light-wrist arm: example-robot-data's xArm7 with its

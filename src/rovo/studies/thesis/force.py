@@ -56,7 +56,7 @@ START = (0.3, 0.0)
 ORIENTATION_ERROR_DEG = 4.0
 DESIRED_FORCE_N = 19.6
 SETTLE_BAND = 0.10
-SUBSTEPS = 8  # halving the sub-step changes the contact force by well under 1 % (tests/test_force.py)
+SUBSTEPS = 8  # halving the sub-step changes the contact force by well under 1 % (tests/control/test_force.py)
 QUICK_SUBSTEPS = 4  # run(quick=True): half the work, for a first look
 
 THESIS = [

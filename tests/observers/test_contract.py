@@ -189,7 +189,7 @@ def test_missing_and_unknown_keywords_name_the_parameter(name, model):
 
 def readme_example() -> str:
     """The code block of the README that follows "Adding an estimator is one file and one line"."""
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    text = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
     after = text.split("**Adding an estimator is one file and one line.**", 1)[1]
     return after.split("```python\n", 1)[1].split("```", 1)[0]
 

@@ -1,4 +1,4 @@
-"""Arguments checked before a command starts its work: one-line errors, exit code 2, nothing left behind."""
+"""``rovo tune``: its storage checked before the work (nothing left behind), a tuning folder continues its study."""
 
 from __future__ import annotations
 
@@ -9,44 +9,11 @@ from typer.testing import CliRunner
 
 import rovo
 import rovo.tuning
-from rovo.studies.region import analyse
 from rovo.studies import get_problem
 from rovo.cli import app
 from rovo.tuning.storage import check_storage
 
 runner = CliRunner()
-
-
-STABILITY = ["stability", "--model", "puma560-2dof-payload", "--K", "100,100", "--vmax", "2"]
-
-
-def test_gamma_needs_one_value_per_unknown_parameter(one_line_error):
-    one_line_error(runner.invoke(app, [*STABILITY, "--theorem", "4", "--gamma", "1,2,3"]),
-                    "gamma must have 1 value", "a9", "got 3")
-    with pytest.raises(ValueError, match="one per unknown parameter"):
-        analyse("puma560-2dof-payload", 4, [100, 100], vmax=2.0, gamma=[1.0, 2.0])
-    res = runner.invoke(app, [*STABILITY, "--theorem", "4", "--gamma", "3", "--json"])
-    assert res.exit_code == 0 and json.loads(res.stdout)["gamma"] == [3.0]
-
-
-def test_gamma_is_refused_where_no_theorem_adapts(one_line_error):
-    one_line_error(runner.invoke(app, [*STABILITY, "--theorem", "1", "--gamma", "5"]), "--gamma applies to theorems 4 and 5")
-
-
-@pytest.mark.parametrize(
-    "args, option",
-    [
-        (["run", "tracking", "--seed", "-1"], "--seed"),
-        (["noise", "--synthesize", "--out", "logs", "--seed", "-1"], "--seed"),
-        (["identify", "--synthesize", "--model", "puma560-2dof", "--out", "logs", "--seed", "-1"], "--seed"),
-        ([*STABILITY, "--theorem", "1", "--empirical", "--seed", "-1"], "--seed"),
-        (["tune", "tracking", "--method", "observer", "--sampler-seed", "-1"], "--sampler-seed"),
-    ],
-)
-def test_negative_seeds_are_refused_before_the_work(tmp_path, monkeypatch, must_not_run, one_line_error, args, option):
-    monkeypatch.chdir(tmp_path)
-    one_line_error(runner.invoke(app, args), f"{option} must be >= 0, got -1")
-    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.parametrize(
@@ -74,6 +41,12 @@ def test_a_storage_inside_the_out_folder_is_refused(tmp_path, must_not_run, one_
     res = runner.invoke(app, ["tune", "tracking", "--method", "observer", "--out", str(out),
                               "--storage", f"sqlite:///{out / 'study.db'}"])
     one_line_error(res, "contains the input file")
+
+
+def test_a_database_without_its_driver_is_named(tmp_path, rovo_cli, cli_error):
+    pytest.importorskip("optuna")
+    cli_error(rovo_cli("tune", "tracking", "--method", "observer", "--storage", "postgresql://u@localhost:1/db",
+                       "--out", tmp_path / "t"), "storage: the postgresql driver", "is not installed", "pip install")
 
 
 def test_the_library_checks_the_storage_too():

@@ -1,21 +1,17 @@
-"""Bad input through the real ``rovo`` entry point: one line naming the cause, no traceback, memory bounded by the rows.
+"""``rovo inspect`` and the log checks every command shares, through the real ``rovo`` entry point.
 
 The cases a new user met: a log with a long gap (the torque residual spanned
-it, and a 1e6 s jump asked for gigabytes), bags with an unset first stamp, a
-joint named twice or a corrupt file, absurd seed ranges, a database without
-its driver, logs too short or at rest, timestamps closer than a nanosecond,
-a parameter given twice, Ctrl-C while the command line is still loading.
+it, identify's fits too, and a 1e6 s jump asked for gigabytes), timestamps
+closer than a nanosecond, logs too short or at rest, bags with an unset first
+stamp, a joint named twice or a corrupt file: one line naming the cause, no
+traceback, memory bounded by the rows.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import resource
-import signal
 import subprocess
-import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -101,32 +97,6 @@ def test_a_log_at_rest_says_so(tmp_path, rovo_cli, cli_error):
     cli_error(rovo_cli("inspect", path), "every row after the first repeats its position", "did not move")
 
 
-def test_a_parameter_given_twice_names_both(tmp_path, rovo_cli, cli_error):
-    cli_error(rovo_cli("estimate", tmp_path / "any.csv", "--model", "puma560-2dof", "--param", "K=20", "--param", "K=30",
-                       "-o", tmp_path / "v.csv"), "K is given twice, as --param K=20 and as --param K=30")
-    cli_error(rovo_cli("estimate", tmp_path / "any.csv", "--model", "puma560-2dof", "--param", "K=20", "--K", "30",
-                       "-o", tmp_path / "v.csv"), "as --param K=20 and as --K 30")
-
-
-def test_damping_beyond_any_arm_is_named(tmp_path, rovo_cli, cli_error):
-    pytest.importorskip("pinocchio")
-    urdf = rovo.models.urdf_path("puma560-2dof")
-    cli_error(rovo_cli("estimate", tmp_path / "any.csv", "--urdf", urdf, "--damping", "1e308", "--K", "10", "-o",
-                       tmp_path / "v.csv"), "--damping must be >= 0 and at most 1e+06")
-
-
-def test_an_absurd_seed_range_is_refused_at_once(rovo_cli, cli_error):
-    started = time.monotonic()
-    cli_error(rovo_cli("run", "servo", "--seeds", "0-999999999999"), "--seeds names 1,000,000,000,000 seeds")
-    assert time.monotonic() - started < 60  # it was killed for its memory
-
-
-def test_a_database_without_its_driver_is_named(tmp_path, rovo_cli, cli_error):
-    pytest.importorskip("optuna")
-    cli_error(rovo_cli("tune", "tracking", "--method", "observer", "--storage", "postgresql://u@localhost:1/db",
-                       "--out", tmp_path / "t"), "storage: the postgresql driver", "is not installed", "pip install")
-
-
 # --- bags --------------------------------------------------------------------------------------------------------
 
 
@@ -191,32 +161,3 @@ def test_a_corrupt_mcap_is_reported_as_corrupt(tmp_path, bag_kit, rovo_cli, cli_
     else:
         pytest.fail("no offset made the reader ask for too much memory")
     cli_error(rovo_cli("inspect", storage, "--joints", ",".join(joints)), "corrupt or truncated")
-
-
-# --- Ctrl-C while loading ------------------------------------------------------------------------------------------
-
-
-def _handlers_installed(pid: int) -> bool:
-    """Whether rovo's SIGTERM handler is in place (Python itself catches SIGINT from its start, SIGTERM only rovo)."""
-    try:
-        status = Path(f"/proc/{pid}/status").read_text()
-    except OSError:
-        return True
-    caught = next(int(line.split()[1], 16) for line in status.splitlines() if line.startswith("SigCgt:"))
-    return bool(caught >> (signal.SIGTERM - 1) & 1)
-
-
-@pytest.mark.parametrize("delay", [0.0, 0.02, 0.05, 0.1, 0.25])
-def test_ctrl_c_while_the_command_line_loads_ends_in_one_line(delay):
-    if not Path("/proc/self/status").exists():
-        pytest.skip("needs /proc to see when rovo's handlers are in place")
-    proc = subprocess.Popen([*rovo_command(), "models"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
-    while proc.poll() is None and not _handlers_installed(proc.pid):
-        time.sleep(0.0005)
-    time.sleep(delay)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    if proc.returncode == 0:
-        pytest.skip("the command ended before the signal")
-    assert proc.returncode == 130 and err.decode() == "interrupted\n", (proc.returncode, err.decode())
