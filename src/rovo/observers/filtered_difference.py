@@ -19,7 +19,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from rovo._compiled import steps
 from rovo.observers.base import Estimate, ModelFreeEstimator, Parameter, estimator
+from rovo.observers.scalar_stream import ScalarStream, per_joint_floats
 
 
 def first_order_filter(q_f, q_prev, K_f, dt: float):
@@ -64,3 +66,25 @@ class FilteredDifference(ModelFreeEstimator):
         q_f = first_order_filter(state.q_f, state.q_prev, self.K_f, dt)
         return FilteredDifferenceState(q_f, np.array(q, dtype=float)), Estimate((q_f - state.q_f) / dt)
 
+
+
+class _FilteredDifferenceStream(ScalarStream):
+    """The streaming form: per joint ``(q_f, q_prev)`` as floats, :func:`rovo._compiled.steps.fd_step` on them."""
+
+    def __init__(self, estimator, dt: float):
+        super().__init__(estimator, dt)
+        self._K_f = per_joint_floats(estimator.K_f, self.n_dof)
+
+    def _start(self, q0, v0):
+        q_f = q0 if v0 is None else [q - v / K for q, v, K in zip(q0, v0, self._K_f)]
+        return list(zip(q_f, q0))
+
+    def _advance(self, joints, q, dt):
+        new = [steps.fd_step(qf, qp, qi, K, dt) for (qf, qp), qi, K in zip(joints, q, self._K_f)]
+        return [s[:2] for s in new], [s[2] for s in new]
+
+    def _arrays(self, joints) -> FilteredDifferenceState:
+        return FilteredDifferenceState(*(np.array(x) for x in zip(*joints)))
+
+
+FilteredDifference.streaming = _FilteredDifferenceStream

@@ -65,7 +65,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from rovo._compiled import steps
 from rovo.observers.base import Estimate, ModelFreeEstimator, Parameter, estimator
+from rovo.observers.scalar_stream import ScalarStream, per_joint_floats
 
 #: Largest observer order (derivatives estimated).
 MAX_ORDER = 4
@@ -159,6 +161,39 @@ class HighGain(ModelFreeEstimator):
         x[..., 0] += q
         x[..., 1] += slope
         return HighGainState(x, q.copy()), Estimate(x[..., 1])
+
+
+class _HighGainStream(ScalarStream):
+    """The streaming form: per joint ``[x_0..x_r, scratch_0..scratch_r, q_prev]`` and :func:`rovo._compiled.steps.high_gain_step`."""
+
+    def __init__(self, estimator, dt: float):
+        super().__init__(estimator, dt)
+        self._eps = per_joint_floats(estimator.eps, self.n_dof)
+        self._scales = np.broadcast_to(estimator._scale, (self.n_dof, estimator.order + 1)).tolist()
+        self._terms = estimator._terms.ravel().tolist()
+
+    def _start(self, q0, v0):
+        size = self.estimator.order + 1
+        v0 = v0 or [0.0] * self.n_dof
+        return [[q, v] + [0.0] * (2 * size - 2) + [q] for q, v in zip(q0, v0)]
+
+    def _advance(self, joints, q, dt):
+        r, step, terms = self.estimator.order, steps.high_gain_step, self._terms
+        new, v = [], []
+        for x, qi, eps, scale in zip(joints, q, self._eps, self._scales):
+            x = list(x)
+            v.append(step(x, r, x[-1], qi, dt, eps, scale, terms))
+            x[-1] = qi
+            new.append(x)
+        return new, v
+
+    def _arrays(self, joints) -> HighGainState:
+        size = self.estimator.order + 1
+        x = np.array(joints)
+        return HighGainState(x[:, :size], x[:, -1].copy())
+
+
+HighGain.streaming = _HighGainStream
 
 
 __all__ = ["MAX_ORDER", "HighGain", "HighGainState", "binomial_coefficients", "error_matrix"]

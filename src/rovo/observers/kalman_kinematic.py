@@ -77,8 +77,10 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from rovo._compiled import steps
 from rovo.observers._kinematic import taylor_matrix
 from rovo.observers.base import ModelFreeEstimator, Parameter, covariance_problem, estimator
+from rovo.observers.scalar_stream import ScalarStream, per_joint_floats
 
 #: Standard deviation (rad/s) of the initial velocity guess: broad, so the first samples decide.
 INITIAL_VELOCITY_STD = 10.0
@@ -255,6 +257,59 @@ class KalmanCA(_KinematicKalman):
 
     def _estimate(self, state: KalmanState):
         return KalmanCAEstimate(state.x[..., 1], state.x[..., 2], state.P[..., 1, 1])
+
+
+class _KinematicKalmanStream(ScalarStream):
+    """The streaming form: per joint the mean and the upper triangle of ``P`` as floats, one :mod:`rovo._compiled.steps` step each.
+
+    CV carries ``(x0, x1, p00, p01, p11)`` (:func:`~rovo._compiled.steps.kcv_step`), CA
+    ``(x0, x1, x2, p00, p01, p02, p11, p12, p22)`` (:func:`~rovo._compiled.steps.kca_step`).
+    """
+
+    def __init__(self, estimator, dt: float):
+        super().__init__(estimator, dt)
+        n = self.n_dof
+        self._q_c = per_joint_floats(estimator.q_c, n)
+        self._R = per_joint_floats(estimator.R, n)
+        self._step = steps.kcv_step if estimator.order == 1 else steps.kca_step
+
+    def _start(self, q0, v0):
+        v0 = v0 or [0.0] * self.n_dof
+        if self.estimator.order == 1:
+            return [(q, v, R, 0.0, INITIAL_VELOCITY_STD**2) for q, v, R in zip(q0, v0, self._R)]
+        return [(q, v, 0.0, R, 0.0, 0.0, INITIAL_VELOCITY_STD**2, 0.0, INITIAL_ACCELERATION_STD**2)
+                for q, v, R in zip(q0, v0, self._R)]
+
+    def _advance(self, joints, q, dt):
+        step = self._step
+        new = [step(*s, qi, dt, qc, R) for s, qi, qc, R in zip(joints, q, self._q_c, self._R)]
+        return new, [s[1] for s in new]
+
+    def _variances(self, s) -> tuple:
+        return (s[2], s[4]) if self.estimator.order == 1 else (s[3], s[6], s[8])
+
+    def _problem(self, joints):
+        problem = super()._problem(joints)
+        if problem is None and any(p < 0 for s in joints for p in self._variances(s)):
+            return "with a negative variance in its covariance"
+        return problem
+
+    def _arrays(self, joints) -> KalmanState:
+        size = self.estimator.order + 1
+        x = np.array([s[:size] for s in joints])
+        upper = np.array([s[size:] for s in joints])
+        P = np.zeros((self.n_dof, size, size))
+        rows, cols = np.triu_indices(size)
+        P[:, rows, cols] = upper
+        P[:, cols, rows] = upper
+        return KalmanState(x, P)
+
+    def _full_estimate(self, joints, v):
+        return self.estimator._estimate(self._arrays(joints))
+
+
+KalmanCV.streaming = _KinematicKalmanStream
+KalmanCA.streaming = _KinematicKalmanStream
 
 
 __all__ = ["INITIAL_ACCELERATION_STD", "INITIAL_VELOCITY_STD", "KalmanCA", "KalmanCAEstimate", "KalmanCV",

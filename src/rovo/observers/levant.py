@@ -95,8 +95,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from rovo._compiled import steps
 from rovo.observers._kinematic import taylor_matrix
 from rovo.observers.base import Estimate, ModelFreeEstimator, Parameter, estimator, integer_parameter
+from rovo.observers.scalar_stream import ScalarStream
 
 #: Levant's coefficients :math:`\lambda_0, \dots, \lambda_5` of the recursive form (Levant 2003), orders up to 5.
 LAMBDA = (1.1, 1.5, 2.0, 3.0, 5.0, 8.0)
@@ -182,6 +184,31 @@ class Levant(ModelFreeEstimator):
         powers = root[..., None] ** self._exponents  # |sigma|^{(m-j)/(m+1)}, j = 0..m
         z = z - dt * self._gain * powers * np.sign(sigma)[..., None]
         return LevantState(z), Estimate(z[..., 1])
+
+
+class _LevantStream(ScalarStream):
+    """The streaming form: per joint the list ``z`` and :func:`rovo._compiled.steps.levant_step` on it."""
+
+    def __init__(self, estimator, dt: float):
+        super().__init__(estimator, dt)
+        self._gains = np.broadcast_to(estimator._gain, (self.n_dof, estimator.order + 1)).tolist()
+        self._taylor = [0.0] * (estimator.order + 1)
+
+    def _start(self, q0, v0):
+        v0 = v0 or [0.0] * self.n_dof
+        return [[q, v] + [0.0] * (self.estimator.order - 1) for q, v in zip(q0, v0)]
+
+    def _advance(self, joints, q, dt):
+        m, step, taylor = self.estimator.order, steps.levant_step, self._taylor
+        steps.taylor_row(dt, m, taylor)
+        new = [list(z) for z in joints]
+        return new, [step(z, m, qi, dt, g, taylor) for z, qi, g in zip(new, q, self._gains)]
+
+    def _arrays(self, joints) -> LevantState:
+        return LevantState(np.array(joints))
+
+
+Levant.streaming = _LevantStream
 
 
 __all__ = ["LAMBDA", "MAX_ORDER", "Levant", "LevantState", "nonrecursive_gains"]

@@ -42,7 +42,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from rovo._compiled import steps
 from rovo.observers.base import Estimate, ModelFreeEstimator, Parameter, estimator
+from rovo.observers.scalar_stream import ScalarStream
 
 
 def slope_weights(ages, degree: int) -> np.ndarray:
@@ -136,6 +138,43 @@ class SavitzkyGolay(ModelFreeEstimator):
         w = slope_weights(ages[:count], min(self.degree, count - 1))
         v_hat = buf[..., :count] @ w
         return SavitzkyGolayState(buf, ages, head, count), Estimate(v_hat)
+
+
+class _SavitzkyGolayStream(ScalarStream):
+    """The streaming form: ``[ages, head, count, buffers per joint]`` as lists, weights by :func:`rovo._compiled.steps.sg_weights`."""
+
+    def __init__(self, estimator, dt: float):
+        super().__init__(estimator, dt)
+        size, d1 = estimator.window, estimator.degree + 1
+        self._scratch = ([[0.0] * size for _ in range(d1)], [[0.0] * d1 for _ in range(d1)], [0.0] * d1, [0.0] * size)
+
+    def _start(self, q0, v0):
+        size = self.estimator.window
+        return [[0.0] * size, 0, 1, [[q] + [0.0] * (size - 1) for q in q0]]
+
+    def _advance(self, joints, q, dt):
+        ages, head, count, bufs = joints
+        size = self.estimator.window
+        head, count = (head + 1) % size, min(count + 1, size)
+        ages = [a + dt for a in ages]
+        ages[head] = 0.0
+        bufs = [list(b) for b in bufs]
+        for b, qi in zip(bufs, q):
+            b[head] = qi
+        V, A, g, w = self._scratch
+        steps.sg_weights(ages, count, min(self.estimator.degree, count - 1), V, A, g, w)
+        v = [sum(b[k] * w[k] for k in range(count)) for b in bufs]
+        return [ages, head, count, bufs], v
+
+    def _flat(self, joints) -> list:
+        return joints[0] + [x for b in joints[3] for x in b]
+
+    def _arrays(self, joints) -> SavitzkyGolayState:
+        ages, head, count, bufs = joints
+        return SavitzkyGolayState(np.array(bufs), np.array(ages), head, count)
+
+
+SavitzkyGolay.streaming = _SavitzkyGolayStream
 
 
 __all__ = ["SavitzkyGolay", "SavitzkyGolayState", "slope_weights"]
