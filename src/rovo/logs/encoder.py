@@ -16,6 +16,23 @@ gcd test: a continuous value passes it only by chance, with probability
 lattice indices. A log written with a fixed number of decimals has the
 print resolution as its step, which is the quantisation it carries.
 
+**Through a text file's rounding.** A CSV written with a number of
+significant digits (``%.10g``, ``%.6g``) holds :math:`\mathrm{round}_N(c +
+ks)`: each value is off the lattice by up to half a unit of its last digit,
+:math:`\epsilon_i = \tfrac12 10^{\lfloor\log_{10}|x_i|\rfloor - N + 1}`
+(5e-10 rad at 3 rad for ``%.10g``), and so is the smallest gap, off the step
+by up to :math:`2\epsilon` — over the thousands of counts of a 12-bit
+encoder this misplaces the far values by more than :data:`LATTICE_TOL`.
+When the values fail the test above and are decimal numbers of at most 15
+significant digits (:func:`printed_digits`, :math:`N`), the test is made
+again with the step refined first, from the whole span over the whole count
+(:math:`s = (u_{max} - u_{min})/\sum_j m_j`, the gaps :math:`g_j` between
+distinct values being :math:`m_j = \mathrm{round}(g_j/g_{min})` steps each),
+and each value's own :math:`\epsilon_i/s` added to its tolerance; the step
+is then fitted by least squares with its offset. Where
+:math:`\epsilon_i` reaches :data:`ROUNDING_LIMIT` of a step the print is too
+coarse to show the encoder, and the print resolution is what is found.
+
 **Noise σ.** The :math:`k`-th difference
 :math:`\nabla^k q_{m,i} = \sum_l (-1)^l\binom{k}{l} q_{m,i-l}` cancels any
 polynomial motion of degree below :math:`k` and leaves of a smooth motion
@@ -63,7 +80,7 @@ from math import comb
 import numpy as np
 
 __all__ = ["LATTICE_SHARE", "LATTICE_TOL", "MAX_ORDER", "PositionNoise", "difference_sigma", "encoder_step",
-           "position_noise"]
+           "position_noise", "printed_digits"]
 
 LATTICE_TOL = 1e-3  # |index - round(index)| of a value on the lattice, in steps
 LATTICE_SHARE = 0.99  # distinct values that must lie on it
@@ -73,10 +90,16 @@ MAX_ORDER = 5
 MIN_ROWS = MAX_ORDER + 3
 MAD_SCALE = 1.482602218505602  # 1 / Phi^-1(3/4): MAD -> sigma of a Gaussian
 CUT = 5.0  # differences beyond CUT robust scales are outliers (a Gaussian loses 2e-5 of its variance there)
+ROUNDING_LIMIT = 0.1  # largest print rounding (steps) through which a lattice is still tested
+DIGIT_SAMPLE = 2000  # distinct values whose significant digits are counted (printed_digits)
 
 
 def encoder_step(x) -> float | None:
-    """The quantisation step of one joint's logged positions, or ``None`` if they are not quantised (module docstring)."""
+    """The quantisation step of one joint's logged positions, or ``None`` if they are not quantised (module docstring).
+
+    Values that miss the lattice by a text file's rounding are tested again
+    with that rounding allowed for (module docstring, :func:`printed_digits`).
+    """
     x = np.asarray(x, dtype=float)
     u = np.unique(x)
     if u.size < 3:
@@ -92,10 +115,47 @@ def encoder_step(x) -> float | None:
     index = (u - u[0]) / s
     whole = np.rint(index)
     on = np.abs(index - whole) < LATTICE_TOL
+    if np.mean(on) >= LATTICE_SHARE:
+        w = whole[on]
+        return float(np.dot(w, u[on] - u[0]) / np.dot(w, w))
+    digits = printed_digits(u)
+    return None if digits is None else rounded_lattice_step(u, gaps, digits)
+
+
+def printed_digits(values) -> int | None:
+    """The significant digits the values were printed with (the most any of them needs), or ``None`` beyond 15.
+
+    A value needs ``d`` digits when ``float(f"{v:.{d}g}") == v``; doubles that
+    were not printed need 16 or 17. Counted on at most
+    :data:`DIGIT_SAMPLE` of the values, evenly spread.
+    """
+    v = np.asarray(values, dtype=float).ravel()
+    v = v[v != 0]
+    if v.size == 0:
+        return None
+    v = v[np.linspace(0, v.size - 1, min(v.size, DIGIT_SAMPLE)).astype(int)].tolist()
+    for d in range(1, 16):
+        v = [x for x in v if float(f"{x:.{d}g}") != x]
+        if not v:
+            return d
+    return None
+
+
+def rounded_lattice_step(u, gaps, digits: int) -> float | None:
+    r"""The lattice step of distinct values ``u`` printed with ``digits`` significant digits, or ``None`` (module docstring)."""
+    half_ulp = 0.5 * 10.0 ** (np.floor(np.log10(np.maximum(np.abs(u), 1e-300))) - digits + 1)
+    counts = np.rint(gaps / gaps.min())
+    s = float((u[-1] - u[0]) / counts.sum())  # the span over the whole count: the rounding of two values only
+    if np.max(half_ulp) > ROUNDING_LIMIT * s:
+        return None
+    index = (u - u[0]) / s
+    whole = np.rint(index)
+    on = np.abs(index - whole) <= LATTICE_TOL + (half_ulp + half_ulp[0]) / s
     if np.mean(on) < LATTICE_SHARE:
         return None
-    w = whole[on]
-    return float(np.dot(w, u[on] - u[0]) / np.dot(w, w))
+    w, y = whole[on], u[on]
+    w_c = w - w.mean()
+    return float(np.dot(w_c, y - y.mean()) / np.dot(w_c, w_c))
 
 
 def difference_sigma(x, order: int, step: float = 0.0, ticks=None) -> float:
