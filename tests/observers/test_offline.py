@@ -183,13 +183,15 @@ def test_bad_options(model, log, kwargs, words):
         estimate_velocities(model, log, "observer", **kwargs)
 
 
-def test_unstable_euler_step_names_the_sample(model):
+def test_a_long_interval_is_crossed_in_substeps_and_one_too_long_names_the_sample(model):
+    """An explicit update meets a 42 ms interval (K * dt = 4.2) in substeps; 2000 s would need more than MAX_SUBSTEPS."""
     t = np.array([0.0, 0.004, 0.008, 0.05, 0.054])
     log = Log(t, np.zeros((5, 2)), np.zeros((5, 2)))
-    with pytest.raises(ValueError, match=r"K \* dt < 1.5.*sample 3 \(t = 0\.05 s\)"):
-        estimate_velocities(model, log, "observer", K=[100, 100], discretisation="euler")
-    with pytest.raises(ValueError, match=r"K_f \* dt < 1.5.*sample 3"):
-        estimate_velocities(model, log, "filtered-difference", K_f=50)
+    assert np.all(np.isfinite(estimate_velocities(model, log, "observer", K=[100, 100], discretisation="euler")))
+    assert np.all(np.isfinite(estimate_velocities(model, log, "filtered-difference", K_f=50)))
+    far = Log(np.array([0.0, 0.004, 0.008, 2000.0, 2000.004]), np.zeros((5, 2)), np.zeros((5, 2)))
+    with pytest.raises(ValueError, match=r"sample 3 \(t = 2000 s\).*too long for 65536 substeps"):
+        estimate_velocities(model, far, "observer", K=[100, 100], discretisation="euler")
     # ZOH is stable for any gain and interval.
     assert np.all(np.isfinite(estimate_velocities(model, log, "observer", K=[100, 100])))
 

@@ -29,6 +29,18 @@ An explicit (Euler-type) update :math:`x(i) = (1 - k\Delta)x(i-1) + \dots` is
 stable only for :math:`k\Delta < 2`; an estimator names the gains under such a
 limit with :meth:`Estimator.explicit_gains`, and :meth:`Estimator.check_dt`
 refuses a period that breaks it (:data:`EXPLICIT_LIMIT`).
+
+**A long interval** of a log (a gap of dropped samples) is handled where it
+is, by one rule for every estimator: an interval that :meth:`~Estimator.check_dt`
+refuses is crossed in :meth:`~Estimator.substeps` equal steps, the fewest
+power of two that it admits, with the position interpolated linearly from
+the last sample to the new one and the torque held
+(:meth:`Estimator.step_over`; a stream's
+:meth:`~rovo.observers.streaming.StreamingEstimator.update_over`). Every
+other interval is one :meth:`~Estimator.step`, as before. The estimate
+after the gap is that of the same update run finely along the straight
+line between the samples on either side, so the gap costs what the line
+misses of the motion and nothing of the estimator's stability.
 """
 
 from __future__ import annotations
@@ -52,6 +64,8 @@ from rovo.models.base import ArmModel
 #: :math:`10^3` rad/s at 1.9. At 1.5 the linear error factor is :math:`-0.5`,
 #: a margin of 0.5 for the model's own rates (tests/observers/test_streaming_guarantees.py).
 EXPLICIT_LIMIT = 1.5
+#: Most substeps an interval is crossed in (:meth:`Estimator.substeps`); an interval needing more is refused.
+MAX_SUBSTEPS = 2**16
 
 
 def explicit_cap(dt: float) -> float:
@@ -332,6 +346,40 @@ class Estimator(ABC):
         """What to do when the gain ``name`` breaks the explicit limit."""
         return f"use a smaller {name} or dt"
 
+    def substeps(self, dt: float) -> int:
+        """Equal steps an interval ``dt`` is crossed in: 1 where :meth:`check_dt` admits it, else the fewest power of two it admits.
+
+        ``ValueError`` if even :data:`MAX_SUBSTEPS` are not enough (module docstring).
+        """
+        m = 1
+        while True:
+            try:
+                self.check_dt(dt / m)
+                return m
+            except ValueError as exc:
+                if m >= MAX_SUBSTEPS:
+                    raise ValueError(f"an interval of {dt:g} s is too long for {MAX_SUBSTEPS} substeps of "
+                                     f"{type(self).__name__}'s explicit update ({exc})") from None
+                m *= 2
+
+    def step_over(self, state, q, tau_prev, dt: float, f_ext=None) -> tuple[Any, Estimate]:
+        """:meth:`step` over an interval of any length: :meth:`substeps` equal steps (module docstring).
+
+        The position runs linearly from ``state.q_prev`` (the last sample's,
+        kept by every estimator with explicit gains) to ``q``; the torque and
+        the contact force are held.
+        """
+        m = self.substeps(dt)
+        extra = {} if f_ext is None else {"f_ext": f_ext}
+        if m == 1:
+            return self.step(state, q, tau_prev, dt, **extra)
+        q = np.asarray(q, dtype=float)
+        q_prev = np.asarray(state.q_prev, dtype=float)
+        for j in range(1, m + 1):
+            state, estimate = self.step(state, q if j == m else q_prev + (q - q_prev) * (j / m), tau_prev, dt / m,
+                                        **extra)
+        return state, estimate
+
     @classmethod
     def create(cls, model, n_dof: int, **params) -> "Estimator":
         """Build from the registry's keywords: ``cls(model, **params)``, or ``cls(n_dof, **params)`` without a model."""
@@ -395,5 +443,5 @@ def integer_parameter(value, name: str, low: int, high: int | None = None) -> in
     return out
 
 
-__all__ = ["EXPLICIT_LIMIT", "Estimate", "explicit_cap", "Estimator", "ModelBasedEstimator", "ModelFreeEstimator", "Option", "Parameter",
+__all__ = ["EXPLICIT_LIMIT", "MAX_SUBSTEPS", "Estimate", "explicit_cap", "Estimator", "ModelBasedEstimator", "ModelFreeEstimator", "Option", "Parameter",
            "covariance_problem", "estimator", "integer_parameter", "joint_count"]

@@ -72,7 +72,7 @@ def _numpy_pass(estimator, t, q, v0, out) -> None:
     tau = np.zeros(q.shape[1])
     with np.errstate(all="ignore"):
         for i in range(1, q.shape[0]):
-            state, est = estimator.step(state, q[i], tau, float(t[i] - t[i - 1]))
+            state, est = estimator.step_over(state, q[i], tau, float(t[i] - t[i - 1]))  # a gap: substeps
             out[i] = np.broadcast_to(est.v_hat, (P, q.shape[1])).T
 
 

@@ -184,6 +184,31 @@ class StreamingEstimator:
         self._count += 1
         return q, tau_prev, dt
 
+    def update_over(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
+        """:meth:`update` after an interval of any length, such as a log's gap; return v̂ (rad/s).
+
+        An interval the estimator's explicit update does not admit is taken in
+        :meth:`~rovo.observers.base.Estimator.substeps` equal updates, the
+        position interpolated linearly from the last sample's to ``q`` and
+        the torque held (:mod:`rovo.observers.base`); any other is one
+        :meth:`update`. The sample is checked before any substep; a substep
+        refused as diverged keeps the state of the substeps before it.
+        """
+        dt = self.dt if dt is None else period(dt)
+        m = self.estimator.substeps(dt)
+        if m == 1:
+            return self.update(q, tau_prev, f_ext, dt=dt)
+        if not self._ready:
+            raise RuntimeError("call reset(q0) before update()")
+        q = np.array(point(q, "q", self.n_dof, POSITION_LIMIT))
+        if tau_prev is not None:
+            tau_prev = point(tau_prev, "tau_prev", self.n_dof, TORQUE_LIMIT)
+        q_prev = np.asarray(self.state.q_prev, dtype=float)
+        for j in range(1, m + 1):
+            v_hat = self.update((q if j == m else q_prev + (q - q_prev) * (j / m)).tolist(), tau_prev, f_ext, dt=dt / m)
+        self._count -= m - 1  # one sample
+        return v_hat
+
     def update(self, q, tau_prev=None, f_ext=None, *, dt: float | None = None) -> np.ndarray:
         """Take the sample ``q`` (rad) and the torque held since the last one; return v̂ (rad/s).
 

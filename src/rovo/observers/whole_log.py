@@ -12,6 +12,13 @@ jitter or dropped samples are handled: row 0 starts the estimator,
 This is exactly the loop a controller runs (SPEC 0), so on a log written by
 a simulation the observer reproduces the simulation's own estimate.
 
+An interval longer than an estimator's explicit update admits (a gap of
+dropped samples, :math:`k\Delta_i` beyond
+:data:`~rovo.observers.base.EXPLICIT_LIMIT`) is crossed in equal substeps
+along the straight line between its two samples
+(:meth:`~rovo.observers.streaming.StreamingEstimator.update_over`), so one
+gap is handled where it is instead of refusing the whole log.
+
 Where a sample is missing, the torque of the row before the gap is taken as
 held over the whole gap; that is an approximation if the real torque changed
 during it.
@@ -37,7 +44,7 @@ import numpy as np
 from rovo.logs.log import Log
 from rovo.models.base import ArmModel
 from rovo.observers import get
-from rovo.observers.base import EXPLICIT_LIMIT, Estimator
+from rovo.observers.base import Estimator
 
 __all__ = ["LogEstimate", "check_model_on_log", "estimate", "estimate_log", "estimate_velocities"]
 
@@ -52,19 +59,23 @@ class LogEstimate(NamedTuple):
     extras: dict
 
 
-def _check_stable_intervals(estimator, t: np.ndarray, dt: np.ndarray) -> None:
-    """Reject an explicit update whose ``gain * dt`` reaches the limit on some interval, naming the sample."""
-    for name, gain in estimator.explicit_gains().items():
-        if dt.size == 0:
-            return
-        kdt = float(np.max(gain)) * dt
-        if np.max(kdt) >= EXPLICIT_LIMIT:
-            i = int(np.argmax(kdt >= EXPLICIT_LIMIT))
-            raise ValueError(
-                f"{type(estimator).__name__}'s explicit update needs {name} * dt < {EXPLICIT_LIMIT:g} on every interval, "
-                f"but the interval of {dt[i]:.6g} s before sample {i + 1} (t = {t[i + 1]:.6g} s) gives "
-                f"{name} * dt = {kdt[i]:.3g}; {estimator.explicit_remedy(name)}"
-            )
+def long_intervals(estimator, t: np.ndarray) -> set[int]:
+    """Indices ``i`` of the intervals ``t[i + 1] - t[i]`` that the estimator's explicit update crosses in substeps.
+
+    (:meth:`~rovo.observers.base.Estimator.substeps`.) Checked longest first:
+    an interval shorter than one that needs no substep needs none either.
+    ``ValueError`` naming the sample after an interval too long for any.
+    """
+    dt = np.diff(t)
+    out: set[int] = set()
+    for i in np.argsort(dt)[::-1]:
+        try:
+            if estimator.substeps(float(dt[i])) == 1:
+                break
+        except ValueError as exc:
+            raise ValueError(f"sample {i + 1} (t = {t[i + 1]:.6g} s): {exc}") from None
+        out.add(int(i))
+    return out
 
 
 def estimate_log(model: ArmModel | None, log: Log, method: str | Estimator, *, v0=None, **params) -> LogEstimate:
@@ -105,9 +116,10 @@ def estimate_log(model: ArmModel | None, log: Log, method: str | Estimator, *, v
         raise ValueError(f"the log has {log.n_dof} joints but the estimator has {estimator.n_dof}")
     t, q, tau = log.t, log.q, log.tau
     dt = np.diff(t)
-    dt0 = float(dt[0]) if dt.size else 1.0  # the stream's nominal period; every update passes its own
+    long = long_intervals(estimator, t)  # crossed in substeps (rovo.observers.base): a gap is handled where it is
+    # the stream's nominal period, one it admits (every update passes its own)
+    dt0 = float(dt.min()) / estimator.substeps(float(dt.min())) if dt.size else 1.0
     est = estimator.stream(dt0)
-    _check_stable_intervals(estimator, t, dt)
 
     n = log.n_dof
     v_hat = np.empty((t.shape[0], n))
@@ -128,7 +140,10 @@ def estimate_log(model: ArmModel | None, log: Log, method: str | Estimator, *, v
         chunk = []
         for k, (q_i, tau_i, dt_i) in enumerate(zip(q_rows, tau_rows, dts)):
             try:
-                chunk.append(est.update(q_i, tau_i, dt=dt_i))
+                if start + k - 1 in long:
+                    chunk.append(est.update_over(q_i, tau_i, dt=dt_i))
+                else:
+                    chunk.append(est.update(q_i, tau_i, dt=dt_i))
             except FloatingPointError as exc:
                 i = start + k
                 raise FloatingPointError(f"the {method} estimate became non-finite at sample {i} (t = {t[i]:.6g} s)") from exc
@@ -173,8 +188,9 @@ def estimate_velocities(model: ArmModel | None, log: Log, method: str, *, v0=Non
         For an unknown method (the message lists the methods), a missing
         parameter or one the method does not take (the message names it),
         bad parameters or ``v0``, a log with another number of joints than
-        the model, or an explicit update (``"euler"`` observer, filtered
-        difference) whose ``gain * dt`` reaches the limit on some interval.
+        the model, or an interval too long for even
+        :data:`~rovo.observers.base.MAX_SUBSTEPS` substeps of an explicit
+        update (module docstring).
     FloatingPointError
         If the estimate becomes non-finite (the message names the sample).
 
