@@ -112,7 +112,8 @@ def test_urdf_arm_without_armature_warns(tmp_path):
     log = tmp_path / "log.csv"
     log.write_text("t,q1,q2,tau1,tau2\n" + "".join(f"{0.002 * i},0,0,0,0\n" for i in range(50)))
     urdf = str(example_robot("double-pendulum"))
-    base = ["estimate", str(log), "--urdf", urdf, "--method", "difference", "-o", str(tmp_path / "v.csv")]
+    # a model-based method (the armature matters to it) on a log too short to tell motor- from link-side torque
+    base = ["estimate", str(log), "--urdf", urdf, "--method", "observer", "--K", "20", "-o", str(tmp_path / "v.csv")]
     without = runner.invoke(app, base)
     assert without.exit_code == 0, without.output
     assert without.stderr.startswith("warning: no --armature")

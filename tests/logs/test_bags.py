@@ -181,7 +181,10 @@ def test_rovo_estimate_with_an_analytic_model_and_named_joints(logged, tmp_path)
     assert res.exit_code == 0, res.output
     res = runner.invoke(app, ["estimate", str(logged["mcap"]), *common, "--joints", "shoulder,elbow", "-o", str(tmp_path / "b.csv")])
     assert res.exit_code == 0, res.output
-    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+    a, b = (tmp_path / "a.csv").read_text(), (tmp_path / "b.csv").read_text()
+    # the analytic model names no joints (v1, v2); the bag's --joints do
+    assert a.startswith("t,v1,v2\n") and b.startswith("t,shoulder.velocity,elbow.velocity\n")
+    assert a.split("\n", 1)[1] == b.split("\n", 1)[1]
 
 
 def test_rovo_estimate_names_a_missing_joint_in_one_line(logged, tmp_path):

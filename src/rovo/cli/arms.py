@@ -9,12 +9,31 @@ from pathlib import Path
 from rovo.cli.common import (console, fail, in_option_terms, parse_floats, parse_names)
 
 
-def warn_without_armature(armature: str | None, model: str | None, urdf: Path | None) -> None:
-    """A warning on stderr when a URDF arm (``--urdf``, or ``--model`` naming a .urdf file) is loaded without ``--armature``."""
-    if armature is None and (urdf is not None or str(model).lower().endswith(".urdf")):
-        sys.stderr.write("warning: no --armature: the URDF arm gets no motor inertia, which for a geared arm "
-                         "underestimates H and makes a damped arm stiffer than it is; give the motors' reflected "
-                         "inertia (kg m^2) if known\n")
+def warn_armature_from_log(arm, log) -> None:
+    """For a URDF arm loaded without ``--armature``: a warning where the log's torques look motor-side.
+
+    The log decides (:func:`rovo.logs.armature.armature_evidence`): where a
+    motor inertia removes a fifth or more of a joint's torque residual, the
+    warning names the joints and the fitted values to give as ``--armature``;
+    where the log cannot tell (too short, barely accelerating), it says so
+    once with how to silence it; a link-side log gets no warning.
+    """
+    from rovo.logs.armature import armature_evidence
+
+    found = armature_evidence(arm, log)
+    names = arm.joint_names or tuple(f"q{k}" for k in range(1, arm.n_dof + 1))
+    if found is None:
+        sys.stderr.write("warning: no --armature, and the log cannot tell whether its torques include the motors' "
+                         "inertia (too short to filter, or hardly accelerating): give --armature (kg m^2; 0 for "
+                         "link-side torque) to silence this\n")
+        return
+    if not found.motor_side.any():
+        return
+    joints = ", ".join(f"{names[j]} {100 * found.share[j]:.0f} %" for j in range(arm.n_dof) if found.motor_side[j])
+    values = ",".join(f"{a:.3g}" if side else "0" for a, side in zip(found.armature, found.motor_side))
+    sys.stderr.write(f"warning: no --armature, but the log's torques look motor-side: a motor inertia removes part "
+                     f"of the torque residual ({joints}); the URDF has none: try --armature {values} (kg m^2, "
+                     "fitted to this log; 0 keeps link-side torque)\n")
 
 
 def load_arm(model: str | None, urdf: Path | None, damping: str | None, armature: str | None,
@@ -34,9 +53,7 @@ def load_arm(model: str | None, urdf: Path | None, damping: str | None, armature
             return models.load(model)
         options = {"damping": one_or_all(parse_floats(damping, "--damping")),
                    "armature": one_or_all(parse_floats(armature, "--armature")), "locked_joints": locked_joints}
-        arm = models.load_urdf(str(urdf), **{k: v for k, v in options.items() if v is not None})
-        warn_without_armature(armature, model, urdf)
-        return arm
+        return models.load_urdf(str(urdf), **{k: v for k, v in options.items() if v is not None})
     except (ValueError, ImportError) as exc:
         fail(in_option_terms(str(exc), {"locked_joints": "--locked-joints", "damping": "--damping", "armature": "--armature"}))
 

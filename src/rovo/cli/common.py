@@ -124,7 +124,7 @@ def _status_to_stderr_if_stdout(path: Path) -> None:
         console.file = sys.stderr
 
 
-def writes_output(option: str, *, inputs: tuple[str, ...] = (), folder: bool = False):
+def writes_output(option: str, *, inputs: tuple[str, ...] = (), folder=False):
     """Decorate a command that writes to its parameter ``option``: add ``--force``, check the path first.
 
     Before the command runs, a given output path is checked by
@@ -139,8 +139,10 @@ def writes_output(option: str, *, inputs: tuple[str, ...] = (), folder: bool = F
         Name of the command's parameter holding the output path.
     inputs : tuple of str
         Names of the parameters holding input paths (a path, a list or ``None``).
-    folder : bool
-        The output is a folder (written by :func:`rovo._util.atomic.atomic_directory`).
+    folder : bool or callable
+        The output is a folder (written by :func:`rovo._util.atomic.atomic_directory`);
+        a callable decides from the command's keyword arguments (``rovo estimate``'s
+        ``-o`` is a ROS 2 bag folder or a file by its name).
     """
 
     def decorate(command):
@@ -152,8 +154,9 @@ def writes_output(option: str, *, inputs: tuple[str, ...] = (), folder: bool = F
         def wrapper(*args, force: bool = False, **kwargs):
             try:
                 if kwargs.get(option) is not None:
+                    directory = folder(kwargs) if callable(folder) else folder
                     path = check_output_path(kwargs[option], _files(kwargs.get(name) for name in inputs),
-                                             force=force, directory=folder)
+                                             force=force, directory=directory)
                     if output_kind(path) == "stream":
                         _status_to_stderr_if_stdout(path)
                 return command(*args, **kwargs)

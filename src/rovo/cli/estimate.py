@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import NamedTuple
 
 import typer
 
 from rovo.cli.common import (app, console, fail, in_option_terms, parse_floats, ascii_int, writes_output, parse_names, _short,
                              UrdfArmature, UrdfDamping)
-from rovo.cli.arms import (read_input, report_repair, estimate_arm)
+from rovo.cli.arms import (report_repair, estimate_arm, warn_armature_from_log)
+from rovo.cli.estimate_io import check_plot, draw_estimate, output_is_folder, read_estimate_input, write_estimate
 
 
 # the library's argument names as the commands' options, for its error messages (in_option_terms)
@@ -67,7 +69,7 @@ def print_methods() -> None:
 
 
 @app.command()
-@writes_output("output", inputs=("log", "urdf", "model_file"))
+@writes_output("output", inputs=("log", "urdf", "model_file"), folder=output_is_folder)
 def estimate(
     log: Path = typer.Argument(None, help="CSV log t,q1..qn,tau1..taun (s, rad, N m), or a ROS bag of JointState (.bag, .db3, .mcap or a ROS 2 bag folder)."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
@@ -80,7 +82,7 @@ def estimate(
     K: str = typer.Option(None, "--K", help="Alias of --param K=...: observer gains, 1 or n values (1/s)."),
     K_f: str = typer.Option(None, "--Kf", help="Alias of --param K_f=...: filter gains, 1 or n values (1/s)."),
     discretisation: str = typer.Option(None, help="Alias of --param discretisation=...: auto | zoh | semi-implicit | euler."),
-    output: Path = typer.Option(None, "-o", "--output", help="Output CSV t,v1..vn (rad/s), written atomically; a FIFO or device (/dev/stdout, /dev/null) is written into directly."),
+    output: Path = typer.Option(None, "-o", "--output", help="Output: a CSV t,<joint>.velocity,... (t,v1..vn where no joint is named; rad/s), or for a bag log a bag of the estimates (.bag, .db3, .mcap, or a name without suffix: a ROS 2 bag folder) with a JointState topic whose velocity is the estimate; written atomically; a FIFO or device (/dev/stdout, /dev/null) gets the CSV."),
     list_methods: bool = typer.Option(False, "--list-methods", help="List the registered estimators and their parameters, and exit."),
     topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
     joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read, in the model's order (default the URDF's joint names)."),
@@ -91,6 +93,8 @@ def estimate(
     v0: str = typer.Option(None, "--v0", help="Initial velocity estimate, 1 or n values (rad/s; default 0), for the methods that start from one (see --list-methods)."),
     payload: str = typer.Option(None, "--payload", help="MASS[,CX,CY,CZ]: a point payload added to the model (kg; with --urdf at CX,CY,CZ m in the payload link's frame, default its origin). --urdf arms and puma560-2dof-payload."),
     locked_joints: str = typer.Option(None, "--locked-joints", help="--urdf: joints made fixed (at 0, or mid-range where 0 is outside their limits), comma-separated; --damping, --armature and --v0 then take values for the other joints. A CSV log holds the other joints' columns, or every joint's (the locked ones are dropped)."),
+    plot: Path = typer.Option(None, "--plot", help="Also draw the estimate: per joint against the plain difference (and the log's own velocity), a zoom on the fastest motion, auto's ranking; .png, .svg or .html (self-contained) by the suffix."),
+    estimated_topic: str = typer.Option(None, "--estimated-topic", help="Bag output: the topic of the estimates (default the input's topic + _estimated)."),
 ) -> None:
     """Estimate joint velocities from a logged run and write them as CSV."""
     if list_methods:
@@ -99,16 +103,56 @@ def estimate(
     if log is None or output is None:
         fail("give a LOG file and -o OUTPUT.csv (or --list-methods)")
     locked = parse_names(locked_joints, "--locked-joints")
+    out = Outputs(output, check_plot(plot, (log, urdf, model_file, output)), estimated_topic,
+                  armature is None and (urdf is not None or str(model).lower().endswith(".urdf")))
+    given = model is not None or urdf is not None or model_file is not None
+    if not given:
+        refuse_model_options(damping, armature, payload, locked_joints)
     if method == "auto":
         refuse_named_options(param, K, K_f, discretisation, v0)
-        arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload)
-        return estimate_auto(log, output, arm, topic, joints, repair, explain, trials, candidates, all_joints)
+        arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload) if given else (None, None)
+        return estimate_auto(log, out, arm, topic, joints, repair, explain, trials, candidates, all_joints)
     if explain or candidates is not None:
         fail("--explain and --candidates apply only with --method auto")
+    if not given:
+        refuse_without_model(method)
     spec, keywords = method_keywords(method, param, K, K_f, discretisation, v0)
-    arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload, spec)
-    start = parse_v0(v0, arm.n_dof)
-    estimate_named(log, output, arm, spec, keywords, start, topic, joints, repair, all_joints)
+    arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload, spec) if given else (None, None)
+    start = parse_v0(v0, arm.n_dof) if arm is not None else parse_floats(v0, "--v0") and v0
+    estimate_named(log, out, arm, spec, keywords, start, topic, joints, repair, all_joints)
+
+
+class Outputs(NamedTuple):
+    """What ``rovo estimate`` writes: ``-o``, ``--plot``, ``--estimated-topic``; and whether to look for motor-side torque."""
+
+    output: Path
+    plot: Path | None
+    topic: str | None
+    armature_check: bool
+
+
+def model_free_methods() -> list[str]:
+    """The registered estimators that need no model."""
+    from rovo.observers import REGISTRY
+
+    return [name for name, spec in REGISTRY.items() if not spec.needs_model]
+
+
+def refuse_without_model(method: str) -> None:
+    """Without ``--model``/``--urdf``/``--model-file``: a model-based ``--method`` is an error naming the options."""
+    from rovo.observers import REGISTRY
+
+    if method in REGISTRY and REGISTRY[method].needs_model:
+        fail(f"--method {method} needs a model of the arm: give --model NAME, --urdf PATH or --model-file FILE "
+             f"(or a model-free method: {', '.join(model_free_methods())})")
+
+
+def refuse_model_options(damping, armature, payload, locked_joints) -> None:
+    """Without ``--model``/``--urdf``/``--model-file``: none of the options that change a model."""
+    for option, value in (("--damping", damping), ("--armature", armature), ("--payload", payload),
+                          ("--locked-joints", locked_joints)):
+        if value is not None:
+            fail(f"{option} changes the arm's model: give --model NAME, --urdf PATH or --model-file FILE with it")
 
 
 def refuse_named_options(param, K, K_f, discretisation, v0) -> None:
@@ -137,27 +181,39 @@ def method_keywords(method: str, param, K, K_f, discretisation, v0):
         fail(in_option_terms(str(exc), {**{p.name: f"--param {p.name}" for p in spec.parameters}, **ESTIMATE_OPTIONS}))
 
 
-def estimate_named(log: Path, output: Path, arm, spec, keywords: dict, start, topic, joints, repair: bool,
+def read_for_estimate(log: Path, arm, topic, joints, repair: bool, all_joints, armature_check: bool):
+    """The log of ``rovo estimate`` (:func:`rovo.cli.estimate_io.read_estimate_input`), repaired if asked."""
+    source = read_estimate_input(log, arm, topic, joints, all_joints)
+    if repair:
+        source = source.repaired(report_repair(source.log))
+    if armature_check and arm is not None:
+        warn_armature_from_log(arm, source.log)
+    return source
+
+
+def estimate_named(log: Path, out: Outputs, arm, spec, keywords: dict, start, topic, joints, repair: bool,
                    all_joints: tuple[str, ...] | None) -> None:
     """``rovo estimate --method NAME``: the log read, the estimate written (:func:`rovo.observers.whole_log.estimate_log`)."""
     from rovo.logs.log import LogError
-    from rovo.logs.csv import write_velocities
     from rovo.observers.whole_log import check_model_on_log, estimate_log
 
     try:
-        data = read_input(log, arm, topic, joints, all_joints)
-        if repair:
-            data = report_repair(data)
+        source = read_for_estimate(log, arm, topic, joints, repair, all_joints, out.armature_check and spec.needs_model)
+        data = source.log
+        if arm is None and start:
+            start = parse_v0(start, data.n_dof)
         if spec.needs_model:
             check_model_on_log(arm, data)
             warn_if_model_misses_torque(arm, data, spec)
-        result = estimate_log(arm, data, spec.create(arm, data.n_dof, keywords), v0=start)
+        result = estimate_log(arm, data, spec.create(arm, data.n_dof, keywords), v0=start or None)
         columns = parameter_columns(spec, arm, result.extras)
-        write_velocities(output, data.t, result.v_hat, extra=columns)
+        written = write_estimate(out.output, source, result.v_hat, extra=columns, topic=out.topic)
+        if out.plot is not None:
+            draw_estimate(out.plot, source, result.v_hat, spec.name)
     except (LogError, ValueError, FloatingPointError) as exc:
         fail(in_option_terms(str(exc), ESTIMATE_OPTIONS))
     also = f", with the parameter estimates {', '.join(columns)}" if columns else ""
-    console.print(f"wrote {len(data.t)} estimates to {output}{also}", highlight=False)
+    console.print(f"wrote {written}{also}", highlight=False)
 
 
 def warn_if_model_misses_torque(arm, data, spec) -> None:
@@ -205,31 +261,56 @@ def parameter_columns(spec, arm, extras: dict) -> dict:
     return {f"theta_{name}": estimate[:, k] for k, name in enumerate(arm.unknown)}
 
 
-def estimate_auto(log: Path, output: Path, arm, topic, joints, repair: bool, explain: bool, trials: int,
+def estimate_auto(log: Path, out: Outputs, arm, topic, joints, repair: bool, explain: bool, trials: int,
                   candidates: str | None = None, all_joints: tuple[str, ...] | None = None) -> None:
     """``rovo estimate --method auto``: the truth-free choice per joint (:mod:`rovo.tuning.truth_free`)."""
     from rovo.logs.log import LogError
-    from rovo.logs.csv import write_velocities
     from rovo.tuning.truth_free import select_estimator
 
     if trials < 1:
         fail(f"--trials must be >= 1, got {trials}")
+    methods = parse_candidates(candidates)
+    if arm is None:
+        refuse_model_based(methods)
     try:
-        data = read_input(log, arm, topic, joints, all_joints)
-        if repair:
-            data = report_repair(data)
-        methods = parse_candidates(candidates)
-        sel = select_estimator(arm, data, n_trials=trials, methods=methods)
+        source = read_for_estimate(log, arm, topic, joints, repair, all_joints, out.armature_check)
+        data = source.log
+        sel = select_estimator(arm, data, n_trials=trials, methods=methods, joint_names=source.names)
         v = sel.estimate(data)
-        write_velocities(output, data.t, v)
+        written = write_estimate(out.output, source, v, topic=out.topic)
+        if out.plot is not None:
+            draw_estimate(out.plot, source, v, "auto", sel)
     except (LogError, ValueError, FloatingPointError) as exc:
         fail(str(exc))
     for c in sel.choices:
-        params = ", ".join(f"{k}={_short(v[c.joint] if isinstance(v, list) and len(v) == arm.n_dof else v)}"
+        params = ", ".join(f"{k}={_short(v[c.joint] if isinstance(v, list) and len(v) == sel.n_dof else v)}"
                            for k, v in c.keywords.items())
         console.print(f"{c.name}: {c.method} ({params}), {c.describe()}", highlight=False, markup=False)
     if explain:
         console.print("ranking per joint, estimated RMS error against the log's own forward reference:", highlight=False)
         for line in sel.explain():
             console.print(f"  {line}", highlight=False, markup=False)
-    console.print(f"wrote {len(data.t)} estimates to {output} (selection {sel.seconds:.1f} s)", highlight=False)
+    if arm is None:
+        console.print(without_model_note(sel), highlight=False, markup=False)
+    console.print(f"wrote {written} (selection {sel.seconds:.1f} s)", highlight=False)
+
+
+def refuse_model_based(methods: list[str] | None) -> None:
+    """``--method auto`` without a model: ``--candidates`` may name only model-free methods."""
+    from rovo.observers import get
+
+    needing = [m for m in methods or () if get(m).needs_model]
+    if needing:
+        fail(f"--candidates: {', '.join(needing)} need{'s' if len(needing) == 1 else ''} a model of the arm: give "
+             "--model NAME, --urdf PATH or --model-file FILE, or leave them out")
+
+
+def without_model_note(sel) -> str:
+    """What a model would add to a choice made without one."""
+    from rovo.observers import REGISTRY
+    from rovo.tuning.truth_free import DEFAULT_EXCLUDED
+
+    based = [name for name, spec in REGISTRY.items() if spec.needs_model and name not in DEFAULT_EXCLUDED]
+    return (f"no model: ranked the model-free methods only ({', '.join(sel.scores())}); a model (--model NAME, "
+            f"--urdf PATH or --model-file FILE) would add {', '.join(based)}, which predict the motion from the "
+            "logged torque and so can follow it with less lag at the same noise where the model is right")

@@ -12,7 +12,8 @@ from rich.table import Table
 
 from rovo._util import strict_json
 from rovo.cli.common import (app, console, errors, fail, writes_output, parse_names)
-from rovo.cli.arms import (read_input, load_model_file)
+from rovo.cli.estimate_io import check_plot
+from rovo.cli.arms import (read_input, load_model_file, warn_armature_from_log)
 
 
 @app.command("inspect")
@@ -29,6 +30,7 @@ def inspect_command(
     repair: bool = typer.Option(False, "--repair", help="Also repair the log (repeated samples dropped, timestamps snapped to the tick grid) and report every change."),
     output: Path = typer.Option(None, "-o", "--output", help="--repair: write the repaired log here (CSV t,q1..qn,tau1..taun), atomically; a FIFO or device (/dev/stdout) is written into directly."),
     as_json: bool = typer.Option(False, "--json", help="Print the findings as one JSON object only."),
+    plot: Path = typer.Option(None, "--plot", help="Also draw the findings: the timing (period histogram, gaps, repeats), the position noise and (given a model) the torque residual; .png, .svg or .html (self-contained) by the suffix."),
 ) -> None:
     """Report a log's rate, jitter, repeated and dropped samples, encoder step, noise, torque range and (given a model) torque residual."""
     from rovo.logs.inspection import inspect_log
@@ -39,6 +41,7 @@ def inspect_command(
 
     if output is not None and not repair:
         fail("-o writes the repaired log: give --repair with it")
+    plot = check_plot(plot, (log, urdf, model_file, output))
     given = model is not None or urdf is not None or model_file is not None
     arm = load_model_file(model_file, model, urdf, damping, armature) if given else None
     try:
@@ -53,6 +56,10 @@ def inspect_command(
         fixed = repair_log(data) if repair else None
         if output is not None:
             write_log(output, fixed.log)
+        if arm is not None and armature is None and (urdf is not None or str(model).lower().endswith(".urdf")):
+            warn_armature_from_log(arm, data)
+        if plot is not None:
+            draw_inspection(plot, data, found, arm)
     except (LogError, ValueError) as exc:
         fail(str(exc))
     payload = found.to_json()
@@ -67,6 +74,26 @@ def inspect_command(
             console.print(f"  • repair: {line}", highlight=False)
         if output is not None:
             console.print(f"wrote the repaired log ({len(fixed.log)} rows) to {output}", highlight=False)
+
+
+def draw_inspection(plot: Path, data, found, arm) -> None:
+    """``--plot``: the findings drawn (:mod:`rovo.report.inspection_plot`), and where (on stderr: stdout may be JSON)."""
+    from rovo.logs.inspection import MIN_ROWS
+    from rovo.logs.smoothing import SmoothingError
+    from rovo.logs.timing import without_repeats
+    from rovo.logs.torque_residual import torque_residual
+    from rovo.report.inspection_plot import plot_inspection
+
+    fit = None
+    if arm is not None and found.residual_note is None:
+        try:
+            fit = torque_residual(arm, without_repeats(data, MIN_ROWS, "measure its torque residual")[0], name=found.name).fit
+        except SmoothingError:
+            fit = None
+    plot_inspection(plot, data, found, fit, found.residual_note)
+    sys.stderr.write(f"plot: {plot}: the sampling periods (histogram, and along the run with gaps and repeated rows "
+                     f"marked), the position noise and encoder step per joint"
+                     f"{', and per joint the measured against the model torque' if fit is not None else ''}\n")
 
 
 def _print_inspection(payload: dict, found) -> None:

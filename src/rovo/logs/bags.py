@@ -37,13 +37,14 @@ from __future__ import annotations
 
 import warnings
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from rovo.logs.log import Log, LogError, LogWarning
 
-__all__ = ["BAG_SUFFIXES", "JOINT_STATE", "bag_joint_names", "is_bag", "read_bag"]
+__all__ = ["BAG_SUFFIXES", "JOINT_STATE", "JointStates", "bag_joint_names", "is_bag", "read_bag", "read_joint_states"]
 
 #: The message type read (``rosbags`` names ROS 1 types the same way).
 JOINT_STATE = "sensor_msgs/msg/JointState"
@@ -166,58 +167,134 @@ def read_bag(path, joint_names=None, *, n_dof: int | None = None, topic: str | N
     ValueError
         If neither ``joint_names`` nor ``n_dof`` is given.
     """
-    if joint_names is None and n_dof is None:
-        raise ValueError("read_bag needs joint_names or n_dof")
-    joint_names = None if joint_names is None else [str(j) for j in joint_names]
-    path = Path(path)
-    stamps, received, q, tau = [], [], [], []
-    with _messages(path, topic) as (chosen, messages):
-        last_names, cols, skipped = None, None, {}
-        for k, msg, timestamp in messages:
-            names = list(msg.name)
-            if names != last_names:
-                cols, last_names = _columns(path, chosen, k, names, joint_names, n_dof), names
-            if cols is None:  # another publisher's joints
-                skipped.update(dict.fromkeys(names))
-                continue
-            position, effort = np.asarray(msg.position, dtype=float), np.asarray(msg.effort, dtype=float)
-            width = len(names) if names else len(position)
-            for label, arr in (("position", position), ("effort", effort)):
-                if arr.size == 0:
-                    raise LogError(f"{path}: message {k} of {chosen} has no {label}; rovo needs joint positions "
-                                   "and efforts (torques)")
-                if arr.size != width:
-                    raise LogError(f"{path}: message {k} of {chosen} has {arr.size} {label} values for {width} joints")
-            if joint_names is None and position.size != n_dof:
-                raise LogError(f"{path}: message {k} of {chosen} has {position.size} joints but the model has {n_dof}")
-            row_q, row_tau = position[cols], effort[cols]
-            if not (np.all(np.isfinite(row_q)) and np.all(np.isfinite(row_tau))):
-                raise LogError(f"{path}: message {k} of {chosen}: non-finite position or effort")
-            stamps.append(int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec))
-            received.append(timestamp)
-            q.append(row_q)
-            tau.append(row_tau)
-    if not stamps and skipped:
-        raise LogError(f"{path}: no message of {chosen} names the joints {', '.join(joint_names)} "
-                       f"(its messages name: {', '.join(skipped)})")
-    if len(stamps) < 2:
-        holding = "" if joint_names is None else f" with the joints {', '.join(joint_names)}"
-        raise LogError(f"{path}: topic {chosen} has {len(stamps)} message{'' if len(stamps) == 1 else 's'}{holding}; "
-                       "need at least 2")
-    unset = [k for k, stamp in enumerate(stamps) if stamp == 0]
-    if unset and len(unset) < len(stamps):  # a few messages without a stamp among stamped ones: not timed, dropped
+    return read_joint_states(path, joint_names, n_dof=n_dof, topic=topic).log
+
+
+@dataclass(frozen=True)
+class JointStates:
+    """What :func:`read_joint_states` read of a bag: the log and what a bag of estimates needs to match it.
+
+    Attributes
+    ----------
+    log : Log
+        The log, as :func:`read_bag` returns it.
+    topic : str
+        The ``JointState`` topic read.
+    names : tuple of str or None
+        The joints of the log's columns, in order: the names asked for, or
+        (read by order) the first message's names; ``None`` where the
+        messages name no joints.
+    stamps : ndarray of int64, shape (N,)
+        The time of each row as the bag holds it (ns): the header stamp, or
+        the receive time where every stamp is empty; ``log.t`` is
+        ``(stamps - stamps[0]) / 1e9``.
+    velocity : ndarray, shape (N, n), or None
+        The messages' own ``velocity`` (rad/s) of the log's joints, where every
+        row has one and it is finite; else ``None``.
+    ros1 : bool
+        Whether the bag is a ROS 1 bag.
+    storage : str or None
+        A ROS 2 bag's storage (``"sqlite3"`` or ``"mcap"``).
+    """
+
+    log: Log
+    topic: str
+    names: tuple | None
+    stamps: np.ndarray
+    velocity: np.ndarray | None
+    ros1: bool
+    storage: str | None
+
+
+def _storage(path: Path) -> tuple[bool, str | None]:
+    """``(is ROS 1, ROS 2 storage)`` of a bag by its file names."""
+    if path.suffix.lower() == ".bag":
+        return True, None
+    files = [path] if not path.is_dir() else sorted(path.iterdir())
+    return False, "mcap" if any(f.suffix.lower() == ".mcap" for f in files) else "sqlite3"
+
+
+def _velocity_row(msg, cols: list[int], width: int):
+    """The message's ``velocity`` of the wanted joints, or ``None`` where it has none (or not one per joint)."""
+    velocity = np.asarray(msg.velocity, dtype=float)
+    if velocity.size != width:
+        return None
+    row = velocity[cols]
+    return row if np.all(np.isfinite(row)) else None
+
+
+def _message_rows(path: Path, chosen: str, messages, joint_names, n_dof):
+    """The rows of the messages that hold the wanted joints: ``(rows, skipped names, first names)``.
+
+    Each row is ``(stamp ns, receive time ns, q, tau, velocity or None)``.
+    """
+    rows, last_names, cols, skipped, first = [], None, None, {}, None
+    for k, msg, timestamp in messages:
+        names = list(msg.name)
+        if names != last_names:
+            cols, last_names = _columns(path, chosen, k, names, joint_names, n_dof), names
+        if cols is None:  # another publisher's joints
+            skipped.update(dict.fromkeys(names))
+            continue
+        position, effort = np.asarray(msg.position, dtype=float), np.asarray(msg.effort, dtype=float)
+        width = len(names) if names else len(position)
+        for label, arr in (("position", position), ("effort", effort)):
+            if arr.size == 0:
+                raise LogError(f"{path}: message {k} of {chosen} has no {label}; rovo needs joint positions "
+                               "and efforts (torques)")
+            if arr.size != width:
+                raise LogError(f"{path}: message {k} of {chosen} has {arr.size} {label} values for {width} joints")
+        if joint_names is None and position.size != n_dof:
+            raise LogError(f"{path}: message {k} of {chosen} has {position.size} joints but the model has {n_dof}")
+        row_q, row_tau = position[cols], effort[cols]
+        if not (np.all(np.isfinite(row_q)) and np.all(np.isfinite(row_tau))):
+            raise LogError(f"{path}: message {k} of {chosen}: non-finite position or effort")
+        first = names if first is None else first
+        stamp = int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+        rows.append((stamp, timestamp, row_q, row_tau, _velocity_row(msg, cols, width)))
+    return rows, skipped, first
+
+
+def _timed_rows(path: Path, chosen: str, rows: list) -> tuple[list, np.ndarray]:
+    """The rows that can be timed and their times (ns): a few unset stamps among set ones dropped (module docstring)."""
+    unset = [k for k, row in enumerate(rows) if row[0] == 0]
+    if unset and len(unset) < len(rows):  # a few messages without a stamp among stamped ones: not timed, dropped
         warnings.warn(f"{path}: {len(unset)} message{'s' if len(unset) > 1 else ''} of {chosen} (the first is message "
                       f"{unset[0] + 1} read) {'have' if len(unset) > 1 else 'has'} an empty header stamp (0) among "
-                      "stamped ones; dropped, since no time can be given to them", LogWarning, stacklevel=2)
-        keep = [k for k, stamp in enumerate(stamps) if stamp != 0]
-        stamps, received, q, tau = ([x[k] for k in keep] for x in (stamps, received, q, tau))
-        if len(stamps) < 2:
-            raise LogError(f"{path}: topic {chosen} has {len(stamps)} stamped message; need at least 2")
-    ns = np.array(received if not any(stamps) else stamps, dtype=np.int64)
+                      "stamped ones; dropped, since no time can be given to them", LogWarning, stacklevel=3)
+        rows = [row for row in rows if row[0] != 0]
+        if len(rows) < 2:
+            raise LogError(f"{path}: topic {chosen} has {len(rows)} stamped message; need at least 2")
+    stamped = any(row[0] for row in rows)
+    ns = np.array([row[0] if stamped else row[1] for row in rows], dtype=np.int64)
     step = np.diff(ns)
     if np.any(step <= 0):  # integer nanoseconds: a positive step is at least MIN_INTERVAL
         i = int(np.argmax(step <= 0)) + 1
         raise LogError(f"{path}: message {i + 1} of {chosen}: time does not strictly increase "
                        f"(stamp {ns[i]} ns after {ns[i - 1]} ns)")
-    t = (ns - ns[0]) / 1e9
-    return Log(t, np.array(q), np.array(tau))
+    return rows, ns
+
+
+def read_joint_states(path, joint_names=None, *, n_dof: int | None = None, topic: str | None = None) -> JointStates:
+    """Read a bag as :func:`read_bag` does, with the names, stamps and velocities of its rows (:class:`JointStates`).
+
+    Parameters and errors are those of :func:`read_bag`.
+    """
+    if joint_names is None and n_dof is None:
+        raise ValueError("read_bag needs joint_names or n_dof")
+    joint_names = None if joint_names is None else [str(j) for j in joint_names]
+    path = Path(path)
+    with _messages(path, topic) as (chosen, messages):
+        rows, skipped, first = _message_rows(path, chosen, messages, joint_names, n_dof)
+    if not rows and skipped:
+        raise LogError(f"{path}: no message of {chosen} names the joints {', '.join(joint_names)} "
+                       f"(its messages name: {', '.join(skipped)})")
+    if len(rows) < 2:
+        holding = "" if joint_names is None else f" with the joints {', '.join(joint_names)}"
+        raise LogError(f"{path}: topic {chosen} has {len(rows)} message{'' if len(rows) == 1 else 's'}{holding}; "
+                       "need at least 2")
+    rows, ns = _timed_rows(path, chosen, rows)
+    log = Log((ns - ns[0]) / 1e9, np.array([row[2] for row in rows]), np.array([row[3] for row in rows]))
+    velocity = None if any(row[4] is None for row in rows) else np.array([row[4] for row in rows])
+    names = tuple(joint_names) if joint_names is not None else (tuple(first) if first else None)
+    return JointStates(log, chosen, names, ns, velocity, *_storage(path))

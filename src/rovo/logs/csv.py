@@ -7,7 +7,8 @@ Two kinds of file, both comma-separated with one header line:
   row *i* is the torque applied from :math:`t_i` to :math:`t_{i+1}` (the
   zero-order hold of SPEC 0), so the observer update at row *i* uses the
   torque of row *i − 1*;
-* a **velocity file**, header ``t,v1,...,vn``: the estimate (rad/s) at each
+* a **velocity file**, header ``t,v1,...,vn``, or ``t,<joint>.velocity,...``
+  where the log or the model names its joints: the estimate (rad/s) at each
   time of the log it came from.
 
 Choices the thesis leaves open, made here:
@@ -46,7 +47,7 @@ from rovo._util import atomic
 from rovo._util.checks import ASCII_SPACE, NON_FINITE, NUMBER
 from rovo.logs.log import MIN_INTERVAL, Log, LogError
 
-__all__ = ["read_log", "read_velocities", "write_log", "write_velocities"]
+__all__ = ["read_log", "read_velocities", "velocity_names", "write_log", "write_velocities"]
 
 
 _JOINT_COLUMN = re.compile(r"^([A-Za-z_]+?)(\d+)$")
@@ -62,11 +63,30 @@ def _joint_span(prefix: str, k: int) -> str:
     return f"{prefix}1" if k == 1 else f"{prefix}1..{prefix}{k}"
 
 
-def _columns(path: Path, header: list[str], prefixes: tuple[str, ...], n: int) -> list[int]:
-    """Indices in the header of ``t`` then ``<prefix>1..n`` for each prefix."""
+def _header_names(header: list[str]) -> list[str]:
+    """The column names of a header line (a leading ``#`` dropped)."""
     names = [h.strip() for h in header]
     if names and names[0].startswith("#"):
         names[0] = names[0][1:].strip()
+    return names
+
+
+#: The suffix of a named joint's velocity column: ``shoulder.velocity``.
+VELOCITY_SUFFIX = ".velocity"
+
+
+def _named_velocities(names: list[str]) -> dict[str, str]:
+    """``{"<joint>.velocity": "v<k>"}`` for the named velocity columns of a header, in their order."""
+    named = [name for name in names if name.endswith(VELOCITY_SUFFIX) and len(name) > len(VELOCITY_SUFFIX)]
+    return {name: f"v{k}" for k, name in enumerate(named, start=1)}
+
+
+def _columns(path: Path, header: list[str], prefixes: tuple[str, ...], n: int) -> list[int]:
+    """Indices in the header of ``t`` then ``<prefix>1..n`` for each prefix (a velocity file's named columns as ``v<k>``)."""
+    names = _header_names(header)
+    if prefixes == ("v",):
+        rename = _named_velocities(names)
+        names = [rename.get(name, name) for name in names]
     seen: dict[str, int] = {}
     for j, name in enumerate(names):
         if name in seen:
@@ -197,7 +217,9 @@ def read_log(path, n_dof: int) -> Log:
 
 
 def read_velocities(path, n_dof: int) -> tuple[np.ndarray, np.ndarray]:
-    """Read a velocity file ``t,v1..vn`` as written by :func:`write_velocities`.
+    """Read a velocity file ``t,v1..vn`` or ``t,<joint>.velocity,...`` as written by :func:`write_velocities`.
+
+    Named columns are taken in the file's order (:func:`velocity_names` gives the names).
 
     Parameters
     ----------
@@ -220,6 +242,17 @@ def read_velocities(path, n_dof: int) -> tuple[np.ndarray, np.ndarray]:
     """
     n = _n_dof(n_dof)
     return read_table(path, ("v",), n)
+
+
+def velocity_names(path) -> tuple[str, ...] | None:
+    """The joint names of a velocity file's ``<joint>.velocity`` columns, in order (``None`` for ``v1..vn``)."""
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            header = next((row for row in csv.reader(f) if any(x.strip() for x in row)), [])
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise LogError(f"{path}: cannot read the header ({exc})") from None
+    named = list(_named_velocities(_header_names(header)))
+    return tuple(name[: -len(VELOCITY_SUFFIX)] for name in named) or None
 
 
 def format_rows(t: np.ndarray, columns: np.ndarray) -> str:
@@ -264,8 +297,18 @@ def _check_columns(t, x, name: str) -> tuple[np.ndarray, np.ndarray]:
     return t, x
 
 
-def write_velocities(path, t, v, extra=None) -> None:
-    """Write velocity estimates as CSV ``t,v1..vn`` (then any extra columns), atomically.
+def _velocity_header(names, n: int) -> list[str]:
+    """``v1..vn``, or ``<joint>.velocity`` for joint names (checked: ``n`` distinct names fit for a CSV header)."""
+    if names is None:
+        return [f"v{k}" for k in range(1, n + 1)]
+    names = [str(x) for x in names]
+    if len(names) != n or len(set(names)) != n or not all(x and not re.search(r'[\s,"]', x) for x in names):
+        raise ValueError(f"names must be {n} distinct joint names without commas, quotes or spaces, got {names!r}")
+    return [f"{x}{VELOCITY_SUFFIX}" for x in names]
+
+
+def write_velocities(path, t, v, extra=None, names=None) -> None:
+    """Write velocity estimates as CSV ``t,v1..vn`` or ``t,<joint>.velocity,...`` (then any extra columns), atomically.
 
     Parameters
     ----------
@@ -278,13 +321,16 @@ def write_velocities(path, t, v, extra=None) -> None:
     extra : mapping of str to array_like, shape (N,), optional
         Further columns after ``v1..vn``, by header name (an estimator's
         parameter estimate, say); :func:`read_velocities` ignores them.
+    names : sequence of str, optional
+        The joints' names: the columns are then ``<name>.velocity``.
 
     Raises
     ------
     ValueError
         If the shapes disagree, a value is not finite, or an extra column's
         name is empty, holds a comma, a quote or white space, or is ``t`` or
-        ``v<k>`` (nothing is written).
+        ``v<k>``, or ``names`` are not ``n`` distinct names of that kind
+        (nothing is written).
     LogError
         If the file cannot be written; the previous file, if any, is left as
         it was and no temporary file remains.
@@ -296,10 +342,10 @@ def write_velocities(path, t, v, extra=None) -> None:
     """
     t, v = _check_columns(t, v, "v")
     n = v.shape[1]
-    names = ["t"] + [f"v{k}" for k in range(1, n + 1)]
+    names = ["t"] + _velocity_header(names, n)
     columns = [v]
     for name, values in (extra or {}).items():
-        if not isinstance(name, str) or not name or re.search(r'[\s,"]', name) or name == "t" or re.fullmatch(r"v\d+", name):
+        if not isinstance(name, str) or not name or re.search(r'[\s,"]', name) or name in names or re.fullmatch(r"v\d+", name):
             raise ValueError(f"extra column names must be non-empty, without commas, quotes or spaces, and not t "
                              f"or v<k>; got {name!r}")
         _, values = _check_columns(t, np.asarray(values, dtype=float).reshape(-1, 1), name)

@@ -1,0 +1,140 @@
+r"""The figure of ``rovo estimate --plot``: each joint's estimate against the plain difference, and auto's ranking.
+
+Per joint, one row of two panels:
+
+* the whole run: the estimate :math:`\hat v` over the **plain difference**
+  :math:`(q_i - q_{i-1}) / (t_i - t_{i-1})`, what a user would compute
+  without rovo (its noise shows how much the estimate removes), and the
+  log's own velocity where it has one (a bag's ``JointState.velocity``, a
+  CSV log's ``v<k>`` or ``<joint>.velocity`` columns);
+* a zoom on the joint's fastest motion: the window of :data:`ZOOM_SHARE`
+  of the run (at least :data:`ZOOM_ROWS` rows) centred on the largest
+  :math:`|\hat v|`, where the lag and overshoot of an estimator show.
+
+For ``--method auto`` a last panel gives the ranking the choice rests on:
+per joint, every candidate's truth-free estimated RMS error (mrad/s, log
+scale), the chosen one marked.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from rovo.report.plots import new_figure, save_plot
+
+__all__ = ["ZOOM_ROWS", "ZOOM_SHARE", "plain_difference", "plot_estimate", "zoom_window"]
+
+#: Share of the run the zoom panel shows, and the fewest rows it shows.
+ZOOM_SHARE = 0.05
+ZOOM_ROWS = 50
+
+COLOURS = {"difference": "#b0b0b0", "log": "#2ca02c", "estimate": "#1f5fbf"}
+
+
+def plain_difference(t, q) -> np.ndarray:
+    """The backward difference :math:`(q_i - q_{i-1}) / (t_i - t_{i-1})`, ``(N, n)``; the first row is NaN."""
+    t, q = np.asarray(t, dtype=float), np.asarray(q, dtype=float)
+    out = np.full(q.shape, np.nan)
+    out[1:] = np.diff(q, axis=0) / np.diff(t)[:, None]
+    return out
+
+
+def zoom_window(t, v) -> tuple[float, float]:
+    """``(start, end)`` (s) of the zoom on the fastest motion of one joint's estimate ``v`` (module docstring)."""
+    t = np.asarray(t, dtype=float)
+    rows = max(ZOOM_ROWS, int(ZOOM_SHARE * len(t)))
+    centre = int(np.nanargmax(np.abs(v))) if np.any(np.isfinite(v)) else 0
+    lo = min(max(centre - rows // 2, 0), max(len(t) - rows, 0))
+    return float(t[lo]), float(t[min(lo + rows, len(t)) - 1])
+
+
+def _joint_panels(fig, grid, row: int, name: str, t, series: list, zoom) -> None:
+    """The two panels of one joint: ``series`` is ``(label, values, colour, width)`` drawn in order."""
+    full, near = fig.add_subplot(grid[row, 0]), fig.add_subplot(grid[row, 1])
+    inside = (t >= zoom[0]) & (t <= zoom[1])
+    for label, values, colour, width in series:
+        full.plot(t, values, color=colour, lw=width, label=label)
+        near.plot(t[inside], values[inside], color=colour, lw=width + 0.4, label=label)
+    full.axvspan(*zoom, color="#ffd27f", alpha=0.35, lw=0)
+    estimate = series[-1][1]
+    span = np.nanmax(np.abs(estimate)) if np.any(np.isfinite(estimate)) else 1.0
+    full.set_ylim(-1.6 * span - 1e-9, 1.6 * span + 1e-9)  # the difference's noise may dwarf the motion
+    full.set_title(f"{name}: whole run", loc="left", fontsize=10)
+    near.set_title(f"{name}: fastest motion, {zoom[0]:.3g}-{zoom[1]:.3g} s", loc="left", fontsize=10)
+    for ax in (full, near):
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("velocity (rad/s)")
+        ax.grid(alpha=0.3)
+    near.legend(fontsize=8, loc="best")
+
+
+def _ranking_panel(ax, ranking) -> None:
+    """Grouped bars: per joint, each candidate's estimated RMS error (mrad/s); the chosen one edged in black."""
+    methods = list(dict.fromkeys(m for _, entries, _ in ranking for m, _ in entries))
+    width = 0.8 / max(len(methods), 1)
+    labelled = set()
+    for k, method in enumerate(methods):
+        for j, (_, entries, chosen) in enumerate(ranking):
+            value = dict(entries).get(method)
+            if value is None or not value > 0:
+                continue
+            ax.bar(j + (k - (len(methods) - 1) / 2) * width, 1e3 * value, width, color=f"C{k % 10}",
+                   edgecolor="black" if method == chosen else "none", lw=1.5,
+                   label=None if method in labelled else method)
+            labelled.add(method)
+    ax.set_yscale("log")
+    ax.set_xticks(range(len(ranking)), [name for name, _, _ in ranking])
+    ax.set_xlabel("joint")
+    ax.set_ylabel("estimated RMS error (mrad/s)")
+    ax.set_title("auto: every candidate's truth-free estimated error per joint (the chosen one edged in black)",
+                 loc="left", fontsize=10)
+    ax.legend(fontsize=8, ncol=min(len(methods), 6), loc="upper left")
+    ax.grid(alpha=0.3, axis="y")
+
+
+def plot_estimate(path, t, q, v_hat, *, names=None, method: str = "", log_velocity=None, ranking=None) -> Path:
+    """Draw the estimate of a log (module docstring) and save it by the suffix of ``path`` (:mod:`rovo.report.plots`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        ``.png``, ``.svg`` or ``.html``.
+    t : array_like, shape (N,)
+        Times (s).
+    q : array_like, shape (N, n)
+        The logged positions (rad), for the plain difference.
+    v_hat : array_like, shape (N, n)
+        The estimate (rad/s).
+    names : sequence of str, optional
+        The joints' names (default ``q1..qn``).
+    method : str
+        The method, for the title.
+    log_velocity : array_like, shape (N, n), optional
+        The log's own velocity (rad/s).
+    ranking : list of (str, list of (str, float), str), optional
+        ``--method auto``: per joint its name, every candidate with its
+        estimated RMS error (rad/s), and the chosen candidate.
+
+    Returns
+    -------
+    Path
+    """
+    t, q, v_hat = (np.asarray(x, dtype=float) for x in (t, q, v_hat))
+    n = v_hat.shape[1]
+    names = list(names) if names is not None else [f"q{k}" for k in range(1, n + 1)]
+    difference = plain_difference(t, q)
+    fig = new_figure(height=2.6 * n + (3.2 if ranking else 0.0))
+    grid = fig.add_gridspec(n + (1 if ranking else 0), 2)
+    for j in range(n):
+        series = [("plain difference", difference[:, j], COLOURS["difference"], 0.6)]
+        if log_velocity is not None:
+            series.append(("the log's velocity", np.asarray(log_velocity, dtype=float)[:, j], COLOURS["log"], 0.9))
+        series.append((f"estimate ({method})" if method else "estimate", v_hat[:, j], COLOURS["estimate"], 1.1))
+        _joint_panels(fig, grid, j, names[j], t, series, zoom_window(t, v_hat[:, j]))
+    if ranking:
+        _ranking_panel(fig.add_subplot(grid[n, :]), ranking)
+    title = f"rovo estimate --method {method}" if method else "rovo estimate"
+    fig.suptitle(f"{title}: {n} joint{'s' if n > 1 else ''}, {len(t)} rows, {t[-1] - t[0]:.4g} s")
+    return save_plot(fig, path, title)
