@@ -33,7 +33,7 @@ _NAMES = {
     "Trace": "sim",
     "simulate": "sim",
     "select_estimator": "tuning.truth_free",
-    "estimate": "observers.whole_log",
+    "estimate": "smoothers.offline",
     "read_log": "logs",
 }
 #: Public attribute -> the subpackage or module it is.
@@ -67,5 +67,5 @@ if TYPE_CHECKING:  # the eager imports, for type checkers and editors
     from rovo.observers import AdaptiveObserver, BackwardDifference, FilteredDifference, ReducedOrderObserver  # noqa: F401
     from rovo.sim import RK4Plant, Trace, simulate  # noqa: F401
     from rovo.tuning.truth_free import select_estimator  # noqa: F401
-    from rovo.observers.whole_log import estimate  # noqa: F401
+    from rovo.smoothers.offline import estimate  # noqa: F401
     from rovo.logs.csv import read_log  # noqa: F401

@@ -358,8 +358,8 @@ class ExtendedKalmanFilter(ModelBasedEstimator):
         Phi, Gamma = transition(*model.fdyn_damped_derivatives(q_hat, v_hat, tau, e), dt, self.disturbance)
         return predicted_mean(x, a, dt, n), Phi, Gamma
 
-    def step(self, state: EkfState, q, tau_prev, dt: float, f_ext=None):
-        """Predict over ``dt`` with ``tau_prev`` held, then update with the measured ``q``; returns ``(state, estimate)``."""
+    def prior(self, state: EkfState, tau_prev, dt: float) -> tuple[EkfState, np.ndarray]:
+        r"""The prior :math:`(s^-, P^-)` at the next sample and the transition :math:`\Phi` that made it (a smoother's backward pass uses it)."""
         n = self.n_dof
         x, P = state
         tau = tau_prev + x[..., 2 * n:] if self.disturbance else tau_prev + np.zeros_like(x[..., :n])
@@ -369,6 +369,11 @@ class ExtendedKalmanFilter(ModelBasedEstimator):
             walk = np.zeros(P_pred.shape[:-1])
             walk[..., 2 * n:] = self.sigma_d**2 * dt
             P_pred = P_pred + walk[..., None] * np.eye(self.state_size)
+        return EkfState(x_pred, P_pred), Phi
+
+    def step(self, state: EkfState, q, tau_prev, dt: float, f_ext=None):
+        """Predict over ``dt`` with ``tau_prev`` held, then update with the measured ``q``; returns ``(state, estimate)``."""
+        (x_pred, P_pred), _ = self.prior(state, tau_prev, dt)
         x, P = measurement_update(x_pred, P_pred, np.asarray(q, dtype=float), self.sigma_q**2)
         return EkfState(x, P), self._estimate(x, P)
 
