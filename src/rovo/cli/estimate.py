@@ -86,7 +86,7 @@ def estimate(
     list_methods: bool = typer.Option(False, "--list-methods", help="List the registered estimators and their parameters, and exit."),
     topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
     joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read, in the model's order (default the URDF's joint names)."),
-    repair: bool = typer.Option(False, "--repair", help="Drop repeated samples and snap the timestamps to the tick grid where the jitter is the logger's; the changes are reported."),
+    repair: bool = typer.Option(False, "--repair", help="Drop repeated samples and put the timestamps on the tick grid: snapped where the jitter is the logger's, rebuilt where a PC stamped them on receipt; the changes are reported."),
     explain: bool = typer.Option(False, "--explain", help="--method auto: print, per joint, every method's truth-free estimated RMS error, best first."),
     trials: int = typer.Option(15, "--trials", parser=ascii_int, help="--method auto: tuning trials per method."),
     candidates: str = typer.Option(None, "--candidates", help="--method auto: the methods to choose from, comma-separated (default every registered one but adaptive)."),

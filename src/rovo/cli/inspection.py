@@ -27,7 +27,7 @@ def inspect_command(
     armature: str = typer.Option(None, "--armature", help="--urdf: motor inertia, 1 or n values (kg m^2)."),
     topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
     joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read (default the model's, else every joint of the first message)."),
-    repair: bool = typer.Option(False, "--repair", help="Also repair the log (repeated samples dropped, timestamps snapped to the tick grid) and report every change."),
+    repair: bool = typer.Option(False, "--repair", help="Also repair the log (repeated samples dropped, timestamps snapped to the tick grid, or the grid rebuilt from stamps taken on receipt) and report every change."),
     output: Path = typer.Option(None, "-o", "--output", help="--repair: write the repaired log here (CSV t,q1..qn,tau1..taun), atomically; a FIFO or device (/dev/stdout) is written into directly."),
     as_json: bool = typer.Option(False, "--json", help="Print the findings as one JSON object only."),
     plot: Path = typer.Option(None, "--plot", help="Also draw the findings: the timing (period histogram, gaps, repeats), the position noise and (given a model) the torque residual; .png, .svg or .html (self-contained) by the suffix."),
