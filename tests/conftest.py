@@ -1,4 +1,4 @@
-"""Fixtures shared by the command-line tests."""
+"""Fixtures shared by the tests (helpers that are not fixtures live in the ``support`` package)."""
 
 from __future__ import annotations
 
@@ -8,6 +8,10 @@ import pytest
 
 import rovo.studies
 import rovo.tuning
+
+pytest.register_assert_rewrite("support")  # before support is imported: its asserts explain themselves
+
+from support.command import rovo_command  # noqa: E402
 
 
 @pytest.fixture
@@ -32,19 +36,6 @@ def must_not_run(monkeypatch):
 
     monkeypatch.setitem(rovo.studies.REGISTRY, "tracking", dataclasses.replace(rovo.studies.get("tracking"), run=work))
     monkeypatch.setattr(rovo.tuning, "tune", work)
-
-
-def rovo_command() -> list[str]:
-    """The installed ``rovo`` entry point (the console script beside this interpreter, else ``python -m rovo``)."""
-    import shutil
-    import sys
-    from pathlib import Path
-
-    script = Path(sys.executable).parent / "rovo"
-    if script.is_file():
-        return [str(script)]
-    found = shutil.which("rovo")
-    return [found] if found else [sys.executable, "-m", "rovo"]
 
 
 @pytest.fixture(scope="session")

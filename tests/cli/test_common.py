@@ -15,7 +15,7 @@ import pytest
 from typer.testing import CliRunner
 
 import rovo
-from conftest import rovo_command
+from support.command import rovo_command
 from rovo._util.atomic import MARKER
 from rovo.cli import app, in_option_terms
 

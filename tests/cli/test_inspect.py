@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import rovo
-from conftest import rovo_command
+from support.command import rovo_command
 from rovo.studies.excitation import synthesize_logs
 from rovo.logs.inspection import inspect_log
 from rovo.logs import Log, write_log
@@ -103,7 +103,7 @@ def test_a_log_at_rest_says_so(tmp_path, rovo_cli, cli_error):
 @pytest.fixture(scope="module")
 def bag_kit():
     pytest.importorskip("rosbags")
-    from bagfiles import JOINTS, make_log, write_ros2
+    from support.bagfiles import JOINTS, make_log, write_ros2
     from rosbags.rosbag2 import StoragePlugin
 
     return JOINTS, make_log, write_ros2, StoragePlugin

@@ -9,7 +9,6 @@ import re
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,9 +18,10 @@ from rovo._util.atomic import MARKER
 from rovo.cli import app, parse_seeds
 from rovo.studies import REGISTRY
 from rovo.studies.thesis import servo
+from support import ROOT
 
 runner = CliRunner()
-SRC = str(Path(__file__).resolve().parents[2] / "src")
+SRC = str(ROOT / "src")
 
 
 def piped_rovo(*args, env=None) -> subprocess.CompletedProcess:

@@ -13,7 +13,7 @@ from rovo.logs import Log, LogError, read_velocities, write_log
 from rovo.logs.readers import log_joint_names, read_any
 
 rosbags = pytest.importorskip("rosbags")
-from bagfiles import EXTRA, JOINTS, URDF, make_log, write_ros1, write_ros2  # noqa: E402
+from support.bagfiles import EXTRA, JOINTS, URDF, make_log, write_ros1, write_ros2  # noqa: E402
 from rosbags.rosbag2 import StoragePlugin  # noqa: E402
 from rosbags.rosbag2 import Writer as Writer2  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402

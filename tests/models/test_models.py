@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
 
 import rovo
 from rovo.models import ServoParams, TwoLinkPointMassParams, two_link_point_mass
 from rovo.models import componentwise
 from rovo.models.base import ArmModel
+from support.dynamics import states, torque, vec
 
 PI = math.pi
 GRAVITY = 9.81
@@ -34,20 +34,6 @@ PLANAR_KEYS = ["puma560-2dof", "two-link-point-mass", "two-link-point-mass/masse
 MODELS = {k: _model(k) for k in MODEL_KEYS}
 
 SETTINGS = settings(max_examples=50, deadline=None)
-
-
-def vec(n, lo, hi):
-    return arrays(np.float64, (n,), elements=st.floats(lo, hi, allow_nan=False, allow_infinity=False))
-
-
-@st.composite
-def states(draw, n):
-    """A random state (q, v, xi, a) of an n-joint arm."""
-    q = draw(vec(n, -PI, PI))
-    v = draw(vec(n, -3.0, 3.0))
-    xi = draw(vec(n, -3.0, 3.0))
-    a = draw(vec(n, -10.0, 10.0))
-    return q, v, xi, a
 
 
 def _given_states(test):
@@ -95,22 +81,17 @@ def test_property4_Hdot_minus_2C_skew(key, model, q, v, xi, a):
         assert np.max(np.abs(Hdot)) > 1e-3
 
 
-def _torque(model, q, x, a, xi):
-    """H a + C(q, x) xi + F xi + g, from the model's matrices."""
-    return model.H(q) @ a + model.C(q, x) @ xi + model.F @ xi + model.g(q)
-
-
 @_given_states
 def test_regressor_identity_2_14b(key, model, q, v, xi, a):
     Y = model.regressor(q, v, a, xi)
     assert Y.shape == (model.n_dof, len(model.theta))
-    np.testing.assert_allclose(Y @ model.theta, _torque(model, q, v, a, xi), rtol=1e-12, atol=1e-10)
+    np.testing.assert_allclose(Y @ model.theta, torque(model, q, v, a, xi), rtol=1e-12, atol=1e-10)
 
 
 @_given_states
 def test_regressor_identity_2_14a(key, model, q, v, xi, a):
     Y = model.regressor(q, v, a)
-    np.testing.assert_allclose(Y @ model.theta, _torque(model, q, v, a, v), rtol=1e-12, atol=1e-10)
+    np.testing.assert_allclose(Y @ model.theta, torque(model, q, v, a, v), rtol=1e-12, atol=1e-10)
     np.testing.assert_allclose(Y @ model.theta, model.inverse_dynamics(q, v, a), rtol=1e-12, atol=1e-10)
 
 
@@ -125,7 +106,7 @@ def test_split_regressor_reproduces_dynamics(key, data):
     assert Y_k.shape == (2, len(p.known_index)) and Y_u.shape == (2, len(p.unknown_index))
     assert len(p.unknown_index) > 0
     tau = Y_k @ model.theta[p.known_index] + Y_u @ model.theta[p.unknown_index]
-    np.testing.assert_allclose(tau, _torque(model, q, v, a, xi), rtol=1e-12, atol=1e-10)
+    np.testing.assert_allclose(tau, torque(model, q, v, a, xi), rtol=1e-12, atol=1e-10)
 
 
 @_given_states

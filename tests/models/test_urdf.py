@@ -21,7 +21,7 @@ from rovo.models.urdf import example_robot, from_urdf, payload_parameters  # noq
 from rovo.observers import ReducedOrderObserver  # noqa: E402
 from rovo.models.base import ArmModel  # noqa: E402
 from rovo.observers.reduced_order import STIFF_THRESHOLD, stiffness  # noqa: E402
-from test_models import _torque, states  # noqa: E402
+from support.dynamics import states, torque  # noqa: E402
 
 PUMA_URDF = rovo.models.urdf_path("puma560-2dof")
 SETTINGS = settings(max_examples=20, deadline=None)
@@ -87,7 +87,7 @@ def test_property4_Hdot_minus_2C_skew(model, q, v, xi, a):
 def test_regressor_identity_2_14b(model, q, v, xi, a):
     Y = model.regressor(q, v, a, xi)
     assert Y.shape == (model.n_dof, 13 * model.n_dof + 10)
-    np.testing.assert_allclose(Y @ model.theta, _torque(model, q, v, a, xi), rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(Y @ model.theta, torque(model, q, v, a, xi), rtol=1e-10, atol=1e-9)
 
 
 @_given_states
@@ -102,7 +102,7 @@ def test_split_regressor_payload_columns(model, q, v, xi, a):
     assert Y_u.shape == (model.n_dof, 10)
     p = model.parameterisation
     np.testing.assert_allclose(Y_k @ model.theta[p.known_index] + Y_u @ model.theta[p.unknown_index],
-                               _torque(model, q, v, a, xi), rtol=1e-10, atol=1e-9)
+                               torque(model, q, v, a, xi), rtol=1e-10, atol=1e-9)
 
 
 @_given_states
@@ -220,7 +220,7 @@ def test_streaming_adaptive_observer_on_a_urdf_arm_equals_functional_form():
 
     Both laws with a box; without one, where updates are rejected; payloads away from the joint's frame and mid-chain.
     """
-    from test_adaptive import moving_log, stream_against_functional
+    from support.adaptive import moving_log, stream_against_functional
 
     ur5 = from_urdf(example_robot("ur5"))
     q, tau = moving_log(ur5, 300, 0.002, 1e-3)
@@ -242,7 +242,7 @@ def test_streaming_adaptive_observer_on_a_stiff_urdf_arm_equals_functional_form(
     """A damped UR5 at 500 Hz is stiff ("auto" resolves to semi-implicit): its float path, with the damped solve
     of the estimated model on Pinocchio, is the functional step, with linear friction and with a Coulomb term whose
     slope moves with the estimate."""
-    from test_adaptive import moving_log, stream_against_functional
+    from support.adaptive import moving_log, stream_against_functional
 
     ur5 = from_urdf(example_robot("ur5"), damping=20.0, armature=0.05, coulomb=np.full(6, 2.0) if coulomb else False)
     assert rovo.AdaptiveObserver(ur5, 10.0, 0.1).stream(0.002).estimator.resolved(0.002) == "semi-implicit"

@@ -11,7 +11,6 @@ example) registers and passes the same checks with nothing else touched.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,6 +24,7 @@ from rovo.observers import REGISTRY, register
 from rovo.observers.registry import get
 from rovo.observers.whole_log import estimate_velocities
 from rovo.tuning import tune_estimator
+from support import ROOT
 
 N_STEPS = 1000
 
@@ -189,7 +189,7 @@ def test_missing_and_unknown_keywords_name_the_parameter(name, model):
 
 def readme_example() -> str:
     """The code block of the README that follows "Adding an estimator is one file and one line"."""
-    text = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
     after = text.split("**Adding an estimator is one file and one line.**", 1)[1]
     return after.split("```python\n", 1)[1].split("```", 1)[0]
 

@@ -9,24 +9,14 @@ import scipy.linalg
 
 from rovo.observers import REGISTRY
 from rovo.observers.high_gain import HighGain, HighGainState, error_matrix
+from support.streams import derivative_chain, jittered_times
 
 DT = 0.004
 
 
-def jittered_times(n_steps, dt=DT, jitter=0.25, seed=0):
-    rng = np.random.default_rng(seed)
-    return np.concatenate(([0.0], np.cumsum(dt * (1 + rng.uniform(-jitter, jitter, n_steps)))))
-
-
 def run(est, q, t, v0=None):
-    """Every state over the samples ``q`` ``(N, n)``."""
-    state = est.init(q[0], v0)
-    states = [state.x]
-    for i in range(1, len(t)):
-        state, e = est.step(state, q[i], None, t[i] - t[i - 1])
-        np.testing.assert_array_equal(e.v_hat, state.x[..., 1])
-        states.append(state.x)
-    return np.array(states)
+    """Every state ``x`` ``(N, n, m + 1)`` over the samples ``q`` ``(N, n)``."""
+    return derivative_chain(est, q, t, lambda state: state.x, v0)
 
 
 @pytest.mark.parametrize("order", [1, 2, 3, 4])
@@ -79,7 +69,7 @@ def test_discrete_update_has_the_sampled_poles_and_is_stable(order, eps, dt):
 
 @pytest.mark.parametrize("order", [1, 2, 3])
 def test_exact_on_a_ramp_after_convergence_at_jittered_periods(order):
-    t = jittered_times(1500, seed=order)
+    t = jittered_times(1500, DT, seed=order)
     v = np.array([0.8, -2.5])
     q = np.array([0.3, -1.0]) + np.outer(t, v)
     x = run(HighGain(2, eps=[0.02, 0.05], order=order), q, t)
@@ -92,7 +82,7 @@ def test_exact_on_a_ramp_after_convergence_at_jittered_periods(order):
 
 def test_first_order_observer_lags_a_parabola():
     """Order 1 assumes a bounded velocity change: a constant acceleration a leaves a lag of 2 eps a in v_hat."""
-    t = jittered_times(2000, seed=5)
+    t = jittered_times(2000, DT, seed=5)
     a, eps = 3.0, 0.02
     q = (0.5 * a * t**2)[:, None]
     x = run(HighGain(1, eps=eps, order=1), q, t)
@@ -102,7 +92,7 @@ def test_first_order_observer_lags_a_parabola():
 def test_equals_the_continuous_observer_driven_by_the_interpolated_samples():
     """Against an ODE solver: the continuous observer with q(t) the line between consecutive samples."""
     order, eps = 2, 0.03
-    t = jittered_times(150, seed=6)
+    t = jittered_times(150, DT, seed=6)
     q = np.sin(3 * t) + 0.2 * np.cos(11 * t)
     x_hat = run(HighGain(1, eps=eps, order=order), q[:, None], t, v0=np.array([0.4]))[:, 0]
     M = error_matrix(order, eps)
@@ -120,7 +110,7 @@ def test_equals_the_continuous_observer_driven_by_the_interpolated_samples():
 
 
 def test_eps_to_zero_is_the_backward_difference_and_large_eps_holds_v0():
-    t = jittered_times(50, seed=7)
+    t = jittered_times(50, DT, seed=7)
     q = np.sin(t)[:, None] + 1e-3 * np.random.default_rng(8).standard_normal((len(t), 1))
     fast = run(HighGain(1, eps=1e-7, order=1), q, t)[:, 0, 1]
     np.testing.assert_allclose(fast[1:], np.diff(q[:, 0]) / np.diff(t), rtol=1e-9)
@@ -130,7 +120,7 @@ def test_eps_to_zero_is_the_backward_difference_and_large_eps_holds_v0():
 
 def test_batched_time_constants_are_independent_observers():
     eps = np.array([[0.01, 0.1], [0.05, 0.002]])
-    t = jittered_times(100, seed=9)
+    t = jittered_times(100, DT, seed=9)
     q = np.stack((np.sin(t), np.cos(2 * t)), -1)
     batch = run(HighGain(2, eps=eps), np.broadcast_to(q[:, None], (len(t), 2, 2)), t)
     for b in range(2):

@@ -14,25 +14,9 @@ from rovo.observers.kalman_kinematic import (
     KalmanCV,
     process_noise,
 )
+from support.streams import jittered_times, run
 
 DT = 0.004
-
-
-def jittered_times(n_steps, dt=DT, jitter=0.25, seed=0):
-    """Increasing timestamps with periods dt * (1 ± jitter)."""
-    rng = np.random.default_rng(seed)
-    return np.concatenate(([0.0], np.cumsum(dt * (1 + rng.uniform(-jitter, jitter, n_steps)))))
-
-
-def run(est, q, t, v0=None):
-    """Every posterior state and estimate over the samples of ``q`` ``(N, n)`` at times ``t``."""
-    state = est.init(q[0], v0)
-    states, estimates = [state], [est.initial_estimate(state, v0)]
-    for i in range(1, len(t)):
-        state, e = est.step(state, q[i], None, t[i] - t[i - 1])
-        states.append(state)
-        estimates.append(e)
-    return states, estimates
 
 
 def chain(order, dt):
@@ -94,7 +78,7 @@ def test_equals_a_textbook_filter_on_jittered_periods(cls, order):
     """The vectorised filter equals a per-joint matrix Kalman filter (F, Q by expm and Van Loan) at variable periods."""
     q_c = [2.0, 300.0]
     est = cls(2, q_c=q_c, sigma=[1e-3, 4e-3], quantum=[2e-3, 0.0])
-    t = jittered_times(600, seed=1)
+    t = jittered_times(600, DT, seed=1)
     rng = np.random.default_rng(2)
     q = np.stack((np.sin(t), np.cos(3 * t)), -1) + 2e-3 * rng.standard_normal((len(t), 2))
     v0 = np.array([0.5, -0.2])
@@ -122,7 +106,7 @@ def test_equals_a_textbook_filter_on_jittered_periods(cls, order):
 
 
 def test_constant_velocity_filter_is_exact_on_a_ramp_after_convergence():
-    t = jittered_times(3000, seed=4)
+    t = jittered_times(3000, DT, seed=4)
     v = np.array([0.7, -1.3])
     q = np.array([0.1, 2.0]) + np.outer(t, v)
     est = KalmanCV(2, q_c=[1.0, 50.0])
@@ -133,7 +117,7 @@ def test_constant_velocity_filter_is_exact_on_a_ramp_after_convergence():
 
 
 def test_constant_acceleration_filter_is_exact_on_a_parabola_and_cv_is_not():
-    t = jittered_times(3000, seed=5)
+    t = jittered_times(3000, DT, seed=5)
     v0, a = np.array([0.7, -1.3]), np.array([-2.0, 5.0])
     q = np.array([0.1, 2.0]) + np.outer(t, v0) + 0.5 * np.outer(t**2, a)
     v = v0 + np.outer(t, a)
@@ -154,7 +138,7 @@ def test_reported_variance_matches_the_error_on_its_own_model(cls, order):
     n_joints, n_steps = 400, 400
     q_c, sigma = 20.0, 2e-3
     rng = np.random.default_rng(6)
-    t = jittered_times(n_steps, seed=7)
+    t = jittered_times(n_steps, DT, seed=7)
     size = order + 1
     x = np.zeros((n_joints, size))
     x[:, 1] = INITIAL_VELOCITY_STD * rng.standard_normal(n_joints)  # the filter's prior
@@ -179,7 +163,7 @@ def test_reported_variance_matches_the_error_on_its_own_model(cls, order):
 def test_batched_parameter_sets_are_independent_filters():
     q_c = np.array([[1.0, 10.0], [100.0, 0.1]])
     est = KalmanCV(2, q_c=q_c)
-    t = jittered_times(200, seed=8)
+    t = jittered_times(200, DT, seed=8)
     q = np.stack((np.sin(t), np.cos(t)), -1) + 1e-3 * np.random.default_rng(9).standard_normal((len(t), 2))
     _, batch = run(est, np.broadcast_to(q[:, None], (len(t), 2, 2)), t)
     for b in range(2):

@@ -7,6 +7,7 @@ import pytest
 
 from rovo.observers import REGISTRY
 from rovo.observers.levant import LAMBDA, Levant, nonrecursive_gains
+from support.streams import derivative_chain, jittered_times
 
 #: Velocity error after convergence on a noise-free signal with |q^(m+1)| <= L, divided by L * max(dt)^m:
 #: the sampled differentiator's mu_1 (measured 1.2, 2.2, 12, 190 on polynomials and 2.1, 3.5, 17, 340 on a
@@ -14,21 +15,15 @@ from rovo.observers.levant import LAMBDA, Levant, nonrecursive_gains
 MU_1 = {1: 3.0, 2: 6.0, 3: 30.0, 4: 600.0}
 
 
-def jittered_times(duration, dt, seed=0, jitter=0.25):
-    rng = np.random.default_rng(seed)
-    n = int(duration / dt)
-    return np.concatenate(([0.0], np.cumsum(dt * (1 + rng.uniform(-jitter, jitter, n)))))
+def jittered(duration, dt, seed=0):
+    """Timestamps over ``duration`` with periods ``dt`` jittered by ±25 %."""
+    return jittered_times(int(duration / dt), dt, seed=seed)
 
 
 def run(est, q, t, z0=None):
     """The differentiator's states ``(N, n, m + 1)`` over the samples ``q`` ``(N, n)``; ``z0`` overrides the start."""
-    state = est.init(q[0]) if z0 is None else type(est.init(q[0]))(np.array(z0, dtype=float))
-    out = [state.z]
-    for i in range(1, len(t)):
-        state, e = est.step(state, q[i], None, t[i] - t[i - 1])
-        np.testing.assert_array_equal(e.v_hat, state.z[..., 1])
-        out.append(state.z)
-    return np.array(out)
+    start = None if z0 is None else type(est.init(q[0]))(np.array(z0, dtype=float))
+    return derivative_chain(est, q, t, lambda state: state.z, start=start)
 
 
 def polynomial(t, order):
@@ -77,7 +72,7 @@ def test_nonrecursive_form_is_the_recursive_form(order):
 def test_taylor_terms_carry_a_polynomial_exactly(order):
     """Started on a polynomial of degree <= m with a negligible L, the state stays on its derivatives at jittered
     periods; without the Taylor terms (Euler's rule) z_0 would drift by dt^2 q''/2 a step."""
-    t = 0.5 + jittered_times(2.0, 0.004, seed=order)
+    t = 0.5 + jittered(2.0, 0.004, seed=order)
     truth = polynomial(t, order)
     z = run(Levant(1, L=1e-12, order=order), truth[:, :1], t, z0=truth[:1])[:, 0]
     np.testing.assert_allclose(z, truth, rtol=1e-9, atol=1e-9)
@@ -90,7 +85,7 @@ def test_error_on_a_polynomial_settles_in_the_band_of_the_discrete_scheme(order,
     that shrinks as dt^m (exact in the limit), but not to rounding at a finite dt."""
     errors = {}
     for dt in (0.004, 0.001):
-        t = jittered_times(8.0, dt, seed=order)
+        t = jittered(8.0, dt, seed=order)
         truth = polynomial(t, order)
         z = run(Levant(1, L=L, order=order), truth[:, :1], t)[:, 0]
         late = t > 4.0
@@ -103,7 +98,7 @@ def test_error_on_a_polynomial_settles_in_the_band_of_the_discrete_scheme(order,
 @pytest.mark.parametrize("order", [1, 2, 3, 4])
 def test_error_on_a_sine_is_bounded_when_L_bounds_the_derivative_and_large_when_not(order):
     A, w = 0.5, 2 * np.pi * 0.5
-    t = jittered_times(10.0, 0.004, seed=10 + order)
+    t = jittered(10.0, 0.004, seed=10 + order)
     q = (A * np.sin(w * t))[:, None]
     v = A * w * np.cos(w * t)
     late = t > 5.0
@@ -119,7 +114,7 @@ def test_noise_passes_as_L_to_the_power_one_over_m_plus_one():
     """With bounded noise the velocity error grows with L (the price of a larger bound), and the default beats the
     difference by far on 0.08° noise at 250 Hz."""
     rng = np.random.default_rng(0)
-    t = jittered_times(6.0, 0.004, seed=1)
+    t = jittered(6.0, 0.004, seed=1)
     A, w = 0.5, 2 * np.pi * 0.5
     q = (A * np.sin(w * t) + np.deg2rad(0.0818) * rng.standard_normal(len(t)))[:, None]
     v = A * w * np.cos(w * t)
@@ -145,7 +140,7 @@ def test_order_is_an_integer_and_the_state_has_one_entry_per_derivative():
 
 def test_batched_bounds_are_independent_differentiators():
     L = np.array([[10.0, 100.0], [1000.0, 1.0]])
-    t = jittered_times(1.0, 0.004, seed=3)
+    t = jittered(1.0, 0.004, seed=3)
     q = np.stack((np.sin(t), np.cos(2 * t)), -1)
     batch = run(Levant(2, L=L), np.broadcast_to(q[:, None], (len(t), 2, 2)), t)
     for b in range(2):

@@ -9,6 +9,7 @@ import sympy as sp
 
 from rovo.observers import REGISTRY
 from rovo.observers.savitzky_golay import SavitzkyGolay, slope_weights
+from support.streams import run
 
 DT = 0.004
 
@@ -19,14 +20,10 @@ def irregular_times(n_steps, seed=0, low=0.2, high=3.0):
     return 10.0 + np.concatenate(([0.0], np.cumsum(DT * rng.uniform(low, high, n_steps))))
 
 
-def run(est, q, t, v0=None):
-    v0 = np.zeros_like(q[0]) if v0 is None else v0
-    state = est.init(q[0], v0)
-    out = [est.initial_estimate(state, v0).v_hat]
-    for i in range(1, len(t)):
-        state, e = est.step(state, q[i], None, t[i] - t[i - 1])
-        out.append(e.v_hat)
-    return np.array(out), state
+def velocities(est, q, t, v0=None):
+    """The estimated velocities ``(N, n)`` over the samples ``q`` ``(N, n)`` (from ``v0``, default 0) and the last state."""
+    states, estimates = run(est, q, t, np.zeros_like(q[0]) if v0 is None else v0)
+    return np.array([e.v_hat for e in estimates]), states[-1]
 
 
 @pytest.mark.parametrize("degree", [1, 2, 3, 4])
@@ -37,7 +34,7 @@ def test_exact_on_a_polynomial_of_its_degree_at_irregular_times(degree, window):
     polys = [np.polynomial.Polynomial(c, domain=[t[0], t[-1]], window=[-1, 1]) for c in coef]
     q = np.stack([p(t) for p in polys], -1)
     v = np.stack([p.deriv()(t) for p in polys], -1)
-    v_hat, _ = run(SavitzkyGolay(2, window=window, degree=degree), q, t)
+    v_hat, _ = velocities(SavitzkyGolay(2, window=window, degree=degree), q, t)
     # exact as soon as degree + 1 samples exist (before that the degree is lowered)
     np.testing.assert_allclose(v_hat[degree:], v[degree:], rtol=1e-8, atol=1e-8 * np.max(np.abs(v)))
 
@@ -45,7 +42,7 @@ def test_exact_on_a_polynomial_of_its_degree_at_irregular_times(degree, window):
 def test_a_polynomial_of_higher_degree_is_not_fitted_exactly():
     t = irregular_times(100, seed=9)
     q = ((t - 10.0) ** 3)[:, None]
-    v_hat, _ = run(SavitzkyGolay(1, window=15, degree=2), q, t)
+    v_hat, _ = velocities(SavitzkyGolay(1, window=15, degree=2), q, t)
     assert np.max(np.abs(v_hat[20:, 0] - 3 * (t[20:] - 10.0) ** 2)) > 1e-6
 
 
@@ -56,7 +53,7 @@ def test_uniform_grid_gives_scipys_savgol_coefficients(window, degree):
     n = 3 * window
     t = np.arange(n) * DT
     q = rng.standard_normal((n, 2))
-    v_hat, _ = run(SavitzkyGolay(2, window=window, degree=degree), q, t)
+    v_hat, _ = velocities(SavitzkyGolay(2, window=window, degree=degree), q, t)
     for i in range(window - 1, n):
         np.testing.assert_allclose(v_hat[i], coeffs @ q[i - window + 1 : i + 1], rtol=1e-9, atol=1e-9)
 
@@ -79,7 +76,7 @@ def test_matches_a_direct_fit_of_the_last_window_on_real_timestamps():
     rng = np.random.default_rng(5)
     q = np.cumsum(rng.standard_normal((len(t), 3)), 0) * 1e-2
     window, degree = 9, 2
-    v_hat, state = run(SavitzkyGolay(3, window=window, degree=degree), q, t)
+    v_hat, state = velocities(SavitzkyGolay(3, window=window, degree=degree), q, t)
     for i in range(window - 1, len(t)):
         tk = t[i - window + 1 : i + 1] - t[i]
         for j in range(3):
@@ -91,7 +88,7 @@ def test_matches_a_direct_fit_of_the_last_window_on_real_timestamps():
 def test_the_start_fits_what_is_there():
     t = np.array([0.0, 0.004, 0.009, 0.013])
     q = np.array([[0.0], [0.01], [0.03], [0.02]])
-    v_hat, _ = run(SavitzkyGolay(1, window=5, degree=2), q, t, v0=np.array([0.7]))
+    v_hat, _ = velocities(SavitzkyGolay(1, window=5, degree=2), q, t, v0=np.array([0.7]))
     assert v_hat[0, 0] == 0.7  # the guess, at the first sample only
     assert v_hat[1, 0] == pytest.approx(0.01 / 0.004)  # two samples: the backward difference
     # three samples: the interpolating parabola's slope at the newest
@@ -103,7 +100,7 @@ def test_noise_gain_falls_with_the_window():
     rng = np.random.default_rng(0)
     t = np.arange(2000) * DT
     q = 1e-3 * rng.standard_normal((len(t), 1))
-    spread = [np.std(run(SavitzkyGolay(1, window=w, degree=1), q, t)[0][200:]) for w in (5, 20, 80)]
+    spread = [np.std(velocities(SavitzkyGolay(1, window=w, degree=1), q, t)[0][200:]) for w in (5, 20, 80)]
     predicted = [1e-3 * np.sqrt(12 / (w * (w**2 - 1))) / DT for w in (5, 20, 80)]  # std of a least-squares slope
     np.testing.assert_allclose(spread, predicted, rtol=0.1)  # falls as N^(-3/2)
 
@@ -120,8 +117,8 @@ def test_batched_positions_share_the_buffer_times():
     t = irregular_times(50, seed=6)
     q = np.random.default_rng(7).standard_normal((len(t), 2))
     est = SavitzkyGolay(2, window=8, degree=2)
-    batch, _ = run(est, np.stack((q, 2 * q + 1.0), 1), t)
-    single, _ = run(est, q, t)
+    batch, _ = velocities(est, np.stack((q, 2 * q + 1.0), 1), t)
+    single, _ = velocities(est, q, t)
     np.testing.assert_allclose(batch[:, 0], single, rtol=0, atol=1e-12)
     np.testing.assert_allclose(batch[:, 1], 2 * single, rtol=1e-12, atol=1e-12)
 

@@ -8,7 +8,7 @@ import re
 import html5lib
 import pytest
 
-from fabricated import N_SEEDS, fabricated_sweep
+from support.fabricated import N_SEEDS, fabricated_sweep
 from rovo.studies.thesis import adaptive_noise
 from rovo.studies.result import ExperimentResult, FigureSpec, ThesisValue
 from rovo.studies.tables import summary_table

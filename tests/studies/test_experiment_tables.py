@@ -5,7 +5,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from fabricated import N_SEEDS, fabricated_comparison, fabricated_sweep
+from support.fabricated import N_SEEDS, fabricated_comparison, fabricated_sweep
 from rovo.studies import fair_comparison
 from rovo.studies.thesis import adaptive_noise
 from rovo.studies.result import ExperimentResult

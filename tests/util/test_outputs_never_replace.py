@@ -22,7 +22,7 @@ from rovo.logs import Log, write_log
 from rovo.logs.readers import read_any
 
 rosbags = pytest.importorskip("rosbags")
-from bagfiles import JOINTS, make_log, write_ros2  # noqa: E402
+from support.bagfiles import JOINTS, make_log, write_ros2  # noqa: E402
 from rosbags.rosbag2 import StoragePlugin  # noqa: E402
 
 DIFFERENCE = ["--model", "puma560-2dof", "--joints", ",".join(JOINTS), "--method", "difference"]
