@@ -19,7 +19,7 @@ from rovo.observers.base import Parameter
 from rovo.smoothers.base import LinearSmoother, gradient, smoother
 
 ORDER = Parameter("order", "", "Butterworth order p (the zero-phase filter squares its magnitude)", default=4,
-                  low=2, high=8, integer=True, log_scale=False, minimum=1, maximum=12)
+                  low=2, high=8, integer=True, log_scale=False, per_joint=False, minimum=1, maximum=12)
 CUTOFF = Parameter("cutoff", "Hz", "cut-off frequency f_c of the low-pass", default=10.0, low=0.5, high=100.0)
 
 

@@ -21,7 +21,7 @@ from rovo.observers.base import Parameter
 from rovo.smoothers.base import LinearSmoother, smoother
 
 DEGREE = Parameter("degree", "", "degree p of the local polynomial (>= 2: it gives the acceleration)", default=3,
-                   low=2, high=6, integer=True, log_scale=False, minimum=2, maximum=10)
+                   low=2, high=6, integer=True, log_scale=False, per_joint=False, minimum=2, maximum=10)
 HALF_WIDTH = Parameter("half_width", "s", "half-width h of the window: the rows with |t_k - t_i| <= h", default=0.05,
                        low=5e-3, high=1.0)
 

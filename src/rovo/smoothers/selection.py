@@ -146,8 +146,10 @@ class Selection:
     def describe(self, joint: int) -> str:
         """One line: the joint's choice and its estimated RMS velocity error."""
         s = self.chosen[joint]
-        rms = math.sqrt(max(float(s.risk_v[joint]), 0.0))
-        return f"{s.candidate.label}, estimated RMS velocity error {rms:.3g} rad/s"
+        risk = float(s.risk_v[joint])
+        if risk <= 0:  # V is an unbiased estimate: below its own noise it can come out negative
+            return f"{s.candidate.label}, estimated RMS velocity error below criterion V's resolution"
+        return f"{s.candidate.label}, estimated RMS velocity error {math.sqrt(risk):.3g} rad/s"
 
     def explain(self, top: int = 5) -> list[str]:
         """Per joint, the ``top`` candidates by criterion V, best first."""
