@@ -10,10 +10,8 @@ import typer
 
 from rovo.cli.common import (app, console, fail, in_option_terms, parse_floats, ascii_int, writes_output, parse_names, _short,
                              UrdfArmature, UrdfDamping)
-from rovo.cli.arms import (report_repair, warn_armature_from_log)
-from rovo.cli.batch import plan_batch, run_batch
+from rovo.cli.arms import (report_repair, estimate_arm, warn_armature_from_log)
 from rovo.cli.estimate_io import check_plot, draw_estimate, output_is_folder, read_estimate_input, write_estimate
-from rovo.cli.transmission import TransmissionFile, estimate_arm_or_driven
 
 
 # the library's argument names as the commands' options, for its error messages (in_option_terms)
@@ -71,11 +69,9 @@ def print_methods() -> None:
 
 
 @app.command()
-@writes_output("output", inputs=("log", "logs", "urdf", "model_file"), folder=output_is_folder)
+@writes_output("output", inputs=("log", "urdf", "model_file"), folder=output_is_folder)
 def estimate(
-    ctx: typer.Context,
     log: Path = typer.Argument(None, help="CSV log t,q1..qn,tau1..taun (s, rad, N m), or a ROS bag of JointState (.bag, .db3, .mcap or a ROS 2 bag folder)."),
-    logs: list[Path] = typer.Argument(None, help="More logs, folders of logs or patterns (logs/*.csv): with --out DIR, one estimate per log."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
     model_file: Path = typer.Option(None, "--model-file", help="An identified model: the model.json of rovo identify --out (instead of --model/--urdf)."),
     urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo[urdf])."),
@@ -87,9 +83,6 @@ def estimate(
     K_f: str = typer.Option(None, "--Kf", help="Alias of --param K_f=...: filter gains, 1 or n values (1/s)."),
     discretisation: str = typer.Option(None, help="Alias of --param discretisation=...: auto | zoh | semi-implicit | euler."),
     output: Path = typer.Option(None, "-o", "--output", help="Output: a CSV t,<joint>.velocity,... (t,v1..vn where no joint is named; rad/s), or for a bag log a bag of the estimates (.bag, .db3, .mcap, or a name without suffix: a ROS 2 bag folder) with a JointState topic whose velocity is the estimate; written atomically; a FIFO or device (/dev/stdout, /dev/null) gets the CSV."),
-    out_dir: Path = typer.Option(None, "--out", help="Many logs: the folder for one estimate per log, LOGNAME.csv (instead of -o); a log that fails is reported and the others go on; exit code 1 if any failed."),
-    jobs: int = typer.Option(None, "--jobs", parser=ascii_int, help="--out: logs estimated at once, each in its own process (default 1)."),
-    scheduler: str = typer.Option(None, "--scheduler", help="--out: run the logs on the Dask cluster whose scheduler is at this address (tcp://HOST:8786; needs rovo[cluster], and the logs at the same paths on every worker)."),
     list_methods: bool = typer.Option(False, "--list-methods", help="List the registered estimators and their parameters, and exit."),
     offline: bool = typer.Option(False, "--offline", help="Non-causal: velocity and acceleration from the whole log (columns t, v1..vn, a1..an) by a smoother (see --offline --list-methods), or auto (the default with --offline): per joint, the smoother of least truth-free error."),
     topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
@@ -103,7 +96,6 @@ def estimate(
     locked_joints: str = typer.Option(None, "--locked-joints", help="--urdf: joints made fixed (at 0, or mid-range where 0 is outside their limits), comma-separated; --damping, --armature and --v0 then take values for the other joints. A CSV log holds the other joints' columns, or every joint's (the locked ones are dropped)."),
     plot: Path = typer.Option(None, "--plot", help="Also draw the estimate: per joint against the plain difference (and the log's own velocity), a zoom on the fastest motion, auto's ranking; .png, .svg or .html (self-contained) by the suffix."),
     estimated_topic: str = typer.Option(None, "--estimated-topic", help="Bag output: the topic of the estimates (default the input's topic + _estimated)."),
-    transmission: TransmissionFile = None,
 ) -> None:
     """Estimate joint velocities from a logged run and write them as CSV."""
     if offline:  # rovo.cli.offline: a smoother of the whole log
@@ -114,27 +106,24 @@ def estimate(
     if list_methods:
         print_methods()
         return
-    batch = plan_batch(ctx, [log, *(logs or [])] if log is not None else [], output, out_dir, jobs, scheduler)
-    if batch is not None:  # many logs (rovo.cli.batch); one log with -o is estimated here
-        return run_batch(batch)
     if log is None or output is None:
         fail("give a LOG file and -o OUTPUT.csv (or --list-methods)")
     locked = parse_names(locked_joints, "--locked-joints")
     out = Outputs(output, check_plot(plot, (log, urdf, model_file, output)), estimated_topic,
-                  armature is None and transmission is None and (urdf is not None or str(model).lower().endswith(".urdf")))
-    given = model is not None or urdf is not None or model_file is not None or transmission is not None
+                  armature is None and (urdf is not None or str(model).lower().endswith(".urdf")))
+    given = model is not None or urdf is not None or model_file is not None
     if not given:
         refuse_model_options(damping, armature, payload, locked_joints)
     if method == "auto":
         refuse_named_options(param, K, K_f, discretisation, v0)
-        arm, all_joints = estimate_arm_or_driven(transmission, model_file, model, urdf, damping, armature, locked, payload) if given else (None, None)
+        arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload) if given else (None, None)
         return estimate_auto(log, out, arm, topic, joints, repair, explain, trials, candidates, all_joints)
     if explain or candidates is not None:
         fail("--explain and --candidates apply only with --method auto")
     if not given:
         refuse_without_model(method)
     spec, keywords = method_keywords(method, param, K, K_f, discretisation, v0)
-    arm, all_joints = estimate_arm_or_driven(transmission, model_file, model, urdf, damping, armature, locked, payload, spec) if given else (None, None)
+    arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload, spec) if given else (None, None)
     start = parse_v0(v0, arm.n_dof) if arm is not None else parse_floats(v0, "--v0") and v0
     estimate_named(log, out, arm, spec, keywords, start, topic, joints, repair, all_joints)
 
