@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import doctest
 from pathlib import Path
+
+from support.code_blocks import run_doctest
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
@@ -12,6 +13,5 @@ def test_the_whole_log_example_runs_as_a_doctest():
     text = README.read_text(encoding="utf-8")
     block = text.split("**A whole log in five lines**", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
     assert block.count(">>>") >= 4
-    test = doctest.DocTestParser().get_doctest(block, {}, "README whole-log example", str(README), 0)
-    result = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS).run(test)
+    result = run_doctest(block, "README whole-log example", README)
     assert result.failed == 0 and result.attempted >= 4

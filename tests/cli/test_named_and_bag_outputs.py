@@ -14,10 +14,7 @@ rosbags = pytest.importorskip("rosbags")
 from rosbags.highlevel import AnyReader  # noqa: E402
 from rosbags.rosbag2 import StoragePlugin  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402
-try:  # the tests' helpers, in support/ once the test layout is complete
-    from support.bagfiles import EXTRA, JOINTS, make_log, write_ros1, write_ros2  # noqa: E402
-except ImportError:
-    from bagfiles import EXTRA, JOINTS, make_log, write_ros1, write_ros2  # noqa: E402
+from support.bagfiles import EXTRA, JOINTS, make_log, write_ros1, write_ros2  # noqa: E402
 
 runner = CliRunner()
 

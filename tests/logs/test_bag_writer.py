@@ -6,10 +6,7 @@ import numpy as np
 import pytest
 
 rosbags = pytest.importorskip("rosbags")
-try:  # the tests' helpers, in support/ once the test layout is complete
-    from support.bagfiles import JOINTS, T0_NS, make_log, write_ros2  # noqa: E402
-except ImportError:
-    from bagfiles import JOINTS, T0_NS, make_log, write_ros2  # noqa: E402
+from support.bagfiles import JOINTS, T0_NS, make_log, write_ros2  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
 from rosbags.rosbag2 import StoragePlugin  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402

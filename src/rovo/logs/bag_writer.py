@@ -78,8 +78,9 @@ def _messages(store, ros1: bool, stamps: np.ndarray, names, q, tau, v):
         header = {"stamp": Time(sec=stamp // 10**9, nanosec=stamp % 10**9), "frame_id": ""}
         if ros1:
             header["seq"] = i
+        velocity = np.array(v[i] if v is not None else [], dtype=float)
         yield stamp, JointState(header=Header(**header), name=names, position=np.array(q[i], dtype=float),
-                                velocity=np.array(v[i], dtype=float), effort=np.array(tau[i], dtype=float))
+                                velocity=velocity, effort=np.array(tau[i], dtype=float))
 
 
 def _write_ros1(target: Path, topic: str, rows) -> None:
@@ -140,8 +141,9 @@ def write_estimate_bag(path, t, v, *, t0_ns: int, names, q, tau, topic: str, kin
         The output: a ``.bag``, ``.db3`` or ``.mcap`` file, or a ROS 2 bag folder.
     t : array_like, shape (N,)
         Row times (s) from the input's first stamp.
-    v : array_like, shape (N, n)
-        The estimate (rad/s), the messages' ``velocity``.
+    v : array_like, shape (N, n), or None
+        The estimate (rad/s), the messages' ``velocity`` (``None``: messages
+        without one, a log as a robot records it).
     t0_ns : int
         The input's first stamp (ns since the epoch).
     names : sequence of str or None
@@ -162,12 +164,14 @@ def write_estimate_bag(path, t, v, *, t0_ns: int, names, q, tau, topic: str, kin
         or the bag cannot be written (nothing is left behind).
     """
     path = Path(path)
-    v, q, tau = (np.asarray(x, dtype=float) for x in (v, q, tau))
-    if v.ndim != 2 or v.shape != q.shape or v.shape != tau.shape or v.shape[0] != len(t):
-        raise ValueError(f"v, q and tau must have shape ({len(t)}, n) alike, got {v.shape}, {q.shape}, {tau.shape}")
-    if names is not None and len(names) != v.shape[1]:
-        raise ValueError(f"names must name the {v.shape[1]} columns, got {len(names)}")
-    if not all(np.all(np.isfinite(x)) for x in (v, q, tau)):
+    q, tau = np.asarray(q, dtype=float), np.asarray(tau, dtype=float)
+    v = None if v is None else np.asarray(v, dtype=float)
+    if q.ndim != 2 or q.shape != tau.shape or (v is not None and v.shape != q.shape) or q.shape[0] != len(t):
+        raise ValueError(f"v, q and tau must have shape ({len(t)}, n) alike, got "
+                         f"{None if v is None else v.shape}, {q.shape}, {tau.shape}")
+    if names is not None and len(names) != q.shape[1]:
+        raise ValueError(f"names must name the {q.shape[1]} columns, got {len(names)}")
+    if not all(np.all(np.isfinite(x)) for x in (q, tau) + (() if v is None else (v,))):
         raise ValueError("v, q and tau must be finite")
     try:
         import rosbags  # noqa: F401
