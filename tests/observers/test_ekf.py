@@ -55,7 +55,7 @@ def test_on_a_linear_model_it_is_the_linear_kalman_filter(disturbance):
     dts = 0.004 + rng.uniform(-5e-4, 5e-4, N - 1)
     y = np.cumsum(np.r_[0.0, 0.01 * rng.standard_normal(N - 1)])
     u = 2.0 * rng.standard_normal(N)
-    kw = dict(sigma_tau=0.7, sigma_q=2e-3, v0_std=0.5)
+    kw = dict(sigma_tau=0.7, sigma_q=2e-3, v0_std=0.5, prediction="euler")  # the first-order step (ROS2: test_ekf_ros2.py)
     if disturbance:
         est = ExtendedKalmanDisturbanceFilter(servo, sigma_d=0.3, d0_std=4.0, **kw)
         x0, P0 = np.array([y[0], 0.1, 0.0]), np.diag([2e-3**2, 0.5**2, 4.0**2])

@@ -12,7 +12,7 @@ independent between samples. The disturbance is a random walk,
 (:math:`\sigma_d` in N·m/√s). The measurement is :math:`y(i) = q(i) + n(i)`,
 :math:`n \sim N(0, \sigma_q^2)` (default 0.0818°, the thesis's encoder noise).
 
-**Discretisation** (prediction over one period). With
+**First-order discretisation** (``prediction="euler"``; the prediction over one period). With
 :math:`E = \Delta\,\mathrm{diag}(S)` for the friction slope :math:`S` at
 :math:`\hat v(i-1)` (the model's ``friction_slope``),
 
@@ -70,7 +70,7 @@ the velocity, its variance (the diagonal of :math:`P_{vv}`) and, with the
 disturbance, :math:`\hat d`. Under a constant torque offset the
 disturbance state takes it up, so the velocity has no steady-state bias.
 
-**Second-order prediction** (``prediction="ros2"``). The step above is
+**Second-order prediction** (``prediction="ros2"``, the default). The step above is
 first order: on an exact model its error sets a floor under the velocity
 error whatever :math:`\sigma_\tau`. ROS2, the two-stage L-stable Rosenbrock
 method (Verwer et al. 1999, :math:`\gamma = 1 + 1/\sqrt 2`), is second order
@@ -143,7 +143,7 @@ V0_STD = Parameter("v0_std", "rad/s", "std of the initial velocity guess (a prio
                    default=1.0, low=1e-2, high=1e2, tuned=False)
 D0_STD = Parameter("d0_std", "N·m", "std of the initial disturbance (a prior; not tuned)",
                    default=10.0, low=1e-1, high=1e3, tuned=False)
-PREDICTION = Option("prediction", ("euler", "ros2"), "euler",
+PREDICTION = Option("prediction", ("euler", "ros2"), "ros2",
                     "the prediction over a period: euler = linearly implicit Euler (first order), "
                     "ros2 = the L-stable Rosenbrock step ROS2 (second order)")
 
@@ -302,8 +302,8 @@ class ExtendedKalmanFilter(ModelBasedEstimator):
     v0_std : array_like
         Std of the initial velocity guess (rad/s), > 0.
     prediction : {"euler", "ros2"}
-        The prediction over a period (module docstring): the first-order
-        linearly implicit Euler step (default) or the second-order L-stable ROS2.
+        The prediction over a period (module docstring): the second-order
+        L-stable ROS2 (default) or the first-order linearly implicit Euler step.
     """
 
     disturbance: ClassVar[bool] = False
