@@ -9,6 +9,7 @@ module uses lives here, once:
 - :mod:`support.adaptive`: a moving arm's log, the adaptive observer's streaming form against its functional one;
 - :mod:`support.bagfiles`: ROS 1 and ROS 2 bags of JointState;
 - :mod:`support.fabricated`: study results with fabricated metrics.
+- :mod:`support.code_blocks`: the fenced code blocks of a Markdown page, run as printed (README, docs/).
 """
 
 from pathlib import Path
