@@ -118,7 +118,7 @@ def test_no_cycle_between_packages():
 
 #: The layers of rovo, bottom to top: a module imports only from its own package and from the layers below its own.
 #: Packages of one tier do not import each other.
-LAYERS = (("_util",), ("_compiled",), ("models",), ("logs",), ("observers",), ("smoothers",), ("control",), ("sim",),
+LAYERS = (("_util",), ("_compiled",), ("models",), ("logs",), ("datasets",), ("observers",), ("smoothers",), ("control",), ("sim",),
           ("identification", "tuning", "analysis"), ("studies",), ("report",), ("cli",))
 RANK = {package: rank for rank, tier in enumerate(LAYERS) for package in tier}
 #: The package's face, above every layer: ``import rovo``'s lazy names, the entry point, the old import paths.
