@@ -10,8 +10,9 @@ import typer
 
 from rovo.cli.common import (app, console, fail, in_option_terms, parse_floats, ascii_int, writes_output, parse_names, _short,
                              UrdfArmature, UrdfDamping)
-from rovo.cli.arms import (report_repair, estimate_arm, warn_armature_from_log)
+from rovo.cli.arms import (report_repair, warn_armature_from_log)
 from rovo.cli.estimate_io import check_plot, draw_estimate, output_is_folder, read_estimate_input, write_estimate
+from rovo.cli.transmission import TransmissionFile, estimate_arm_or_driven
 
 
 # the library's argument names as the commands' options, for its error messages (in_option_terms)
@@ -96,6 +97,7 @@ def estimate(
     locked_joints: str = typer.Option(None, "--locked-joints", help="--urdf: joints made fixed (at 0, or mid-range where 0 is outside their limits), comma-separated; --damping, --armature and --v0 then take values for the other joints. A CSV log holds the other joints' columns, or every joint's (the locked ones are dropped)."),
     plot: Path = typer.Option(None, "--plot", help="Also draw the estimate: per joint against the plain difference (and the log's own velocity), a zoom on the fastest motion, auto's ranking; .png, .svg or .html (self-contained) by the suffix."),
     estimated_topic: str = typer.Option(None, "--estimated-topic", help="Bag output: the topic of the estimates (default the input's topic + _estimated)."),
+    transmission: TransmissionFile = None,
 ) -> None:
     """Estimate joint velocities from a logged run and write them as CSV."""
     if offline:  # rovo.cli.offline: a smoother of the whole log
@@ -110,20 +112,20 @@ def estimate(
         fail("give a LOG file and -o OUTPUT.csv (or --list-methods)")
     locked = parse_names(locked_joints, "--locked-joints")
     out = Outputs(output, check_plot(plot, (log, urdf, model_file, output)), estimated_topic,
-                  armature is None and (urdf is not None or str(model).lower().endswith(".urdf")))
-    given = model is not None or urdf is not None or model_file is not None
+                  armature is None and transmission is None and (urdf is not None or str(model).lower().endswith(".urdf")))
+    given = model is not None or urdf is not None or model_file is not None or transmission is not None
     if not given:
         refuse_model_options(damping, armature, payload, locked_joints)
     if method == "auto":
         refuse_named_options(param, K, K_f, discretisation, v0)
-        arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload) if given else (None, None)
+        arm, all_joints = estimate_arm_or_driven(transmission, model_file, model, urdf, damping, armature, locked, payload) if given else (None, None)
         return estimate_auto(log, out, arm, topic, joints, repair, explain, trials, candidates, all_joints)
     if explain or candidates is not None:
         fail("--explain and --candidates apply only with --method auto")
     if not given:
         refuse_without_model(method)
     spec, keywords = method_keywords(method, param, K, K_f, discretisation, v0)
-    arm, all_joints = estimate_arm(model_file, model, urdf, damping, armature, locked, payload, spec) if given else (None, None)
+    arm, all_joints = estimate_arm_or_driven(transmission, model_file, model, urdf, damping, armature, locked, payload, spec) if given else (None, None)
     start = parse_v0(v0, arm.n_dof) if arm is not None else parse_floats(v0, "--v0") and v0
     estimate_named(log, out, arm, spec, keywords, start, topic, joints, repair, all_joints)
 

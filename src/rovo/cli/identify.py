@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import contextlib
+import contextvars
+import functools
 import sys
 import time
 from pathlib import Path
@@ -17,6 +19,7 @@ from rovo._util.atomic import atomic_directory, write_text
 from rovo.cli.common import (app, console, errors, fail, in_option_terms, ascii_int, ascii_float, require_logs, writes_output, non_negative,
                              Quiet, UrdfArmature, UrdfDamping)
 from rovo.cli.arms import (load_arm, read_input)
+from rovo.cli.transmission import TransmissionFile, driven_arm
 
 
 IDENTIFY_OPTIONS = {"params": "--params", "method": "--method", "forgetting": "--forgetting", "cutoff": "--cutoff",
@@ -40,7 +43,37 @@ def _parse_settings(text: str | None, arm) -> dict[str, float]:
     return out
 
 
+#: ``--force`` of the command being run (the option belongs to :func:`writes_output`, which does not pass it on).
+_FORCE = contextvars.ContextVar("force", default=False)
+#: ``--quiet`` of the command being run, for the progress of the steps after the fit (:func:`_stage`).
+_QUIET = contextvars.ContextVar("quiet", default=False)
+
+
+@contextlib.contextmanager
+def _stage(name: str, measured: bool = False):
+    """One step after the fit (the projection, the figures) as a progress task on stderr, unless ``--quiet``."""
+    from rovo._util.progress import Progress, choose_mode
+
+    with Progress(choose_mode(_QUIET.get())) as progress, progress.task(name, measured=measured) as callback:
+        yield callback
+
+
+def _remember_force(command):
+    """Keep the ``--force`` of :func:`writes_output`'s wrapper for the command: it also writes an unfit model."""
+
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        token = _FORCE.set(bool(kwargs.get("force")))
+        try:
+            return command(*args, **kwargs)
+        finally:
+            _FORCE.reset(token)
+
+    return wrapper
+
+
 @app.command("identify")
+@_remember_force
 @writes_output("out", inputs=("logs", "holdout", "urdf"), folder=True)
 def identify_command(
     logs: list[Path] = typer.Argument(None, help="Logs: CSV t,q1..qn,tau1..taun (s, rad, N m) or ROS bags of JointState."),
@@ -65,32 +98,93 @@ def identify_command(
     topic: str = typer.Option(None, "--topic", help="Bags: the JointState topic (default the only one)."),
     joints: str = typer.Option(None, "--joints", help="Bags: the joint names to read, in the model's order (default the URDF's)."),
     quiet: Quiet = False,
+    transmission: TransmissionFile = None,
+    prior_weight: float = typer.Option(None, "--prior-weight", parser=ascii_float, help="--transmission: weight of the distance from the URDF's bodies, >= 0 (default 0.03; rovo.identification.consistent)."),
 ) -> None:
-    """Identify a model's parameters from logs of positions and torques (or synthesize logs to try it on)."""
+    """Identify a model's parameters from logs of positions and torques (or synthesize logs to try it on).
+
+    The model is written only if it is physically consistent and predicts every --holdout log within 50 % RMS
+    torque error per joint (rovo.identification.quality); --force writes it anyway.
+    """
+    logs = logs or []
+    _QUIET.set(quiet)
+    synthesis = {"--logs": n_logs, "--duration": duration, "--rate": rate, "--sigma-deg": sigma_deg, "--seed": seed, "--set": set_}
+    if transmission is not None:
+        if synthesize:
+            fail("--synthesize simulates an arm without a transmission: give no --transmission with it")
+        arm = driven_arm(transmission, model, urdf, damping, armature)
+        require_logs(logs, synthesis)
+        _refuse_with_transmission({"--params": params, "--forgetting": forgetting}, method)
+        result, held_fits = _identify_driven(arm, logs, holdout, cutoff, prior_weight, topic, joints, quiet)
+        violations = list(result.violations)
+    else:
+        arm = _least_squares_arm(model, urdf, damping, armature, prior_weight)
+        if synthesize:
+            _refuse_with_synthesize(logs, holdout, out, {"--params": params, "--cutoff": cutoff, "--forgetting": forgetting})
+            _synthesize_excitation(arm, out, as_json, n_logs=n_logs, duration=duration, rate=rate, sigma_deg=sigma_deg,
+                                   seed=seed, set_=set_)
+            return
+        require_logs(logs, synthesis)
+        _check_identification_options(arm, params, method, forgetting)
+        result, held_fits = _identify_logs(arm, logs, holdout, params, method, cutoff, forgetting, topic, joints, quiet)
+        violations = _violations(result)
+    _report(arm, result, held_fits, violations, out, as_json, _FORCE.get())
+
+
+def _least_squares_arm(model, urdf, damping, armature, prior_weight):
+    """The arm of the least-squares identification: with Coulomb friction and offsets to estimate."""
     from rovo.models import with_friction_offset
 
-    arm = with_friction_offset(load_arm(model, urdf, damping, armature))  # Coulomb friction and offsets can be estimated
-    logs = logs or []
-    if synthesize:
-        _refuse_with_synthesize(logs, holdout, out, {"--params": params, "--cutoff": cutoff, "--forgetting": forgetting})
-        _synthesize_excitation(arm, out, as_json, n_logs=n_logs, duration=duration, rate=rate, sigma_deg=sigma_deg,
-                               seed=seed, set_=set_)
-        return
-    require_logs(logs, {"--logs": n_logs, "--duration": duration, "--rate": rate, "--sigma-deg": sigma_deg, "--seed": seed, "--set": set_})
-    _check_identification_options(arm, params, method, forgetting)
-    result, held_fits = _identify_logs(arm, logs, holdout, params, method, cutoff, forgetting, topic, joints, quiet)
+    if prior_weight is not None:
+        fail("--prior-weight applies to --transmission (the consistent identification)")
+    return with_friction_offset(load_arm(model, urdf, damping, armature))
+
+
+def _refuse_with_transmission(options: dict, method: str) -> None:
+    """``--transmission``: the consistent fit estimates every body and drive parameter, in one batch."""
+    for option, value in options.items():
+        if value is not None:
+            fail(f"{option} does not apply with --transmission: every body and drive parameter is estimated, "
+                 "physically consistent (rovo.identification.consistent)")
+    if method != "batch":
+        fail("--method applies to the least-squares identification; with --transmission the fit is one batch")
+
+
+def _violations(result) -> list[str]:
+    """The physical violations of a least-squares identification's full parameter vector."""
+    from rovo.identification.full_parameters import full_parameters
+
+    try:
+        with _stage("checking physical consistency"):
+            return list(full_parameters(result).violations)
+    except ValueError as exc:
+        fail(str(exc))
+
+
+def _report(arm, result, held_fits, violations, out, as_json: bool, force: bool) -> None:
+    """Print the identification, and write it unless the model is unfit (:mod:`rovo.identification.quality`) without ``--force``."""
+    from rovo.identification.quality import model_problems
+
     payload = result.to_json()
     payload["holdout_relative_rms_error"] = {f.name: f.relative_rms_error.tolist() for f in held_fits}
+    problems = model_problems(violations, held_fits, arm.joint_names)
+    payload["problems"] = problems
+    refused = bool(problems) and not force
     folder = out
-    if folder is None and not as_json:
+    if folder is None and not as_json and not refused:
         folder = Path("runs") / f"identify-{arm.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    if folder is not None:
+    if folder is not None and not refused:
         _write_identification(result, held_fits, payload, folder)
     if as_json:
         sys.stdout.write(strict_json.dumps(payload) + "\n")
-        return
-    _print_identification(arm, result, held_fits)
-    console.print(f"results: {folder} (the identified model: {payload['model_file']}, for --model-file)", highlight=False)
+    else:
+        (_print_driven if hasattr(result, "constrained") else _print_identification)(arm, result, held_fits)
+        for problem in problems:
+            console.print(f"  [bold red]warning:[/bold red] {problem}", highlight=False)
+    if refused:
+        fail(f"not written: {'; and '.join(problems)}; give --force to write it anyway")
+    if not as_json:
+        console.print(f"results: {folder} (the identified model: {payload['model_file']}, for --model-file)", highlight=False)
 
 
 def _refuse_with_synthesize(logs: list[Path], holdout: list[Path] | None, out: Path | None, identification: dict) -> None:
@@ -135,6 +229,66 @@ def _identify_logs(arm, logs: list[Path], holdout: list[Path] | None, params: st
     return result, held_fits
 
 
+def _identify_driven(arm, logs: list[Path], holdout: list[Path] | None, cutoff: float | None, prior_weight,
+                     topic: str | None, joints: str | None, quiet: bool):
+    """The consistent identification of a driven arm (:func:`rovo.identification.consistent.identify_consistent`) and its holdout fits."""
+    from rovo.identification import IdentificationError
+    from rovo.identification.consistent import PRIOR_WEIGHT, identify_consistent, predict_consistent
+    from rovo.logs.log import LogError
+    from rovo._util.progress import Progress, choose_mode
+
+    try:
+        with Progress(choose_mode(quiet)) as progress:
+            with progress.task(f"identifying from {len(logs)} log{'s' if len(logs) > 1 else ''}", measured=False):
+                data = [read_input(p, arm, topic, joints) for p in logs]
+                result = identify_consistent(arm, data, cutoff=cutoff, warn=False, log_names=[str(p) for p in logs],
+                                             prior_weight=PRIOR_WEIGHT if prior_weight is None else prior_weight)
+            held = [read_input(p, arm, topic, joints) for p in holdout or []]
+            held_fits = predict_consistent(result, held, log_names=[str(p) for p in holdout]) if held else []
+    except (IdentificationError, LogError, ValueError) as exc:
+        fail(in_option_terms(str(exc), {**IDENTIFY_OPTIONS, "prior_weight": "--prior-weight"}))
+    return result, held_fits
+
+
+def _print_driven(arm, result, held_fits) -> None:
+    """The drive parameters per motor, the bodies, the fits and what the consistent fit constrained."""
+    model, nominal = result.model, arm
+    r = abs(model.transmission.ratios)
+    table = Table(title=f"{arm.name}: physically consistent fit through the transmission on {len(result.fits)} log(s), "
+                        f"{result.rows} samples, {result.seconds:.2f} s", title_justify="left", box=box.SIMPLE_HEAD)
+    for h in ("motor/joint", "rotor I", "motor-side I", "viscous", "Coulomb", "offset", "mass", "URDF mass", "min eig J"):
+        table.add_column(h, justify="left" if h == "motor/joint" else "right", no_wrap=True)
+    names = model.joint_names
+    masses = [model.theta[list(model.param_names).index(f"{j}.m")] for j in names]
+    urdf = [nominal.theta[list(nominal.param_names).index(f"{j}.m")] for j in names]
+    for k, joint in enumerate(names):
+        table.add_row(f"{k + 1} / {joint}", f"{model.rotor_inertia[k]:.4g}", f"{model.rotor_inertia[k] / r[k] ** 2:.3g}",
+                      f"{model.viscous[k]:.4g}", f"{model.coulomb[k]:.4g}", f"{model.offset[k]:.4g}", f"{masses[k]:.4g}",
+                      f"{urdf[k]:.4g}", f"{result.body_eigenvalues[joint]:.3g}")
+    console.print(table)
+    console.print("  • per motor k (joint-equivalent, rovo.models.transmission): rotor inertia (kg m^2; motor side I/r^2), "
+                  "viscous (N m s/rad), Coulomb (N m); per joint: offset (N m), its body's mass (kg) and smallest "
+                  "pseudo-inertia eigenvalue (> 0: physical)", highlight=False)
+    s = result.settings
+    console.print(f"  • physically consistent: {'yes' if result.consistent else 'NO'}; prior weight {result.prior_weight:g}; "
+                  f"{result.evaluations} evaluations; filter: zero-phase Butterworth order {s.order} at {s.cutoff:.3g} Hz "
+                  f"({s.reason}); {s.edge} samples dropped at each end", highlight=False)
+    _print_fits(result, held_fits)
+    for note in result.constrained:
+        console.print(f"  constrained: {note}", highlight=False)
+
+
+def _print_fits(result, held_fits) -> None:
+    for label, fits in (("fit", result.fits), ("held out", held_fits)):
+        for fit in fits:
+            console.print(f"  • {label} {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % "
+                          f"of the RMS torque ({', '.join(f'{e:.3g}' for e in fit.rms_error)} N m)", highlight=False)
+    for note in result.notes:
+        console.print(f"  note: {note}", highlight=False)
+    for note in result.warnings:
+        console.print(f"  [yellow]warning:[/yellow] {note}", highlight=False)
+
+
 def _synthesize_excitation(arm, out: Path, as_json: bool, *, n_logs, duration, rate, sigma_deg, seed, set_) -> None:
     """``rovo identify --synthesize``: excitation logs and truth.json of ``arm`` in ``out``."""
     import numpy as np
@@ -167,8 +321,8 @@ def _write_identification(result, held_fits, payload: dict, folder: Path) -> Non
     from rovo.logs.log import LogError
 
     try:
-        with atomic_directory(folder) as build:
-            figures = write_figures(result, build, extra_fits=held_fits)
+        with _stage("writing figures and model.json", measured=True) as progress, atomic_directory(folder) as build:
+            figures = write_figures(result, build, extra_fits=held_fits, progress=progress)
             payload["figures"] = [str(folder / p.name) for p in figures]
             payload["model_file"] = str(folder / write_model_file(result, build).name)
             write_text(build / "identification.json", strict_json.dumps(payload, indent=1) + "\n")
@@ -188,10 +342,4 @@ def _print_identification(arm, result, held_fits) -> None:
     s = result.settings
     console.print(f"  • condition number {result.condition_number:.3g}; filter: zero-phase Butterworth order {s.order} at "
                   f"{s.cutoff:.3g} Hz ({s.reason}); {s.edge} samples dropped at each end", highlight=False)
-    for label, fits in (("fit", result.fits), ("held out", held_fits)):
-        for fit in fits:
-            console.print(f"  • {label} {fit.name}: RMS error {', '.join(f'{100 * e:.2g}' for e in fit.relative_rms_error)} % of the RMS torque", highlight=False)
-    for note in result.notes:
-        console.print(f"  note: {note}", highlight=False)
-    for note in result.warnings:
-        console.print(f"  [yellow]warning:[/yellow] {note}", highlight=False)
+    _print_fits(result, held_fits)

@@ -13,7 +13,8 @@ from rich.table import Table
 from rovo._util import strict_json
 from rovo.cli.common import (app, console, errors, fail, writes_output, parse_names)
 from rovo.cli.estimate_io import check_plot
-from rovo.cli.arms import (read_input, load_model_file, warn_armature_from_log)
+from rovo.cli.arms import (read_input, warn_armature_from_log)
+from rovo.cli.transmission import TransmissionFile, model_file_or_driven
 
 
 @app.command("inspect")
@@ -31,6 +32,7 @@ def inspect_command(
     output: Path = typer.Option(None, "-o", "--output", help="--repair: write the repaired log here (CSV t,q1..qn,tau1..taun), atomically; a FIFO or device (/dev/stdout) is written into directly."),
     as_json: bool = typer.Option(False, "--json", help="Print the findings as one JSON object only."),
     plot: Path = typer.Option(None, "--plot", help="Also draw the findings: the timing (period histogram, gaps, repeats), the position noise and (given a model) the torque residual; .png, .svg or .html (self-contained) by the suffix."),
+    transmission: TransmissionFile = None,
 ) -> None:
     """Report a log's rate, jitter, repeated and dropped samples, encoder step, noise, torque range and (given a model) torque residual."""
     from rovo.logs.inspection import inspect_log
@@ -42,8 +44,8 @@ def inspect_command(
     if output is not None and not repair:
         fail("-o writes the repaired log: give --repair with it")
     plot = check_plot(plot, (log, urdf, model_file, output))
-    given = model is not None or urdf is not None or model_file is not None
-    arm = load_model_file(model_file, model, urdf, damping, armature) if given else None
+    given = model is not None or urdf is not None or model_file is not None or transmission is not None
+    arm = model_file_or_driven(transmission, model_file, model, urdf, damping, armature) if given else None
     try:
         names = parse_names(joints, "--joints")
         if arm is not None:
@@ -56,7 +58,7 @@ def inspect_command(
         fixed = repair_log(data) if repair else None
         if output is not None:
             write_log(output, fixed.log)
-        if arm is not None and armature is None and (urdf is not None or str(model).lower().endswith(".urdf")):
+        if arm is not None and armature is None and transmission is None and (urdf is not None or str(model).lower().endswith(".urdf")):
             warn_armature_from_log(arm, data)
         if plot is not None:
             draw_inspection(plot, data, found, arm)

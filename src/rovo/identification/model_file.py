@@ -20,7 +20,7 @@ from rovo.models.identified import FORMAT, nominal_source
 from rovo.identification.full_parameters import full_parameters
 from rovo.identification.results import IdentificationResult
 
-__all__ = ["model_document", "residual_covariance", "write_model_file"]
+__all__ = ["consistent_model_document", "model_document", "residual_covariance", "write_model_file"]
 
 
 def residual_covariance(result: IdentificationResult) -> np.ndarray:
@@ -45,10 +45,7 @@ def model_document(result: IdentificationResult) -> dict:
     full = full_parameters(result)
     cov = result.covariance
     return {
-        "format": FORMAT,
-        "nominal": nominal_source(model),
-        "coulomb_velocity": model.coulomb_velocity,
-        "method": result.method,
+        **_header(result, model),
         "params": list(result.params),
         "estimates": [{"name": n, "estimate": float(e), "std_error": float(s), "excited": bool(x)}
                       for n, e, s, x in zip(result.names, result.estimate, result.std_error, result.excited)],
@@ -57,15 +54,51 @@ def model_document(result: IdentificationResult) -> dict:
         "theta": dict(zip(model.param_names, full.theta.tolist())),
         "full_parameters": {"projected": full.projected, "physically_consistent": full.consistent,
                             "violations": list(full.violations), "torque_weighted_change_nm": full.change_norm},
-        "residual_covariance": residual_covariance(result).tolist(),
-        "residual": {"cutoff_hz": result.settings.cutoff, "rows": result.rows,
-                     "meaning": "in-band torque residual per sample, measured - predicted, over every log (N m)^2"},
-        "logs": [f.name for f in result.fits],
+        **_residual(result),
     }
 
 
-def write_model_file(result: IdentificationResult, folder) -> Path:
-    """Write ``FOLDER/model.json`` for ``result``, atomically; returns its path."""
+def _header(result, model) -> dict:
+    """The keys that say what the file is: format, nominal model, Coulomb smoothing velocity, method."""
+    return {"format": FORMAT, "nominal": nominal_source(model), "coulomb_velocity": model.coulomb_velocity,
+            "method": result.method}
+
+
+def _residual(result) -> dict:
+    """The keys of the torque the model leaves: its covariance, how it was measured, the logs."""
+    return {"residual_covariance": residual_covariance(result).tolist(),
+            "residual": {"cutoff_hz": result.settings.cutoff, "rows": result.rows,
+                         "meaning": "in-band torque residual per sample, measured - predicted, over every log (N m)^2"},
+            "logs": [f.name for f in result.fits]}
+
+
+def consistent_model_document(result) -> dict:
+    """The content of ``model.json`` for a :class:`~rovo.identification.consistent.ConsistentResult` (with its transmission)."""
+    from rovo.identification.consistent import drive_table
+
+    model = result.model
+    return {
+        **_header(result, model),
+        "transmission": model.transmission.to_json(),
+        "params": list(result.names),
+        "estimates": [{"name": n, "estimate": float(e), "prior": float(p)}
+                      for n, e, p in zip(result.names, result.estimate, result.prior)],
+        "covariance": None,
+        "base_parameters": None,
+        "theta": dict(zip(model.param_names, np.asarray(model.theta, dtype=float).tolist())),
+        "drive": drive_table(model),
+        "full_parameters": {"projected": False, "physically_consistent": result.consistent,
+                            "violations": list(result.violations), "constrained": list(result.constrained),
+                            "prior_weight": result.prior_weight},
+        **_residual(result),
+    }
+
+
+def write_model_file(result, folder) -> Path:
+    """Write ``FOLDER/model.json`` for ``result`` (least squares or consistent), atomically; returns its path."""
+    from rovo.identification.consistent import ConsistentResult
+
+    document = consistent_model_document(result) if isinstance(result, ConsistentResult) else model_document(result)
     path = Path(folder) / "model.json"
-    write_atomic(path, strict_json.dumps(model_document(result), indent=1) + "\n")
+    write_atomic(path, strict_json.dumps(document, indent=1) + "\n")
     return path

@@ -16,11 +16,18 @@ r"""An identified model as a file: ``model.json``, read back by :func:`load_iden
   :mod:`rovo.identification.full_parameters`);
 * ``residual_covariance`` — the :math:`n \times n` covariance (N·m)² of the
   torque the identified model does not explain (in-band residual per
-  sample, over all logs): the process noise of a model-based estimator.
+  sample, over all logs): the process noise of a model-based estimator;
+* ``transmission`` (a model identified with ``--transmission``) — the
+  transmission file's content (:mod:`rovo.models.transmission`); ``theta``
+  then holds the drive parameters per motor (``motorK.rotor_inertia``,
+  ``motorK.viscous``, ``motorK.coulomb``, joint-equivalent units) and the
+  offsets (``JOINT.offset``), and ``drive`` repeats them on the motor side.
 
 :func:`load_identified` rebuilds the nominal model, adds Coulomb friction
-and offsets (:class:`~rovo.models.friction_offset.FrictionOffset`), sets
-``theta`` and exposes the residual covariance as ``model.torque_noise_cov``.
+and offsets (:class:`~rovo.models.friction_offset.FrictionOffset`), or,
+with a ``transmission``, drives its links through it
+(:class:`~rovo.models.transmission_arm.TransmissionArm`), sets ``theta`` and
+exposes the residual covariance as ``model.torque_noise_cov``.
 """
 
 from __future__ import annotations
@@ -58,10 +65,17 @@ def nominal_source(model: ArmModel) -> dict:
     return recipe
 
 
-def build_nominal(source: dict, where: str = "model.json") -> ArmModel:
-    """The nominal model described by :func:`nominal_source`'s ``source``."""
-    from rovo.models.catalogue import from_urdf, load
+def build_nominal(source: dict, where: str = "model.json", *, links_only: bool = False) -> ArmModel:
+    """The nominal model described by :func:`nominal_source`'s ``source``.
 
+    ``links_only``: a URDF arm's links for a transmission
+    (:func:`rovo.models.transmission_arm.bodies_from_urdf`, which leaves the
+    check of the mass matrix to the driven arm).
+    """
+    from rovo.models.catalogue import from_urdf as from_urdf_checked, load
+    from rovo.models.transmission_arm import bodies_from_urdf
+
+    from_urdf = bodies_from_urdf if links_only else from_urdf_checked
     if "model" in source:
         return load(source["model"])
     if "urdf" not in source:
@@ -128,7 +142,22 @@ def physical_problems(model: ArmModel) -> list[str]:
     return problems
 
 
-def load_identified(path) -> FrictionOffset:
+def _arm(doc: dict, nominal: dict, coulomb_velocity: float, where: str) -> ArmModel:
+    """The arm of a model file before its ``theta``: a :class:`FrictionOffset`, or a ``TransmissionArm`` with a ``transmission``."""
+    if "transmission" not in doc:
+        return FrictionOffset(build_nominal(nominal, where), coulomb_velocity=coulomb_velocity)
+    from rovo.models.transmission import Transmission
+    from rovo.models.transmission_arm import TransmissionArm
+
+    transmission = Transmission.from_json(doc["transmission"], f"{where}: transmission")
+    links = build_nominal(nominal, where, links_only=True)
+    try:
+        return TransmissionArm(links, transmission, coulomb_velocity=coulomb_velocity)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def load_identified(path) -> ArmModel:
     """The identified model of a ``model.json`` (module docstring), checked.
 
     Parameters
@@ -139,9 +168,10 @@ def load_identified(path) -> FrictionOffset:
 
     Returns
     -------
-    FrictionOffset
+    FrictionOffset or TransmissionArm
         The nominal model with the identified parameters, Coulomb friction
-        and offsets; ``torque_noise_cov`` holds the identification's
+        and offsets (driven through its transmission where the file has
+        one); ``torque_noise_cov`` holds the identification's
         residual covariance (N·m)².
 
     Raises
@@ -177,7 +207,7 @@ def load_identified(path) -> FrictionOffset:
     if coulomb_velocity <= 0:
         raise ValueError(f"{where}: coulomb_velocity must be > 0 (rad/s), got {coulomb_velocity!r}")
     values = {name: _strict_number(value, f"theta[{name!r}]", where) for name, value in theta.items()}
-    model = FrictionOffset(build_nominal(nominal, where), coulomb_velocity=coulomb_velocity)
+    model = _arm(doc, nominal, coulomb_velocity, where)
     missing = [n for n in model.param_names if n not in values]
     extra = [n for n in values if n not in model.param_names]
     if missing or extra:
