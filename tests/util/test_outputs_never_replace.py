@@ -74,7 +74,7 @@ def test_a_fifo_is_written_into_and_stays_a_fifo(bags, tmp_path, rovo_cli):
     reader.join(timeout=60)
     assert proc.returncode == 0, proc.stderr
     assert stat.S_ISFIFO(fifo.lstat().st_mode)
-    assert received and received[0].startswith("t,v1,v2\n") and received[0].count("\n") == 61
+    assert received and received[0].startswith("t,shoulder.velocity,elbow.velocity\n") and received[0].count("\n") == 61
 
 
 def test_a_character_device_is_written_into_and_stays_a_device(bags, tmp_path, rovo_cli):
@@ -91,7 +91,7 @@ def test_a_character_device_is_written_into_and_stays_a_device(bags, tmp_path, r
 def test_dev_stdout_gets_the_csv_and_the_status_line_goes_to_stderr(bags, rovo_cli):
     proc = rovo_cli("estimate", bags[StoragePlugin.MCAP], *DIFFERENCE, "-o", "/dev/stdout")
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.startswith("t,v1,v2\n") and proc.stdout.count("\n") == 61
+    assert proc.stdout.startswith("t,shoulder.velocity,elbow.velocity\n") and proc.stdout.count("\n") == 61
     assert "wrote 60 estimates to /dev/stdout" in proc.stderr
     assert os.path.islink("/dev/stdout") or stat.S_ISCHR(os.lstat("/dev/stdout").st_mode)
 
