@@ -382,6 +382,7 @@ def identify(
     forgetting: float = 1.0,
     log_names=None,
     warn: bool = True,
+    derivatives=None,
 ) -> IdentificationResult:
     r"""Estimate the parameters ``params`` of ``model`` from logs (module docstring).
 
@@ -413,6 +414,11 @@ def identify(
         Names of the logs in messages (default their paths or "log k").
     warn : bool
         Also issue the result's warnings as :class:`IdentificationWarning`.
+    derivatives : callable, optional
+        ``derivatives(smoothed) -> smoothed``: replaces each filtered log's
+        velocity and acceleration before the regressor is formed (the
+        offline smoothers', :mod:`rovo.identification.offline_derivatives`);
+        default the filter's own Savitzky–Golay derivatives.
 
     Returns
     -------
@@ -438,6 +444,8 @@ def identify(
     labels_b = tuple(base.labels()) if not base.full_rank else tuple(params[k] for k in base.independent)
     smoothed, notes, processing = _smooth_logs(logs, labels, cutoff, order)
     info += processing
+    if derivatives is not None:
+        smoothed = derivatives(smoothed)
 
     blocks = [_rows(model, sm, cols.estimated, cols.held, theta) for sm in smoothed]
     X = np.concatenate([b[0] for b in blocks])  # (N, n, r)
