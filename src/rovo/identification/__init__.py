@@ -15,6 +15,12 @@ adaptive observer of chapter 4 uses:
   3.5.1);
 * :class:`RecursiveLeastSquares`, :class:`OnlineIdentifier` — the streaming
   forms for a control loop (:mod:`~rovo.identification.recursive`);
+* :func:`identify_consistent` — a geared URDF arm driven through its
+  transmission (:class:`~rovo.models.transmission_arm.TransmissionArm`):
+  every body physically consistent by construction (log-Cholesky
+  coordinates relative to the URDF's), the motors' rotor inertia and
+  friction >= 0 (:mod:`~rovo.identification.consistent`);
+  :mod:`~rovo.identification.quality` says when a model is unfit to write;
 * :func:`base_parameters` — the identifiable combinations of a URDF arm's
   inertial parameters, by QR decomposition of a random stacked regressor
   (:mod:`~rovo.identification.base_parameters`);
@@ -43,10 +49,12 @@ from rovo.identification.batch import (
     resolve_params,
     smooth,
 )
+from rovo.identification.consistent import ConsistentResult, identify_consistent, predict_consistent
 from rovo.identification.recursive import OnlineIdentifier, RecursiveLeastSquares
 
 __all__ = [
     "BaseParameters",
+    "ConsistentResult",
     "FilterSettings",
     "Fit",
     "IdentificationError",
@@ -57,7 +65,9 @@ __all__ = [
     "base_parameters",
     "choose_cutoff",
     "identify",
+    "identify_consistent",
     "predict",
+    "predict_consistent",
     "resolve_params",
     "smooth",
 ]
