@@ -22,25 +22,52 @@ from rovo._util.atomic import save_figure
 __all__ = ["history_figure", "torque_figure", "write_figures"]
 
 
+#: Samples per line above which a figure draws each line's envelope (:func:`envelope`): at 110 dpi a panel is
+#: about 800 pixels wide, so 2,000 bins hold more than two minima and maxima per pixel column.
+ENVELOPE_BINS = 2000
+
+
+def envelope(t: np.ndarray, y: np.ndarray, bins: int = ENVELOPE_BINS) -> tuple[np.ndarray, np.ndarray]:
+    """The samples of ``y(t)`` that a plot of it shows: each of ``bins`` runs of samples by its minimum and maximum, in order.
+
+    A line through these points covers the same pixels as the line through
+    all of them, to within a bin's width (``len(t) / bins`` samples), and
+    reaches every extreme; shorter series are returned whole.
+    """
+    n = len(t)
+    k = n // bins
+    if k < 2:
+        return t, y
+    m = (n // k) * k
+    runs = y[:m].reshape(-1, k)
+    base = np.arange(runs.shape[0])[:, None] * k
+    picks = np.sort(np.hstack([base + runs.argmin(axis=1)[:, None], base + runs.argmax(axis=1)[:, None]]), axis=1)
+    index = np.concatenate([picks.ravel(), np.arange(m, n)])
+    return t[index], y[index]
+
+
 def torque_figure(fit, title: str = ""):
     """Measured (filtered) and predicted torque of each joint of one log, with the residual.
 
-    One panel per joint; the legend gives the RMS error relative to the RMS torque.
+    One panel per joint; the legend gives the RMS error relative to the RMS torque. Long logs are drawn by
+    their lines' envelopes (:func:`envelope`), which look the same and draw in a fraction of the time.
     """
     n = fit.measured.shape[1]
-    fig, axes = plt.subplots(n, 1, figsize=(7.5, 1.7 * n + 0.8), sharex=True, squeeze=False)
+    height = 1.7 * n + 0.8
+    fig, axes = plt.subplots(n, 1, figsize=(7.5, height), sharex=True, squeeze=False)
     rel = fit.relative_rms_error
     for j, ax in enumerate(axes[:, 0]):
-        ax.plot(fit.t, fit.measured[:, j], "k-", linewidth=1.0, label="measured (filtered)")
-        ax.plot(fit.t, fit.predicted[:, j], "r--", linewidth=1.0, label="predicted")
-        ax.plot(fit.t, fit.measured[:, j] - fit.predicted[:, j], "b-", linewidth=0.6, alpha=0.7,
+        ax.plot(*envelope(fit.t, fit.measured[:, j]), "k-", linewidth=1.0, label="measured (filtered)")
+        ax.plot(*envelope(fit.t, fit.predicted[:, j]), "r--", linewidth=1.0, label="predicted")
+        ax.plot(*envelope(fit.t, fit.measured[:, j] - fit.predicted[:, j]), "b-", linewidth=0.6, alpha=0.7,
                 label=f"residual ({100 * rel[j]:.2g} % RMS)")
         ax.set_ylabel(f"tau{j + 1} (N m)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper right", fontsize=7)
     axes[-1, 0].set_xlabel("time (s)")
     fig.suptitle(title or f"{fit.name}: measured against predicted torque", fontsize=10)
-    fig.tight_layout()
+    # fixed margins (inches) instead of tight_layout, which measured every tick label and took half the time
+    fig.subplots_adjust(left=0.12, right=0.98, top=1 - 0.45 / height, bottom=0.5 / height, hspace=0.3)
     return fig
 
 
@@ -85,15 +112,19 @@ def _slug(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(name).stem)[:60] or "log"
 
 
-def write_figures(result, out_dir, *, extra_fits=()) -> list[Path]:
+def write_figures(result, out_dir, *, extra_fits=(), progress=None) -> list[Path]:
     """Write ``torque_<log>.png`` per log (and ``recursive.png``) into ``out_dir``, each atomically; return the paths.
 
-    ``extra_fits`` are further :class:`Fit` records (held-out logs) drawn the same way.
+    ``extra_fits`` are further :class:`Fit` records (held-out logs) drawn the same way; ``progress(fraction,
+    detail)`` (:data:`rovo._util.progress.ProgressCallback`) is told after each figure.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths, seen = [], set()
-    for fit in list(result.fits) + list(extra_fits):
+    fits = list(result.fits) + list(extra_fits)
+    for k, fit in enumerate(fits):
+        if progress is not None:
+            progress(k / len(fits), f"figure {k + 1} of {len(fits)}")
         slug = _slug(fit.name)
         while slug in seen:
             slug += "_"

@@ -59,6 +59,9 @@ from rovo.identification.base_parameters import stacked_regressor
 __all__ = ["FullParameters", "full_parameters", "physical_violations", "pseudo_inertia"]
 
 MARGIN = 1e-3  # a restored body keeps this share of its nominal smallest pseudo-inertia eigenvalue
+#: A friction level this far below 0 is rounding (a level held at 0 by the fit, mapped through the base parameters),
+#: not a violation; the returned vector has it at 0.
+ROUNDOFF = 1e-12
 _FRICTION = re.compile(r"(\.damping|\.coulomb|^coulomb\d+)$")
 
 
@@ -94,7 +97,7 @@ def physical_violations(model, theta) -> list[str]:
             out.append(f"body of {joint}: pseudo-inertia not positive definite (mass {theta[idx[0]]:.4g} kg, "
                        f"smallest eigenvalue {lam:.3g})")
     for k, name in enumerate(model.param_names):
-        if _FRICTION.search(name) and theta[k] < 0:
+        if _FRICTION.search(name) and theta[k] < -ROUNDOFF:
             out.append(f"{name} = {theta[k]:.4g} < 0")
     return out
 
@@ -124,6 +127,56 @@ class FullParameters:
     def consistent(self) -> bool:
         """Whether the vector is physically consistent."""
         return not self.violations
+
+
+#: d J / d pi_k of :func:`pseudo_inertia` (linear in its ten parameters), shape (10, 4, 4).
+_PSEUDO_BASIS = np.array([pseudo_inertia(e) for e in np.eye(10)])
+
+
+def _consistency_constraint(model, nominal, friction: list[int], theta_of, T) -> dict | None:
+    r"""SLSQP's inequality constraints of the projection (module docstring), as one vector with its exact Jacobian.
+
+    For a body, :math:`g = \lambda_{min}(J(\pi(x))) - 10^{-3}\lambda_{min}(J_{nom})` with
+    :math:`\partial\lambda_{min}/\partial\pi_k = v^T (\partial J/\partial\pi_k) v` (:math:`v` its unit
+    eigenvector; :math:`J` is linear in :math:`\pi`) and :math:`\partial\pi/\partial x = T` rows, constant since
+    :math:`\theta(x)` is affine; for a friction level :math:`g = \theta_k` with gradient :math:`T_k`.
+    ``None`` if there is nothing to constrain.
+    """
+    bodies = []
+    for _, idx in _bodies(model):
+        floor = float(np.linalg.eigvalsh(pseudo_inertia(nominal[idx]))[0])
+        if floor > 0:
+            bodies.append((np.asarray(idx), MARGIN * floor))
+    if not bodies and not friction:
+        return None
+
+    index = np.array([idx for idx, _ in bodies], dtype=int).reshape(len(bodies), 10)
+    floors = np.array([f for _, f in bodies])
+    T_bodies = T[index]  # (bodies, 10, x)
+
+    def eigen(x):  # every body's pseudo-inertia at once: (bodies, 4, 4), its eigenvalues and vectors
+        theta = theta_of(x)
+        w, v = np.linalg.eigh(np.einsum("bk,kij->bij", theta[index], _PSEUDO_BASIS))
+        return w[:, 0], v[:, :, 0], theta
+
+    def fun(x):
+        lowest, _, theta = eigen(x)
+        return np.concatenate([lowest - floors, theta[friction] + ROUNDOFF])
+
+    def jac(x):
+        _, v, _ = eigen(x)
+        grad = np.einsum("bi,kij,bj->bk", v, _PSEUDO_BASIS, v)  # d lambda_min / d pi, (bodies, 10)
+        return np.vstack([np.einsum("bk,bkx->bx", grad, T_bodies), T[friction].reshape(len(friction), T.shape[1])])
+
+    return {"type": "ineq", "fun": fun, "jac": jac}
+
+
+def _snapped(theta: np.ndarray, friction: list[int]) -> np.ndarray:
+    """``theta`` with the friction levels that are 0 up to :data:`ROUNDOFF` set to 0."""
+    for k in friction:
+        if -ROUNDOFF <= theta[k] < 0:
+            theta[k] = 0.0
+    return theta
 
 
 def full_parameters(result) -> FullParameters:
@@ -169,22 +222,20 @@ def full_parameters(result) -> FullParameters:
         return theta
 
     start = np.zeros(m + dead.size)
-    theta = theta_of(start)
+    friction = [k for k in sel if _FRICTION.search(names[k])]
+    theta = _snapped(theta_of(start), friction)
     violations = physical_violations(model, theta)
     if not violations or start.size == 0:
         return FullParameters(theta, False, tuple(violations), float(np.linalg.norm(u0)))
-    constraints = []
-    for _, idx in _bodies(model):
-        floor = float(np.linalg.eigvalsh(pseudo_inertia(nominal[idx]))[0])
-        if floor > 0:
-            constraints.append(lambda x, idx=idx, f=MARGIN * floor: np.linalg.eigvalsh(pseudo_inertia(theta_of(x)[idx]))[0] - f)
-    for k in (k for k in sel if _FRICTION.search(names[k])):
-        constraints.append(lambda x, k=k: theta_of(x)[k])
+    T = np.zeros((nominal.size, start.size))  # d theta / d x, constant: theta_of is affine
+    T[np.asarray(sel)[live], :m] = N / D[live][:, None]
+    T[dead, m:] = np.eye(dead.size)
+    constraint = _consistency_constraint(model, nominal, friction, theta_of, T)
     cost = np.concatenate([np.ones(m), np.full(dead.size, weight**2)])
     solution = scipy.optimize.minimize(lambda x: 0.5 * np.sum(cost * x**2), start, jac=lambda x: cost * x,
-                                       method="SLSQP", constraints=[{"type": "ineq", "fun": c} for c in constraints],
+                                       method="SLSQP", constraints=[constraint] if constraint else [],
                                        options={"maxiter": 500, "ftol": 1e-12})
-    restored = theta_of(solution.x)
+    restored = _snapped(theta_of(solution.x), friction)
     remaining = physical_violations(model, restored)
     if len(remaining) < len(violations):
         change = np.sqrt(np.sum(u0**2) + np.sum(cost * solution.x**2))
