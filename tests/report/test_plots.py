@@ -62,16 +62,18 @@ def test_plain_difference_and_zoom_window_by_hand():
 def test_the_estimate_figure_is_drawn_with_units(tmp_path, suffix):
     log = a_log()
     v = np.cos(np.outer(log.t, [1.0, 2.0])) * [1.0, 2.0]
-    ranking = [("shoulder", [("kalman-ca", 0.01), ("difference", 0.3)], "kalman-ca"),
-               ("elbow", [("difference", 0.2), ("kalman-ca", 0.05)], "kalman-ca")]
-    out = plot_estimate(tmp_path / f"est{suffix}", log.t, log.q, v, names=("shoulder", "elbow"), method="auto",
+    ranking = [("shoulder", [("kalman-ca", 0.01), ("difference", 0.3)], "kalman-ca", 0.02),  # kalman-ca unresolved
+               ("elbow", [("difference", 0.2), ("kalman-ca", 0.05)], "kalman-ca", 0.001)]
+    out = plot_estimate(tmp_path / f"est{suffix}", log.t, log.q, v, names=("shoulder", "elbow"),
+                        method=["auto: kalman-ca", "auto: kalman-ca"],
                         log_velocity=v + 0.01, ranking=ranking)
     if suffix == ".png":
         assert_not_blank(png_pixels(out), colours=8)
         return
     root, text = svg_texts(out)
     for label in ("time (s)", "velocity (rad/s)", "estimated RMS error (mrad/s)", "shoulder", "elbow",
-                  "plain difference", "the log's velocity", "fastest motion"):
+                  "plain difference", "the log's velocity", "fastest motion", "estimate (auto: kalman-ca)",
+                  "rovo estimate --method auto", "below what the log's reference"):
         assert label in text, label
     assert len(root.findall(".//{http://www.w3.org/2000/svg}path")) > 50
 

@@ -154,7 +154,8 @@ def draw_estimate(plot: Path, source: EstimateInput, v, method: str, selection=N
     log = source.log
     ranking = None
     if selection is not None:
-        ranking = [(c.name, list(c.ranking), c.method) for c in selection.choices]
+        ranking = [(c.name, list(c.ranking), c.method, c.resolution) for c in selection.choices]
+        method = [f"auto: {c.method}" for c in selection.choices]
     plot_estimate(plot, log.t, log.q, v, names=source.names, method=method, log_velocity=source.velocity,
                   ranking=ranking)
     shows = ["per joint the estimate against the plain difference of the positions"]

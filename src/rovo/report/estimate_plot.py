@@ -71,30 +71,38 @@ def _joint_panels(fig, grid, row: int, name: str, t, series: list, zoom) -> None
 
 
 def _ranking_panel(ax, ranking) -> None:
-    """Grouped bars: per joint, each candidate's estimated RMS error (mrad/s); the chosen one edged in black."""
-    methods = list(dict.fromkeys(m for _, entries, _ in ranking for m, _ in entries))
+    """Grouped bars: per joint, each candidate's estimated RMS error (mrad/s); the chosen one edged in black.
+
+    An error below the reference's resolution cannot be told from zero: its bar
+    stands at the resolution, hatched.
+    """
+    from matplotlib.patches import Patch
+
+    methods = list(dict.fromkeys(m for _, entries, _, _ in ranking for m, _ in entries))
     width = 0.8 / max(len(methods), 1)
-    labelled = set()
     for k, method in enumerate(methods):
-        for j, (_, entries, chosen) in enumerate(ranking):
+        for j, (_, entries, chosen, resolution) in enumerate(ranking):
             value = dict(entries).get(method)
-            if value is None or not value > 0:
+            if value is None or not np.isfinite(value):
                 continue
-            ax.bar(j + (k - (len(methods) - 1) / 2) * width, 1e3 * value, width, color=f"C{k % 10}",
-                   edgecolor="black" if method == chosen else "none", lw=1.5,
-                   label=None if method in labelled else method)
-            labelled.add(method)
+            below = not value >= resolution
+            ax.bar(j + (k - (len(methods) - 1) / 2) * width, 1e3 * max(value, resolution), width, color=f"C{k % 10}",
+                   edgecolor="black" if method == chosen else "white", lw=1.5 if method == chosen else 0.5,
+                   hatch="//" if below else None)
     ax.set_yscale("log")
-    ax.set_xticks(range(len(ranking)), [name for name, _, _ in ranking])
+    ax.set_xticks(range(len(ranking)), [name for name, _, _, _ in ranking])
     ax.set_xlabel("joint")
     ax.set_ylabel("estimated RMS error (mrad/s)")
-    ax.set_title("auto: every candidate's truth-free estimated error per joint (the chosen one edged in black)",
-                 loc="left", fontsize=10)
-    ax.legend(fontsize=8, ncol=min(len(methods), 6), loc="upper left")
+    ax.set_title("auto's ranking, per joint: black edge, the choice; hatched, below what the log's reference "
+                 "resolves (drawn at it)", loc="left", fontsize=10)
+    low = min((p.get_height() for p in ax.patches), default=1.0)
+    ax.set_ylim(bottom=0.5 * low)
+    handles = [Patch(color=f"C{k % 10}", label=m) for k, m in enumerate(methods)]
+    ax.legend(handles=handles, fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
     ax.grid(alpha=0.3, axis="y")
 
 
-def plot_estimate(path, t, q, v_hat, *, names=None, method: str = "", log_velocity=None, ranking=None) -> Path:
+def plot_estimate(path, t, q, v_hat, *, names=None, method="", log_velocity=None, ranking=None) -> Path:
     """Draw the estimate of a log (module docstring) and save it by the suffix of ``path`` (:mod:`rovo.report.plots`).
 
     Parameters
@@ -109,13 +117,15 @@ def plot_estimate(path, t, q, v_hat, *, names=None, method: str = "", log_veloci
         The estimate (rad/s).
     names : sequence of str, optional
         The joints' names (default ``q1..qn``).
-    method : str
-        The method, for the title.
+    method : str or sequence of str
+        The method, for the title and the legend; or one per joint (``auto``'s
+        choices, the title then saying ``auto``).
     log_velocity : array_like, shape (N, n), optional
         The log's own velocity (rad/s).
-    ranking : list of (str, list of (str, float), str), optional
+    ranking : list of (str, list of (str, float), str, float), optional
         ``--method auto``: per joint its name, every candidate with its
-        estimated RMS error (rad/s), and the chosen candidate.
+        estimated RMS error (rad/s), the chosen candidate, and the
+        resolution of the log's reference (rad/s).
 
     Returns
     -------
@@ -125,16 +135,18 @@ def plot_estimate(path, t, q, v_hat, *, names=None, method: str = "", log_veloci
     n = v_hat.shape[1]
     names = list(names) if names is not None else [f"q{k}" for k in range(1, n + 1)]
     difference = plain_difference(t, q)
+    per_joint = [method] * n if isinstance(method, str) else list(method)
     fig = new_figure(height=2.6 * n + (3.2 if ranking else 0.0))
     grid = fig.add_gridspec(n + (1 if ranking else 0), 2)
     for j in range(n):
         series = [("plain difference", difference[:, j], COLOURS["difference"], 0.6)]
         if log_velocity is not None:
             series.append(("the log's velocity", np.asarray(log_velocity, dtype=float)[:, j], COLOURS["log"], 0.9))
-        series.append((f"estimate ({method})" if method else "estimate", v_hat[:, j], COLOURS["estimate"], 1.1))
+        series.append((f"estimate ({per_joint[j]})" if per_joint[j] else "estimate", v_hat[:, j], COLOURS["estimate"], 1.1))
         _joint_panels(fig, grid, j, names[j], t, series, zoom_window(t, v_hat[:, j]))
     if ranking:
         _ranking_panel(fig.add_subplot(grid[n, :]), ranking)
-    title = f"rovo estimate --method {method}" if method else "rovo estimate"
+    shown = method if isinstance(method, str) else "auto"
+    title = f"rovo estimate --method {shown}" if shown else "rovo estimate"
     fig.suptitle(f"{title}: {n} joint{'s' if n > 1 else ''}, {len(t)} rows, {t[-1] - t[0]:.4g} s")
     return save_plot(fig, path, title)
