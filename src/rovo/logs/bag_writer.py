@@ -9,7 +9,8 @@ row of the log, whose
   held it (:attr:`~rovo.logs.bags.JointStates.stamps`: the header stamp, or
   the receive time where the input's stamps were empty), in integer
   nanoseconds: :math:`s_i = s_0 + \mathrm{round}(10^9 t_i)`, which gives the
-  input's stamps back exactly for any log shorter than 100 days;
+  input's stamps back exactly for any log shorter than 100 days (after
+  ``--repair``, the repaired times: rows dropped as repeats are not written);
 * ``name`` is the joints of the log's columns, in their order;
 * ``position`` and ``effort`` are the log's :math:`q` and :math:`\tau`;
 * ``velocity`` is the estimate :math:`\hat v` (rad/s).
