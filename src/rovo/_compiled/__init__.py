@@ -90,6 +90,7 @@ def loops() -> SimpleNamespace:
     """The whole-log loops of :mod:`rovo._compiled.steps` by name: compiled if :func:`compiled`, else interpreted."""
     if compiled():
         return _compiled_loops()
-    from rovo._compiled import steps
+    from rovo._compiled import fits, steps
 
-    return SimpleNamespace(**{name: getattr(steps, name) for name in steps.LOOPS}, compiled=False)
+    return SimpleNamespace(**{name: getattr(module, name) for module in (steps, fits) for name in module.LOOPS},
+                           compiled=False)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numba
 from numba.extending import register_jitable
 
-from rovo._compiled import steps
+from rovo._compiled import fits, steps
 
 _OPTIONS = dict(nogil=True, fastmath=False, error_model="numpy")
 
@@ -22,10 +22,7 @@ for _name in steps.STEPS:
     register_jitable(**_OPTIONS)(getattr(steps, _name))
 
 
-def _compile(name: str, cache: bool):
-    return numba.njit(cache=cache, **_OPTIONS)(getattr(steps, name))
-
-
 def build(cache: bool) -> dict:
-    """Every loop of :data:`rovo._compiled.steps.LOOPS`, compiled lazily on first call, by name."""
-    return {name: _compile(name, cache) for name in steps.LOOPS}
+    """Every loop of :data:`rovo._compiled.steps.LOOPS` and :data:`rovo._compiled.fits.LOOPS`, compiled lazily on first call, by name."""
+    return {name: numba.njit(cache=cache, **_OPTIONS)(getattr(module, name))
+            for module in (steps, fits) for name in module.LOOPS}

@@ -59,17 +59,18 @@ square of their difference has beyond it is the growth of the bias,
 smallest estimated noise plus squared bias is used, so a fast motion gets a
 short horizon by itself.
 
-**Scores.** Each method is tuned with
-:func:`~rovo.tuning.estimators.tune_estimator` against the reference
-(a reduced budget, one value of each parameter for every joint, objective
-the mean over joints of the log mean-square difference, rows after a 1 s
-warm-up and before the last horizon). Every trial's per-joint score is
-kept: a joint takes the trial best for it. With :math:`D` the RMS of
+**Scores.** Each method is searched against the reference
+(:mod:`rovo.tuning.grid_search`): a model-free method per joint, on a log
+grid of its parameter, every joint and many values in one pass over the
+log; a model-based method on a grid of one value for every joint, screened
+on a prefix of the log. The score of a parameter set on a joint is the mean
+square of :math:`\hat v - v_{ref}` over the rows after a 1 s warm-up and
+before the last horizon, and a joint takes the set best for it. With :math:`D` the RMS of
 :math:`\hat v - v_{ref}` and :math:`r` the reference's own estimated RMS
 error (:math:`r^2 = \sigma^2\overline{\sum w^2} + b^2`), the estimated RMS
 error of a method on a joint is :math:`\sqrt{D^2 - r^2}` (the two errors are
 independent). The position-noise parameters of the Kalman filters and EKFs
-are held at the log's σ and encoder step; the rest are tuned.
+are held at the log's σ and encoder step; the rest are searched.
 
 **What is reported, and how sure it is.** :math:`r` is itself an estimate:
 on the benchmark's logs (two arms, five conditions, 250 Hz and 1 kHz) the
@@ -99,7 +100,7 @@ import numpy as np
 
 from rovo.logs.log import Log
 from rovo.observers import REGISTRY, get
-from rovo.tuning.estimators import FAILED_SCORE, WARMUP_S, tune_estimator
+from rovo.tuning.estimators import WARMUP_S
 
 __all__ = ["DEFAULT_EXCLUDED", "REFERENCE_ERROR_RANGE", "JointChoice", "Reference", "Selection", "forward_reference",
            "select_estimator"]
@@ -128,7 +129,22 @@ RESOLUTION_FLOOR = 1e-3
 
 
 def _forward_weights(t: np.ndarray, usable: np.ndarray, horizon: float, degree: int, m: int):
-    """Weights ``(N, m)`` on rows ``i+1 .. i+m`` of the slope at ``t_i`` of the forward fit; rows without a fit get NaN."""
+    """Weights ``(N, m)`` on rows ``i+1 .. i+m`` of the slope at ``t_i`` of the forward fit; rows without a fit get NaN.
+
+    Compiled (:func:`rovo._compiled.fits.forward_weights`) when numba is there, else in NumPy.
+    """
+    from rovo._compiled import compiled, loops
+
+    if compiled():
+        idx, w = np.empty((t.size, m), dtype=np.int64), np.empty((t.size, m))
+        loops().forward_weights(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(usable), float(horizon),
+                                int(degree), int(m), idx, w)
+        return idx, w
+    return _forward_weights_numpy(t, usable, horizon, degree, m)
+
+
+def _forward_weights_numpy(t: np.ndarray, usable: np.ndarray, horizon: float, degree: int, m: int):
+    """:func:`_forward_weights` in NumPy: ``(N, m, degree + 1)`` arrays, one batched inverse."""
     N = t.size
     offsets = np.arange(1, m + 1)
     idx = np.minimum(np.arange(N)[:, None] + offsets[None, :], N - 1)
@@ -209,11 +225,18 @@ def _torque_motion(model, t: np.ndarray, q: np.ndarray, tau: np.ndarray):
     returns ``x`` (rad) and its rate ``u`` (rad/s) at the rows. Gravity,
     Coriolis and the drift of ``u`` are smooth and left to the polynomial.
     """
+    from rovo._compiled import compiled, loops
+
     H = model.H(q)
     F = np.asarray(model.F, dtype=float)
     N, n = q.shape
     x = np.zeros((N, n))
     u = np.zeros((N, n))
+    if compiled():  # the same recursion, compiled (rovo._compiled.fits.torque_motion)
+        F = np.broadcast_to(F, (n, n))
+        loops().torque_motion(np.ascontiguousarray(H, dtype=float), np.ascontiguousarray(F), t,
+                              np.ascontiguousarray(tau, dtype=float), x, u)
+        return x, u
     dts = np.diff(t)
     for i in range(1, N):
         d = dts[i - 1]
@@ -222,30 +245,63 @@ def _torque_motion(model, t: np.ndarray, q: np.ndarray, tau: np.ndarray):
     return x, u
 
 
-def _candidates(t, q, usable, rows, sigma, horizons, p: int, m: int, motion) -> list:
+def _apply(w: np.ndarray, idx: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """``out[i, j] = sum_k w[i, k] Y[idx[i, k], j]``: the fit of every column of ``Y``."""
+    from rovo._compiled import compiled, loops
+
+    if compiled():
+        out = np.empty((w.shape[0], Y.shape[1]))
+        loops().apply_weights(w, idx, np.ascontiguousarray(Y, dtype=float), out)
+        return out
+    return np.stack([np.einsum("nm,nm->n", w, Y[idx, j]) for j in range(Y.shape[1])], axis=1)
+
+
+def _weight_stats(w, pw, rows):
+    """Mean over the good rows of sum w^2, over the rows good for both of sum (w - pw)^2; the two masks."""
+    from rovo._compiled import compiled, loops
+
+    good, both = np.empty(rows.shape, dtype=bool), np.empty(rows.shape, dtype=bool)
+    if compiled():
+        mean_w2, mean_d2 = loops().weight_stats(w, pw, np.ascontiguousarray(rows), good, both)
+        return mean_w2, mean_d2, good, both
+    good = rows & np.isfinite(w[:, 0])
+    both = good & np.isfinite(pw[:, 0])
+    width = max(w.shape[1], pw.shape[1])  # beyond a fit's width its weights are 0
+    w0, pw0 = (np.pad(np.nan_to_num(a), ((0, 0), (0, width - a.shape[1]))) for a in (w, pw))
+    return (float(np.mean(np.sum(w0[good] ** 2, axis=1))), float(np.mean(np.sum((w0[both] - pw0[both]) ** 2, axis=1))),
+            good, both)
+
+
+def _width(horizon: float, m: int, longest: float) -> int:
+    """The rows a fit of ``horizon`` may span: the longest horizon's ``m`` scaled down, with the same margin."""
+    return int(math.ceil((m - 2) * horizon / longest)) + 2
+
+
+def _candidates(t, q, usable, rows, sigma, horizons, p: int, m: int, motion, weights=None) -> list:
     """``[horizon, v, noise_ms, bias_ms]`` of the degree-``p`` fits at every horizon (module docstring).
 
     ``motion``: ``(x, u)`` of :func:`_torque_motion` to take the fit's error
-    on the torque-driven motion out, or ``None``.
+    on the torque-driven motion out, or ``None``. ``weights``: a dict caching
+    :func:`_forward_weights` by ``(horizon, p)`` across calls.
     """
     n = q.shape[1]
+    weights = {} if weights is None else weights
     prev = None
     cands = []
     for h in horizons:
-        idx, w = _forward_weights(t, usable, h, p, m)
-        v = np.stack([np.einsum("nm,nm->n", w, q[idx, j]) for j in range(n)], axis=1)
+        if (h, p) not in weights:
+            weights[(h, p)] = _forward_weights(t, usable, h, p, min(m, _width(h, m, max(horizons))))
+        idx, w = weights[(h, p)]
+        v = _apply(w, idx, q)
         if motion is not None:  # the fit's error on the torque-driven motion, known exactly: remove it
             X, U = motion
-            v = v - (np.stack([np.einsum("nm,nm->n", w, X[idx, k]) for k in range(n)], axis=1) - U)
-        good = rows & np.all(np.isfinite(w), axis=1)
-        w0 = np.nan_to_num(w)
-        noise = sigma**2 * np.mean(np.sum(w0[good] ** 2, axis=1))
+            v = v - (_apply(w, idx, X) - U)
+        mean_w2, mean_d2, good, both = _weight_stats(w, w if prev is None else prev[1], rows)
+        noise = sigma**2 * mean_w2
         growth = np.full(n, np.nan)
         if prev is not None:
             pv, pw, ph = prev
-            both = good & np.all(np.isfinite(pw), axis=1)
-            diff_noise = sigma**2 * np.mean(np.sum((w0[both] - np.nan_to_num(pw[both])) ** 2, axis=1))
-            excess = np.mean((v[both] - pv[both]) ** 2, axis=0) - diff_noise
+            excess = np.mean((v[both] - pv[both]) ** 2, axis=0) - sigma**2 * mean_d2
             growth = np.maximum(excess, 0.0) / (1.0 - (ph / h) ** p) ** 2  # b(h)^2 from b(h) - b(ph)
         cands.append([h, v, noise, growth])
         prev = (v, w, h)
@@ -292,9 +348,10 @@ def forward_reference(log: Log, sigma, *, model=None, warmup: float = WARMUP_S, 
         if np.all(np.isfinite(motion[0])) and np.all(np.isfinite(motion[1])):
             families.append(motion)
     best = None  # per joint: (estimated ms, v, noise_ms, bias_ms, horizon, degree)
+    weights = {}  # the fits' weights, shared by the two families
     for motion in families:
         for p in degrees:
-            cands = _candidates(t, q, usable, rows, sigma, horizons, p, m, motion)
+            cands = _candidates(t, q, usable, rows, sigma, horizons, p, m, motion, weights)
             for h, v, noise, bias in cands:
                 total = noise + bias
                 if best is None:
@@ -484,7 +541,7 @@ def noise_keywords(method: str, noise) -> dict:
 
 def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, seconds_per_method: float | None = 60.0,
                      seed: int = 0, warmup: float = WARMUP_S, joint_names=None, progress=None,
-                     inspection=None) -> Selection:
+                     inspection=None, report=None) -> Selection:
     """Choose, per joint, an estimator and its parameters from ``log`` alone (module docstring).
 
     Parameters
@@ -498,17 +555,22 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
         Candidates (default every registered method but :data:`DEFAULT_EXCLUDED`,
         and without a model only the model-free ones).
     n_trials : int
-        Tuning trials per method.
-    seconds_per_method : float or None
-        Stop a method's tuning after this time (at least one trial runs).
-    seed : int
-        Seed of the tuner.
+        Parameter sets tried per model-based method (a log grid screened on a
+        prefix of the log, :mod:`rovo.tuning.grid_search`); the model-free
+        methods are searched per joint on their own grid.
+    seconds_per_method, seed : optional
+        Accepted for the callers of the former random search; the grid search
+        is deterministic and its cost known in advance, so both are unused.
     warmup : float
         Seconds at the start left out of the scores.
     joint_names : sequence of str, optional
         Names for the report (default the model's, else ``q1..qn``).
     progress : callable, optional
         Called as ``progress(method, seconds)`` after each method.
+    report : callable, optional
+        A :data:`~rovo._util.progress.ProgressCallback`, ``report(fraction, detail)``:
+        the fraction of the selection done and what it does (method, what
+        is being scored, the time left), e.g. a :class:`~rovo._util.progress.Progress` task's.
     inspection : Inspection, optional
         What :func:`~rovo.logs.inspection.inspect_log` measured of ``log``
         (its timing, repeated rows and encoder noise), if the caller has it;
@@ -541,33 +603,47 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
     if joint_names is None:
         joint_names = (model.joint_names if model is not None else None) or [f"q{k}" for k in range(1, n + 1)]
 
-    per_method = {}  # method -> list of (keywords, per-joint mean square)
-    tunings = {}
-    for m in methods:
-        t0 = time.perf_counter()
-        records = []
-
-        def score(v_hat, v_ref, t, records=records):
-            ms = ref.mean_square(v_hat)
-            if not np.all(np.isfinite(ms)):
-                records.append(None)
-                return 0.999 * FAILED_SCORE  # not FAILED_SCORE: that marks the trials never scored
-            records.append(ms)
-            return float(np.mean(np.log(np.maximum(ms, 1e-30))))
-
-        tuning = tune_estimator(m, model, [(log, ref.v)], n_trials=n_trials, seed=seed,
-                                fixed=noise_keywords(m, noise), score=score, timeout=seconds_per_method,
-                                startup_trials=SELECTION_STARTUP_TRIALS)
-        scored = [tr for tr in tuning.trials if tr[1] != FAILED_SCORE]  # the trials that reached the score, in order
-        pairs = [(kw, ms) for (kw, _), ms in zip(scored, records) if ms is not None]
-        if pairs:
-            per_method[m] = pairs
-        tunings[m] = tuning
-        if progress is not None:
-            progress(m, time.perf_counter() - t0)
+    per_method, tunings = _search_methods(model, log, ref, noise, methods, n_trials, warmup, progress, report)
     if not per_method:
         raise ValueError("no estimator could be run on this log")
 
+    choices = _choices(per_method, ref, joint_names, n)
+    return Selection(model, n, choices, ref, noise, tunings, time.perf_counter() - start)
+
+
+def _search_methods(model, log, ref, noise, methods, n_trials, warmup, progress, report):
+    """Per method the ``(keywords, per-joint mean square)`` pairs of its search (:mod:`rovo.tuning.grid_search`)."""
+    from rovo.tuning.estimators import EstimatorTuning
+    from rovo.tuning.grid_search import Budget, Scorer, model_based_pairs, model_free_pairs
+
+    from rovo.tuning.grid_search import prefix_rows
+
+    score = Scorer(np.ascontiguousarray(np.nan_to_num(ref.v)), np.ascontiguousarray(ref.rows), prefix_rows(log, warmup))
+    budget = Budget(methods, report)
+    per_method, tunings = {}, {}
+    for m in sorted(methods, key=lambda m: get(m).needs_model):  # model-free first: their scores screen the others'
+        t0 = time.perf_counter()
+        fixed = noise_keywords(m, noise)
+        budget.say(m, 0.0, "starting")
+        if get(m).needs_model:
+            pairs = model_based_pairs(m, model, log, score, fixed, n_trials, warmup, budget)
+        else:
+            pairs = model_free_pairs(m, log, score, fixed, budget)
+        pairs = [(kw, ms) for kw, ms in pairs if np.all(np.isfinite(ms))]
+        budget.finished(m)
+        if pairs:
+            per_method[m] = pairs
+            scores = [float(np.mean(np.log(np.maximum(ms, 1e-30)))) for _, ms in pairs]
+            best = int(np.argmin(scores))
+            tunings[m] = EstimatorTuning(m, pairs[best][0], scores[best], len(pairs),
+                                         [(kw, sc) for (kw, _), sc in zip(pairs, scores)])
+        if progress is not None:
+            progress(m, time.perf_counter() - t0)
+    return per_method, tunings
+
+
+def _choices(per_method, ref, joint_names, n) -> list:
+    """Per joint the method and parameters of the least mean square, every method ranked."""
     choices = []
     for j in range(n):
         ranking = []
@@ -578,4 +654,4 @@ def select_estimator(model, log: Log, *, methods=None, n_trials: int = 15, secon
         m, rms, _, kw, bound = ranking[0]
         choices.append(JointChoice(j, joint_names[j], m, dict(kw), rms, bound, float(ref.resolution[j]),
                                    [(r[0], r[1]) for r in ranking]))
-    return Selection(model, n, choices, ref, noise, tunings, time.perf_counter() - start)
+    return choices
