@@ -11,6 +11,7 @@ import typer
 from rovo.cli.common import (app, console, fail, in_option_terms, parse_floats, ascii_int, writes_output, parse_names, _short,
                              UrdfArmature, UrdfDamping)
 from rovo.cli.arms import (report_repair, warn_armature_from_log)
+from rovo.cli.batch import plan_batch, run_batch
 from rovo.cli.estimate_io import check_plot, draw_estimate, output_is_folder, read_estimate_input, write_estimate
 from rovo.cli.transmission import TransmissionFile, estimate_arm_or_driven
 
@@ -70,9 +71,11 @@ def print_methods() -> None:
 
 
 @app.command()
-@writes_output("output", inputs=("log", "urdf", "model_file"), folder=output_is_folder)
+@writes_output("output", inputs=("log", "logs", "urdf", "model_file"), folder=output_is_folder)
 def estimate(
+    ctx: typer.Context,
     log: Path = typer.Argument(None, help="CSV log t,q1..qn,tau1..taun (s, rad, N m), or a ROS bag of JointState (.bag, .db3, .mcap or a ROS 2 bag folder)."),
+    logs: list[Path] = typer.Argument(None, help="More logs, folders of logs or patterns (logs/*.csv): with --out DIR, one estimate per log."),
     model: str = typer.Option(None, "--model", help="Model name (see rovo.models.load) or a .urdf path."),
     model_file: Path = typer.Option(None, "--model-file", help="An identified model: the model.json of rovo identify --out (instead of --model/--urdf)."),
     urdf: Path = typer.Option(None, "--urdf", help="URDF file of the arm (instead of --model; needs rovo[urdf])."),
@@ -84,6 +87,9 @@ def estimate(
     K_f: str = typer.Option(None, "--Kf", help="Alias of --param K_f=...: filter gains, 1 or n values (1/s)."),
     discretisation: str = typer.Option(None, help="Alias of --param discretisation=...: auto | zoh | semi-implicit | euler."),
     output: Path = typer.Option(None, "-o", "--output", help="Output: a CSV t,<joint>.velocity,... (t,v1..vn where no joint is named; rad/s), or for a bag log a bag of the estimates (.bag, .db3, .mcap, or a name without suffix: a ROS 2 bag folder) with a JointState topic whose velocity is the estimate; written atomically; a FIFO or device (/dev/stdout, /dev/null) gets the CSV."),
+    out_dir: Path = typer.Option(None, "--out", help="Many logs: the folder for one estimate per log, LOGNAME.csv (instead of -o); a log that fails is reported and the others go on; exit code 1 if any failed."),
+    jobs: int = typer.Option(None, "--jobs", parser=ascii_int, help="--out: logs estimated at once, each in its own process (default 1)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="--out: run the logs on the Dask cluster whose scheduler is at this address (tcp://HOST:8786; needs rovo[cluster], and the logs at the same paths on every worker)."),
     list_methods: bool = typer.Option(False, "--list-methods", help="List the registered estimators and their parameters, and exit."),
     offline: bool = typer.Option(False, "--offline", help="Non-causal: velocity and acceleration from the whole log (columns t, v1..vn, a1..an) by a smoother (see --offline --list-methods), or auto (the default with --offline): per joint, the smoother of least truth-free error."),
     topic: str = typer.Option(None, "--topic", help="Bag: the JointState topic (default the only one)."),
@@ -108,6 +114,9 @@ def estimate(
     if list_methods:
         print_methods()
         return
+    batch = plan_batch(ctx, [log, *(logs or [])] if log is not None else [], output, out_dir, jobs, scheduler)
+    if batch is not None:  # many logs (rovo.cli.batch); one log with -o is estimated here
+        return run_batch(batch)
     if log is None or output is None:
         fail("give a LOG file and -o OUTPUT.csv (or --list-methods)")
     locked = parse_names(locked_joints, "--locked-joints")
