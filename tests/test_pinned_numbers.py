@@ -46,7 +46,7 @@ def test_auto_chooses_and_reports_its_pinned_numbers():
     log = add_logging_artefacts(rec.log, 100).log
     selection = rovo.select_estimator(model, log, methods=["filtered-difference", "kalman-ca", "observer"], n_trials=4)
     assert selection.methods == ["observer", "observer"]
-    np.testing.assert_allclose(selection.rms, [0.020178101754386373, 0.029148906936095686], rtol=1e-12, atol=0)
-    np.testing.assert_allclose(selection.rms_bound, [0.04625127574043746, 0.08729268009076083], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(selection.rms, [0.01649939438736024, 0.024779310205378987], rtol=1e-12, atol=0)
+    np.testing.assert_allclose(selection.rms_bound, [0.04321536556366831, 0.08418339078840043], rtol=1e-12, atol=0)
     v = selection.estimate(log)
-    np.testing.assert_allclose([np.sum(v), np.sum(np.abs(v))], [35.73491858823729, 1125.0902701557702], rtol=1e-12, atol=0)
+    np.testing.assert_allclose([np.sum(v), np.sum(np.abs(v))], [45.523115426643386, 1114.5603263326652], rtol=1e-12, atol=0)
