@@ -1,0 +1,46 @@
+"""The benchmark's real condition: the TX40 log, tuned on its first half against the reference, scored on the second."""
+
+import numpy as np
+import pytest
+
+from rovo.datasets.cases import SPLIT_S
+from rovo.logs.torque_residual import POOR_FIT, poorly_explained_joints
+from rovo.studies.benchmark.real import REAL_MODELS, RealCase, real_logs, real_model, real_scenarios
+
+CASE = RealCase("staubli-tx40", 250.0, "noise", seed=0)
+
+
+def test_the_halves_split_at_the_declared_time_and_carry_the_reference():
+    tune, test = real_logs(CASE)
+    assert tune.log.t[-1] < SPLIT_S <= test.log.t[0]
+    assert tune.v_true.shape == tune.log.q.shape and test.v_true.shape == test.log.q.shape
+    # the reference is the derivative of the positions: integrated over the second half it gives their change
+    # (up to the added noise, sigma = 0.0818 deg = 1.4e-3 rad, and the trapezoid's error)
+    travel = np.trapezoid(test.v_true, test.log.t, axis=0)
+    np.testing.assert_allclose(travel, test.log.q[-1] - test.log.q[0], atol=0.01)
+
+
+def test_the_identified_model_explains_the_held_out_torque_the_nominal_one_misses():
+    _, test = real_logs(CASE)
+    nominal = poorly_explained_joints(real_model(CASE.dataset, "nominal"), test.log)
+    identified = poorly_explained_joints(real_model(CASE.dataset, "identified"), test.log)
+    assert 0 in nominal and nominal[0] > 0.5  # the URDF alone: joint 1 misses most of its torque (friction, rotors)
+    assert set(identified) <= {4, 5} and set(identified) < set(nominal)  # the wrist, whose torque is mostly friction
+    assert POOR_FIT == 0.25
+
+
+@pytest.fixture(scope="module")
+def scenarios():
+    return real_scenarios(CASE, ["kalman-ca", "ekf-disturbance"], n_trials=4, seed=0, max_lag=0.2)
+
+
+def test_one_scenario_per_model_and_model_free_rows_shared(scenarios):
+    assert [sc.condition for sc in scenarios] == [f"real-{m}" for m in REAL_MODELS]
+    assert scenarios[0].rows["kalman-ca"] is scenarios[1].rows["kalman-ca"]
+    for sc in scenarios:
+        assert all(np.all(np.isfinite(row.rms)) for row in sc.rows.values())
+
+
+def test_the_identified_model_makes_the_model_based_estimate_better(scenarios):
+    nominal, identified = (sc.rows["ekf-disturbance"].median_rms for sc in scenarios)
+    assert identified < 0.7 * nominal
