@@ -33,6 +33,7 @@ _NAMES = {
     "Trace": "sim",
     "simulate": "sim",
     "select_estimator": "tuning.truth_free",
+    "load_selection": "tuning.selection_file",
     "estimate": "smoothers.offline",
     "read_log": "logs",
 }
@@ -67,5 +68,6 @@ if TYPE_CHECKING:  # the eager imports, for type checkers and editors
     from rovo.observers import AdaptiveObserver, BackwardDifference, FilteredDifference, ReducedOrderObserver  # noqa: F401
     from rovo.sim import RK4Plant, Trace, simulate  # noqa: F401
     from rovo.tuning.truth_free import select_estimator  # noqa: F401
+    from rovo.tuning.selection_file import load_selection  # noqa: F401
     from rovo.smoothers.offline import estimate  # noqa: F401
     from rovo.logs.csv import read_log  # noqa: F401

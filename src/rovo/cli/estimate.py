@@ -13,6 +13,7 @@ from rovo.cli.common import (app, console, fail, in_option_terms, parse_floats, 
 from rovo.cli.arms import (report_repair, warn_armature_from_log)
 from rovo.cli.batch import plan_batch, run_batch
 from rovo.cli.estimate_io import check_plot, draw_estimate, output_is_folder, read_estimate_input, write_estimate
+from rovo.cli.selection_io import Keep, choose, print_json
 from rovo.cli.transmission import TransmissionFile, estimate_arm_or_driven
 
 
@@ -98,6 +99,9 @@ def estimate(
     explain: bool = typer.Option(False, "--explain", help="--method auto: print, per joint, every method's truth-free estimated RMS error, best first."),
     trials: int = typer.Option(15, "--trials", parser=ascii_int, help="--method auto: tuning trials per method."),
     candidates: str = typer.Option(None, "--candidates", help="--method auto: the methods to choose from, comma-separated (default every registered one but adaptive)."),
+    save_selection: Path = typer.Option(None, "--save-selection", help="--method auto: also write the choice (per joint the method, its parameters, its estimated error and bound, the log) to this JSON file."),
+    selection: Path = typer.Option(None, "--selection", help="--method auto: use the choice of a --save-selection file instead of choosing again (the same estimates)."),
+    as_json: bool = typer.Option(False, "--json", help="--method auto: print the choice as one JSON object on stdout instead of lines."),
     v0: str = typer.Option(None, "--v0", help="Initial velocity estimate, 1 or n values (rad/s; default 0), for the methods that start from one (see --list-methods)."),
     payload: str = typer.Option(None, "--payload", help="MASS[,CX,CY,CZ]: a point payload added to the model (kg; with --urdf at CX,CY,CZ m in the payload link's frame, default its origin). --urdf arms and puma560-2dof-payload."),
     locked_joints: str = typer.Option(None, "--locked-joints", help="--urdf: joints made fixed (at 0, or mid-range where 0 is outside their limits), comma-separated; --damping, --armature and --v0 then take values for the other joints. A CSV log holds the other joints' columns, or every joint's (the locked ones are dropped)."),
@@ -128,9 +132,10 @@ def estimate(
     if method == "auto":
         refuse_named_options(param, K, K_f, discretisation, v0)
         arm, all_joints = estimate_arm_or_driven(transmission, model_file, model, urdf, damping, armature, locked, payload) if given else (None, None)
-        return estimate_auto(log, out, arm, topic, joints, repair, explain, trials, candidates, all_joints)
-    if explain or candidates is not None:
-        fail("--explain and --candidates apply only with --method auto")
+        return estimate_auto(log, out, arm, topic, joints, repair, explain, trials, candidates, all_joints,
+                             Keep(save_selection, selection, as_json))
+    if explain or candidates is not None or save_selection or selection or as_json:
+        fail("--explain, --candidates, --save-selection, --selection and --json apply only with --method auto")
     if not given:
         refuse_without_model(method)
     spec, keywords = method_keywords(method, param, K, K_f, discretisation, v0)
@@ -279,10 +284,9 @@ def parameter_columns(spec, arm, extras: dict) -> dict:
 
 
 def estimate_auto(log: Path, out: Outputs, arm, topic, joints, repair: bool, explain: bool, trials: int,
-                  candidates: str | None = None, all_joints: tuple[str, ...] | None = None) -> None:
-    """``rovo estimate --method auto``: the truth-free choice per joint (:mod:`rovo.tuning.truth_free`)."""
+                  candidates: str | None = None, all_joints: tuple[str, ...] | None = None, keep: Keep = Keep()) -> None:
+    """``rovo estimate --method auto``: the truth-free choice per joint (:mod:`rovo.tuning.truth_free`), or a kept one."""
     from rovo.logs.log import LogError
-    from rovo.tuning.truth_free import select_estimator
 
     if trials < 1:
         fail(f"--trials must be >= 1, got {trials}")
@@ -292,13 +296,15 @@ def estimate_auto(log: Path, out: Outputs, arm, topic, joints, repair: bool, exp
     try:
         source = read_for_estimate(log, arm, topic, joints, repair, all_joints, out.armature_check)
         data = source.log
-        sel = select_estimator(arm, data, n_trials=trials, methods=methods, joint_names=source.names)
+        sel = choose(arm, data, source, trials, methods, keep, log)
         v = sel.estimate(data)
         written = write_estimate(out.output, source, v, topic=out.topic)
         if out.plot is not None:
             draw_estimate(out.plot, source, v, "auto", sel)
     except (LogError, ValueError, FloatingPointError) as exc:
         fail(str(exc))
+    if keep.json:
+        return print_json(sel, data, log, out.output)
     for c in sel.choices:
         params = ", ".join(f"{k}={_short(v[c.joint] if isinstance(v, list) and len(v) == sel.n_dof else v)}"
                            for k, v in c.keywords.items())
