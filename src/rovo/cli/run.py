@@ -50,6 +50,20 @@ def _json_payload(results, seeds: list[int]) -> dict:
     return per[0] if len(per) == 1 else {"seeds": seeds, "experiments": per}
 
 
+def _check_scheduler(names: list[str], scheduler: str | None) -> None:
+    """``--scheduler``: studies that run their tasks on a cluster, and a scheduler that answers (before any work)."""
+    if scheduler is None:
+        return
+    from rovo._util.pool import SchedulerError, connect
+    from rovo.studies.runner import check_schedulable
+
+    try:
+        check_schedulable(names, scheduler)
+        connect(scheduler).close()
+    except (SchedulerError, ValueError) as exc:
+        fail(f"--{exc}")
+
+
 @app.command()
 @writes_output("out", folder=True)
 def run(
@@ -60,6 +74,7 @@ def run(
     as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON only (the run folder is written only with --out)."),
     quick: bool = typer.Option(False, "--quick", help="A first look in about a minute: the slow studies on fewer seeds, trials and sub-steps."),
     jobs: int = typer.Option(None, "--jobs", parser=ascii_int, help="Experiments run at once, each in its own process (default: the cores available)."),
+    scheduler: str = typer.Option(None, "--scheduler", help="Run the study's own tasks (the estimator benchmark's tuning tasks) on the Dask cluster whose scheduler is at this address (tcp://HOST:8786; needs rovo[cluster])."),
     quiet: Quiet = False,
 ) -> None:
     """Run an experiment (or all) and write its tables, figures and report."""
@@ -79,6 +94,7 @@ def run(
             experiments.get(n)
     except ValueError as exc:
         fail(str(exc))
+    _check_scheduler(names, scheduler)
     jobs = jobs or available_cores()  # experiments at once (at most len(names)); a parallel study may use them all
     folder = None
     if out is not None or not as_json:
@@ -91,7 +107,8 @@ def run(
         what = f"{len(names)} experiment{'s' if len(names) > 1 else ''}"
         at_once = min(jobs, len(names))
         progress.note(f"running {what} on {at_once} process{'es' if at_once > 1 else ''}" + (" (quick)" if quick else ""))
-        finished = run_experiments(names, seed_list, quick=quick, jobs=jobs, folder=build, progress=progress)
+        finished = run_experiments(names, seed_list, quick=quick, jobs=jobs, folder=build, progress=progress,
+                                   scheduler=scheduler)
         results = [f.result for f in finished]
         if folder is not None:
             from rovo.report.document import RunTime

@@ -38,6 +38,7 @@ method with more parameters gets the same trials for a larger space.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -91,13 +92,19 @@ def _metrics(kind, sc, costs) -> dict:
 
 
 def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressCallback = silent,
-        config: StudyConfig | None = None, warn=None) -> ExperimentResult:
+        config: StudyConfig | None = None, warn=None, jobs: int | None = None,
+        scheduler: str | None = None) -> ExperimentResult:
     """Run the benchmark of ``config`` (default the full study, or :data:`QUICK` with ``quick``); ``seeds[0]`` seeds the logs, the plant and the sampler.
 
     ``progress(fraction, detail)`` is told after each task; ``warn(text)``
-    with the methods left out and why (default: printed to stderr).
+    with the methods left out and why (default: printed to stderr). The
+    tuning tasks run in ``jobs`` local processes (default
+    ``config.workers``) or on the Dask cluster whose scheduler is at
+    ``scheduler``; the scores do not depend on where they ran.
     """
     config = config or (QUICK if quick else FULL)
+    if jobs is not None:
+        config = dataclasses.replace(config, workers=int(jobs))
     warn = warn or (lambda text: print(text, file=sys.stderr))
     seed = int(seeds[0])
     start = time.perf_counter()
@@ -120,7 +127,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
         finished.append(task)
         progress(len(finished) / len(tasks), f"{len(finished)} of {len(tasks)} tuning tasks")
 
-    done = run_tasks(tasks, config.workers, task_done)
+    done = run_tasks(tasks, config.workers, task_done, scheduler=scheduler)
     elapsed = time.perf_counter() - start
 
     main, sweeps = {}, {"noise-sweep": {}, "error-sweep": {}}
@@ -142,14 +149,14 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     result = ExperimentResult(NAME, TITLE, [seed], {}, metrics)
     result.notes = __doc__.split("\n\n", 1)[1]
     result.findings += [f"Not run: {m} on {plan.arm}: {why}." for plan in plans.values() for m, why in plan.skipped.items()]
-    result.findings += _findings(config, main, sweeps, done, elapsed, planning, projected)
+    result.findings += _findings(config, main, sweeps, done, elapsed, planning, projected, scheduler)
     result.tables = [summary_table(main, config.conditions, costs), window_table(main), cost_table(costs)]
     result.tables += arm_tables(main, config.arms, config.conditions, config.rates)
     result.figures = _figures(config, main, sweeps)
     return result
 
 
-def _findings(cfg, main, sweeps, done, elapsed, planning, projected) -> list[str]:
+def _findings(cfg, main, sweeps, done, elapsed, planning, projected, scheduler=None) -> list[str]:
 
     out = []
     for cond in cfg.conditions:
@@ -199,7 +206,8 @@ def _findings(cfg, main, sweeps, done, elapsed, planning, projected) -> list[str
             for n, row in sc.rows.items():
                 seconds[n] = seconds.get(n, 0.0) + row.cpu_seconds
     cpu = [c for *_, c in done]
-    out.append(f"Wall time {elapsed:.0f} s with {cfg.workers} worker process(es); CPU time of the {len(cpu)} tasks "
+    where = f"on the Dask cluster at {scheduler}" if scheduler else f"with {cfg.workers} worker process(es)"
+    out.append(f"Wall time {elapsed:.0f} s {where}; CPU time of the {len(cpu)} tasks "
                f"{sum(cpu):.0f} s, which on {cfg.workers} free core(s) is a wall time of about "
                f"{makespan(cpu, cfg.workers) + planning:.0f} s (with the {planning:.0f} s of checking and timing the "
                "methods first). CPU time of tuning and scoring per method (summed over scenarios): "
@@ -239,4 +247,4 @@ def _figures(cfg, main, sweeps):
 
 
 #: This study, declared (:class:`rovo.studies.study.Study`); ``expected_s``: rough run time on two cores: in processes the longest start first.
-STUDY = Study(NAME, TITLE, run, in_all=False, expected_s=1200)
+STUDY = Study(NAME, TITLE, run, in_all=False, parallel=True, schedulable=True, expected_s=1200)

@@ -43,16 +43,20 @@ def available_cores() -> int:
 
 
 def run_one(name: str, seeds: Sequence[int], quick: bool, folder: Path | None,
-            progress: ProgressCallback = silent, jobs: int = 1) -> Finished:
+            progress: ProgressCallback = silent, jobs: int = 1, scheduler: str | None = None) -> Finished:
     """Run the study ``name`` and, if ``folder`` is given, write ``folder/name``; the time includes the writing.
 
-    A study declared ``parallel`` is handed ``jobs``, the processes it may use for its own parts.
+    A study declared ``parallel`` is handed ``jobs``, the processes it may use for its own parts; one declared
+    ``schedulable`` also ``scheduler``, the address of a Dask scheduler to run them on (:func:`check_schedulable`).
     """
     from rovo import studies
 
     start = time.perf_counter()
     study = studies.get(name)
+    check_schedulable([name], scheduler)
     extra = {"jobs": jobs} if study.parallel else {}
+    if scheduler is not None:
+        extra["scheduler"] = scheduler
     result = study.run(list(seeds), quick=quick, progress=progress, **extra)
     figures = []
     if folder is not None:
@@ -63,21 +67,35 @@ def run_one(name: str, seeds: Sequence[int], quick: bool, folder: Path | None,
     return Finished(result.detached(), figures, time.perf_counter() - start)
 
 
+def check_schedulable(names: Sequence[str], scheduler: str | None) -> None:
+    """Refuse a ``scheduler`` for studies that do not run their parts on a cluster (``Study.schedulable``)."""
+    from rovo import studies
+
+    others = [n for n in names if not studies.get(n).schedulable]
+    if scheduler is not None and others:
+        able = [s.name for s in studies.STUDIES if s.schedulable]
+        raise ValueError(f"scheduler: {', '.join(others)} {'runs' if len(others) == 1 else 'run'} on this machine "
+                         f"only; the studies that run on a Dask cluster: {', '.join(able) or 'none'}")
+
+
 def run_experiments(names: Sequence[str], seeds: Sequence[int], *, quick: bool = False, jobs: int = 1,
-                    folder: Path | None = None, progress: Progress | None = None) -> list[Finished]:
+                    folder: Path | None = None, progress: Progress | None = None,
+                    scheduler: str | None = None) -> list[Finished]:
     """Run the experiments ``names`` (see :func:`run_one`), ``jobs`` at a time, reporting to ``progress``.
 
     Returns one :class:`Finished` per name, in the order of ``names``.
     """
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
+    check_schedulable(names, scheduler)
     progress = progress or Progress("quiet")
     if len(names) > 1:
         progress.start(OVERALL, f"0 of {len(names)} done")
     if jobs == 1 or len(names) == 1:
-        out = [_run_here(name, k, len(names), seeds, quick, folder, progress, jobs) for k, name in enumerate(names)]
+        out = [_run_here(name, k, len(names), seeds, quick, folder, progress, jobs, scheduler)
+               for k, name in enumerate(names)]
     else:
-        out = _run_in_pool(names, seeds, quick, min(jobs, len(names)), folder, progress, jobs)
+        out = _run_in_pool(names, seeds, quick, min(jobs, len(names)), folder, progress, jobs, scheduler)
     if len(names) > 1:
         progress.finish(OVERALL)
     return out
@@ -94,9 +112,9 @@ def _finished(progress: Progress, name: str, done: int, total: int) -> None:
         progress.update(OVERALL, done / total, f"{done} of {total} done")
 
 
-def _run_here(name, k, n, seeds, quick, folder, progress: Progress, jobs: int) -> Finished:
+def _run_here(name, k, n, seeds, quick, folder, progress: Progress, jobs: int, scheduler=None) -> Finished:
     progress.start(name)
-    done = run_one(name, seeds, quick, folder, progress.callback(name), jobs)
+    done = run_one(name, seeds, quick, folder, progress.callback(name), jobs, scheduler)
     _finished(progress, name, k + 1, n)
     return done
 
@@ -111,10 +129,10 @@ def _init_worker(queue) -> None:
     _queue = queue
 
 
-def _run_in_worker(name: str, seeds, quick: bool, folder, jobs: int) -> Finished:
+def _run_in_worker(name: str, seeds, quick: bool, folder, jobs: int, scheduler=None) -> Finished:
     _queue.put(("start", name, None, None))
     return run_one(name, seeds, quick, folder, lambda fraction, detail="": _queue.put(("update", name, fraction, detail)),
-                   jobs)
+                   jobs, scheduler)
 
 
 def _relay(queue, progress: Progress) -> None:
@@ -135,7 +153,8 @@ def _expected_seconds(name: str) -> float:
     return float(studies.get(name).expected_s)
 
 
-def _run_in_pool(names, seeds, quick, jobs, folder, progress: Progress, parallel_jobs: int) -> list[Finished]:
+def _run_in_pool(names, seeds, quick, jobs, folder, progress: Progress, parallel_jobs: int,
+                 scheduler=None) -> list[Finished]:
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
@@ -149,7 +168,7 @@ def _run_in_pool(names, seeds, quick, jobs, folder, progress: Progress, parallel
         out: dict[str, Finished] = {}
         try:
             with ProcessPoolExecutor(jobs, mp_context=context, initializer=_init_worker, initargs=(queue,)) as pool:
-                pending = {pool.submit(_run_in_worker, name, list(seeds), quick, folder, parallel_jobs): name
+                pending = {pool.submit(_run_in_worker, name, list(seeds), quick, folder, parallel_jobs, scheduler): name
                            for name in sorted(names, key=_expected_seconds, reverse=True)}
                 try:
                     while pending:

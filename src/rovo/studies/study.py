@@ -64,6 +64,9 @@ class Study:
         Part of ``rovo run all`` (the estimator benchmark, longer than the main job, is not).
     parallel : bool
         ``run`` takes ``jobs``, the processes it may use for its own parts.
+    schedulable : bool
+        ``run`` also takes ``scheduler``, the address of a Dask distributed
+        scheduler to run its own parts on (:func:`rovo._util.pool.run_all`).
     expected_s : float
         Rough run time (s): in processes the longest studies start first.
     tuning : Tunable, optional
@@ -75,5 +78,6 @@ class Study:
     run: Callable = field(repr=False)
     in_all: bool = True
     parallel: bool = False
+    schedulable: bool = False
     expected_s: float = 0.0
     tuning: Tunable | None = None

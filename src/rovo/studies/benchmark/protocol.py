@@ -32,17 +32,15 @@ little as possible on the machine and its load.)
 estimators``, :data:`QUICK` the reduced version the tests run. A *task*
 (:class:`Task`) is one arm at one rate (all its conditions, sharing cached
 runs), or one level of a sweep; :func:`run_tasks` runs tasks in worker
-processes, after :func:`plan_arm` has decided in the calling process which
-methods run on each arm.
+processes or on a Dask cluster, after :func:`plan_arm` has decided in the
+calling process which methods run on each arm.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 
 import numpy as np
 
@@ -387,23 +385,21 @@ def plan_tasks(cfg: StudyConfig, seed: int, plans: dict) -> list[Task]:
     return sorted(tasks, key=lambda t: -t.weight)
 
 
-def run_tasks(tasks: list[Task], workers: int, progress=None) -> list[tuple[Task, list[Scenario], float]]:
-    """Run ``tasks`` (in ``workers`` processes if > 1); ``progress(task)`` after each. Results in task order."""
-    results = {}
-    if workers <= 1 or len(tasks) <= 1:
-        for i, task in enumerate(tasks):
-            results[i] = run_task(task)
-            if progress:
-                progress(task)
-    else:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = {pool.submit(run_task, task): i for i, task in enumerate(tasks)}
-            for fut in as_completed(futures):
-                i = futures[fut]
-                results[i] = fut.result()
-                if progress:
-                    progress(tasks[i])
-    return [(tasks[i], *results[i]) for i in range(len(tasks))]
+def run_tasks(tasks: list[Task], workers: int, progress=None,
+              scheduler: str | None = None) -> list[tuple[Task, list[Scenario], float]]:
+    """Run ``tasks`` in ``workers`` local processes (here if 1) or on the Dask cluster at ``scheduler``.
+
+    ``progress(task)`` after each; results in task order, the same wherever
+    the tasks ran (each is seeded; :func:`rovo._util.pool.run_all`).
+    """
+    from rovo._util.pool import run_all
+
+    def done(index, _outcome):
+        if progress:
+            progress(tasks[index])
+
+    outcomes = run_all(run_task, tasks, jobs=max(1, int(workers)), scheduler=scheduler, done=done, capture=False)
+    return [(task, *outcome.value) for task, outcome in zip(tasks, outcomes)]
 
 
 #: CPU time per simulated sample of a log (s): MuJoCo's steps and the controller's inverse dynamics.
