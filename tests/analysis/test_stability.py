@@ -243,6 +243,7 @@ def test_analyse_theorem6_uses_cartesian_bounds():
     json.dumps(ok.to_json(), allow_nan=False)
 
 
+@pytest.mark.slow
 def test_cli_theorem6_json():
     args = ["stability", "--model", "puma560-3dof-planar", "--theorem", "6", "--K", "2,2,2", "--Kp", "500,500,100",
             "--Kd", "50,50,20", "--vmax", "0.314", "--json"]
@@ -301,6 +302,7 @@ def test_adaptive_initial_errors_map_to_the_state():
         empirical_region(rovo.models.load("servo"), 4, 20.0, vmax=1.0)
 
 
+@pytest.mark.slow
 def test_empirical_radius_exceeds_analytic_theorem4():
     res = analyse(PAYLOAD, 4, [20.0, 20.0], vmax=2.0, q=COARSE, empirical=True,
                      empirical_options=dict(FAST, horizon=2.0))
@@ -308,6 +310,7 @@ def test_empirical_radius_exceeds_analytic_theorem4():
     assert res.empirical.max_speed == pytest.approx(2.0, rel=1e-2)
 
 
+@pytest.mark.slow
 def test_empirical_radius_exceeds_analytic_theorem5_with_projection():
     # Remark 2's box on a9 (that of 4.4) keeps H^ positive definite; without it one of these directions
     # diverges below the analytic radius (rovo.studies.region docstring)

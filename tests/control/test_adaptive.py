@@ -156,6 +156,7 @@ def test_recommended_law_meets_the_noise_targets_on_20_seeds(model):
     assert np.all(m["H_hat_min_eig"] > 0)
 
 
+@pytest.mark.slow
 def test_published_law_bias_grows_like_sigma_squared(model):
     traj = quintic_test_trajectory()
     est = adaptive.observer_controller(model, traj, law="euler", projected=False)

@@ -252,6 +252,7 @@ def test_streaming_adaptive_observer_on_a_stiff_urdf_arm_equals_functional_form(
     stream_against_functional(ur5, 10.0, gamma, q, tau, np.full(300, 0.002), bounds=(lo, -lo + np.r_[5.0, [0.0] * 9]))
 
 
+@pytest.mark.slow
 @needs_erd
 def test_adaptive_observer_controller_estimates_an_unknown_payload():
     """4.2-4.12 on a URDF arm: the payload mass is estimated through the regressor while tracking."""
@@ -307,6 +308,7 @@ def _stream(model, trace, disc):
 STIFF = [("ur5", 0.002, (0.0, -1.2, 1.5, -1.8, -1.57, 0.0)), ("panda", 0.001, (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785))]
 
 
+@pytest.mark.slow
 @needs_erd
 @pytest.mark.parametrize("name,dt,q0", STIFF, ids=[s[0] for s in STIFF])
 def test_explicit_updates_diverge_on_a_damped_arm_and_semi_implicit_does_not(name, dt, q0):

@@ -67,6 +67,7 @@ def test_plant_rejects_bad_input():
         MujocoPlant(model, integrator="leapfrog")
 
 
+@pytest.mark.slow
 def test_urdf_validation_experiment_meets_the_issue():
     """On both arms with MuJoCo as plant: the observer's velocity error is below the filtered
     difference's on every joint, and the loop tracks at least as well with it."""

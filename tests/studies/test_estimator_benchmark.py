@@ -107,6 +107,7 @@ def test_logs_share_runs_and_hide_the_collision():
 
 @pytest.fixture(scope="module")
 def quick():
+    """The reduced study, run once for the tests marked slow below (about a minute of CPU time)."""
     from rovo.studies import estimators
 
     warnings = []
@@ -119,12 +120,14 @@ def _row(result, condition, method):
     return result.metrics[f"puma560-2dof/{condition}/250Hz/{method}"]
 
 
+@pytest.mark.slow
 def test_quick_study_runs_within_a_minute(quick):
     # CPU time, not wall time: on a shared machine the wall time measures the other users' load
     assert QUICK.workers == 1
     assert quick[1] < 60.0, f"the reduced benchmark took {quick[1]:.0f} s of CPU time"
 
 
+@pytest.mark.slow
 def test_every_registered_method_is_scored_or_its_skip_is_reported(quick):
     result, _, warnings = quick
     for name in REGISTRY:
@@ -133,6 +136,7 @@ def test_every_registered_method_is_scored_or_its_skip_is_reported(quick):
         assert scored != reported, name
 
 
+@pytest.mark.slow
 def test_exact_model_a_model_based_method_beats_the_plain_difference(quick):
     result = quick[0]
     observer = _row(result, "exact", "observer")["rms_deg_s"]
@@ -142,6 +146,7 @@ def test_exact_model_a_model_based_method_beats_the_plain_difference(quick):
     assert np.all(np.abs(_row(result, "exact", "difference")["lag_ms"] - 2.0) < 1.0)
 
 
+@pytest.mark.slow
 def test_tuned_beats_untuned_on_the_tuning_log(quick):
     result = quick[0]
     for condition in QUICK.conditions:
@@ -150,6 +155,7 @@ def test_tuned_beats_untuned_on_the_tuning_log(quick):
         assert tuned <= readme, condition
 
 
+@pytest.mark.slow
 def test_tables_ratios_and_json(quick, tmp_path):
     result = quick[0]
     titles = [t.title for t in result.tables]

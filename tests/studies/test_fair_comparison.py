@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from rovo.studies import fair_comparison
 
 
+@pytest.mark.slow
 def test_fair_comparison_reuses_the_studys_runs_and_does_not_depend_on_the_processes():
     """The thesis's gains are the study's first trial and the tuned ones its best: the same runs as a fresh evaluation,
     and tuning in worker processes gives what tuning in this one does."""

@@ -8,6 +8,7 @@ from rovo._util.progress import Progress
 from rovo.studies.runner import available_cores, run_experiments
 
 
+@pytest.mark.slow
 def test_processes_give_the_serial_results(tmp_path):
     names, seeds = ["servo", "pd-step"], [0]
     serial = run_experiments(names, seeds, jobs=1, folder=tmp_path / "serial")

@@ -47,6 +47,7 @@ def test_problems_cover_the_four_experiments_and_their_bounds():
     assert get_problem("adaptive", "observer").tau_max == (156.0, 63.3)
 
 
+@pytest.mark.slow
 def test_best_gains_keep_the_chatter_limit_on_every_seed():
     p = get_problem("tracking", "computed-torque")
     seeds = [0, 1]
@@ -59,6 +60,7 @@ def test_best_gains_keep_the_chatter_limit_on_every_seed():
     assert evaluate(p, result.best_gains, seeds).objective == pytest.approx(result.best_value)
 
 
+@pytest.mark.slow
 def test_tuned_observer_beats_the_thesis_gains_on_tracking():
     p = get_problem("tracking", "observer")
     seeds = [0, 1, 2, 3]
@@ -68,6 +70,7 @@ def test_tuned_observer_beats_the_thesis_gains_on_tracking():
     assert result.best_value < thesis.objective
 
 
+@pytest.mark.slow
 def test_two_workers_share_one_study(tmp_path):
     storage = f"sqlite:///{tmp_path / 'shared.db'}"
     cmd = [sys.executable, "-m", "rovo", "tune", "pd-step", "--method", "filtered-pd", "--n-trials", "2",

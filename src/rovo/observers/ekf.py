@@ -64,7 +64,7 @@ then the measurement update with :math:`S = P^-_{qq} + \mathrm{diag}(\sigma_q^2)
 :math:`K = P^-_{\cdot q}S^{-1}`, :math:`s = s^- + K(y - q^-)`,
 :math:`P = P^- - KP^-_{q\cdot}` (symmetrised). On a linear model (the servo)
 this is exactly the linear Kalman filter of the discretisation above
-(``tests/test_ekf.py``). The estimate at sample :math:`i` is the posterior
+(``tests/observers/test_ekf.py``). The estimate at sample :math:`i` is the posterior
 after :math:`y(i)`, with :math:`\tau(i-1)` held over the period; it reports
 the velocity, its variance (the diagonal of :math:`P_{vv}`) and, with the
 disturbance, :math:`\hat d`. Under a constant torque offset the
