@@ -34,15 +34,16 @@ SMOOTHERS: dict[str, SmootherSpec] = {}
 
 def register(name: str, functional: type, summary: str) -> SmootherSpec:
     """Add a smoother to :data:`SMOOTHERS` (``ValueError`` if the name is taken or the class is not a :class:`Smoother`)."""
-    if not isinstance(name, str) or not name:
-        raise ValueError(f"name must be a non-empty string, got {name!r}")
-    if name in SMOOTHERS:
-        raise ValueError(f"a smoother named {name!r} is already registered")
-    if not (isinstance(functional, type) and issubclass(functional, Smoother)):
-        raise ValueError(f"functional must be a subclass of rovo.smoothers.Smoother, got {functional!r}")
-    spec = SmootherSpec(name, functional, summary)
-    SMOOTHERS[name] = spec
-    return spec
+    problem = next((message for bad, message in (
+        (not isinstance(name, str) or not name, f"name must be a non-empty string, got {name!r}"),
+        (name in SMOOTHERS, f"a smoother named {name!r} is already registered"),
+        (not (isinstance(functional, type) and issubclass(functional, Smoother)),
+         f"functional must be a subclass of rovo.smoothers.Smoother, got {functional!r}"),
+    ) if bad), None)
+    if problem:
+        raise ValueError(problem)
+    SMOOTHERS[name] = SmootherSpec(name, functional, summary)
+    return SMOOTHERS[name]
 
 
 def get(name: str) -> SmootherSpec:
