@@ -73,3 +73,28 @@ def test_friction_at_zero_up_to_rounding_is_no_violation(panda):
     assert physical_violations(panda, theta) == []
     theta[k] = -10 * ROUNDOFF
     assert any(".damping" in v for v in physical_violations(panda, theta))
+
+
+def test_a_log_split_at_gaps_is_one_figure_of_its_pieces(tmp_path):
+    from types import SimpleNamespace
+
+    from rovo.identification.figures import per_log, write_figures
+    from rovo.logs.torque_residual import Fit
+
+    rng = np.random.default_rng(1)
+
+    def piece(name, start, n):
+        t = start + np.arange(n) * 1e-3
+        measured = rng.standard_normal((n, 2))
+        return Fit(name, t, measured, measured + 0.1 * rng.standard_normal((n, 2)))
+
+    pieces = [piece("run.csv rows 1-300", 0.0, 300), piece("run.csv rows 306-700", 0.305, 395), piece("run.csv rows 709-900", 0.708, 192)]
+    other = piece("other.csv", 0.0, 200)
+    (name, joined), (other_name, alone) = per_log(pieces + [other])
+    assert (name, other_name) == ("run.csv", "other.csv") and alone is other
+    assert np.isnan(joined.measured[:, 0]).sum() == 2 and joined.t.size == 300 + 395 + 192 + 2
+    everything = np.concatenate([p.measured - p.predicted for p in pieces])
+    rms = np.sqrt(np.mean(everything**2, axis=0)) / np.sqrt(np.mean(np.concatenate([p.measured for p in pieces])**2, axis=0))
+    assert np.allclose(joined.relative_rms_error, rms)
+    result = SimpleNamespace(fits=pieces + [other], history=None)
+    assert sorted(p.name for p in write_figures(result, tmp_path)) == ["torque_other.png", "torque_run.png"]

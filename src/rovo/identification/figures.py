@@ -9,7 +9,9 @@ matplotlib figures.
 from __future__ import annotations
 
 import re
+import warnings
 from pathlib import Path
+from types import SimpleNamespace
 
 import matplotlib
 
@@ -32,7 +34,8 @@ def envelope(t: np.ndarray, y: np.ndarray, bins: int = ENVELOPE_BINS) -> tuple[n
 
     A line through these points covers the same pixels as the line through
     all of them, to within a bin's width (``len(t) / bins`` samples), and
-    reaches every extreme; shorter series are returned whole.
+    reaches every extreme; shorter series are returned whole. NaN samples
+    (the breaks between a log's pieces) are kept, so the line breaks there too.
     """
     n = len(t)
     k = n // bins
@@ -41,8 +44,11 @@ def envelope(t: np.ndarray, y: np.ndarray, bins: int = ENVELOPE_BINS) -> tuple[n
     m = (n // k) * k
     runs = y[:m].reshape(-1, k)
     base = np.arange(runs.shape[0])[:, None] * k
-    picks = np.sort(np.hstack([base + runs.argmin(axis=1)[:, None], base + runs.argmax(axis=1)[:, None]]), axis=1)
-    index = np.concatenate([picks.ravel(), np.arange(m, n)])
+    with warnings.catch_warnings():  # a run may hold a break; never only breaks (pieces are longer than 2 rows)
+        warnings.simplefilter("ignore", RuntimeWarning)
+        low, high = np.nanargmin(runs, axis=1), np.nanargmax(runs, axis=1)
+    index = np.unique(np.concatenate([(base + low[:, None]).ravel(), (base + high[:, None]).ravel(),
+                                      np.arange(m, n), np.nonzero(np.isnan(y))[0]]))
     return t[index], y[index]
 
 
@@ -108,6 +114,37 @@ def history_figure(result, max_panels: int = 8):
     return fig
 
 
+#: The name of a piece of a log split at its gaps (:func:`rovo.logs.smoothing.split_at_gaps`).
+_PIECE = re.compile(r"^(?P<log>.+) rows \d+-\d+$")
+
+
+def per_log(fits) -> list[tuple[str, object]]:
+    """``(log name, fit)`` per log: the pieces of a log split at gaps joined into one fit, with a break between pieces.
+
+    The joined fit's times and torques hold a NaN row at each gap (a plotted
+    line breaks there) and its ``relative_rms_error`` is that of all its
+    pieces' rows together.
+    """
+    from rovo.logs.torque_residual import Fit
+
+    groups: dict[str, list] = {}
+    for fit in fits:
+        match = _PIECE.match(fit.name)
+        groups.setdefault(match.group("log") if match else fit.name, []).append(fit)
+    out = []
+    for name, parts in groups.items():
+        if len(parts) == 1:
+            out.append((name, parts[0]))
+            continue
+        whole = Fit(name, *(np.concatenate([getattr(f, a) for f in parts]) for a in ("t", "measured", "predicted")))
+        gap = np.full((1, whole.measured.shape[1]), np.nan)
+        joined = {a: np.concatenate([x for f in parts for x in (getattr(f, a), gap if a != "t" else f.t[-1:])][:-1])
+                  for a in ("t", "measured", "predicted")}
+        out.append((name, SimpleNamespace(name=f"{name} ({len(parts)} pieces between gaps)", **joined,
+                                          relative_rms_error=whole.relative_rms_error)))
+    return out
+
+
 def _slug(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", Path(name).stem)[:60] or "log"
 
@@ -115,17 +152,18 @@ def _slug(name: str) -> str:
 def write_figures(result, out_dir, *, extra_fits=(), progress=None) -> list[Path]:
     """Write ``torque_<log>.png`` per log (and ``recursive.png``) into ``out_dir``, each atomically; return the paths.
 
-    ``extra_fits`` are further :class:`Fit` records (held-out logs) drawn the same way; ``progress(fraction,
-    detail)`` (:data:`rovo._util.progress.ProgressCallback`) is told after each figure.
+    ``extra_fits`` are further :class:`Fit` records (held-out logs) drawn the same way; a log split at gaps is
+    one figure of its pieces (:func:`per_log`). ``progress(fraction, detail)``
+    (:data:`rovo._util.progress.ProgressCallback`) is told before each figure.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths, seen = [], set()
-    fits = list(result.fits) + list(extra_fits)
-    for k, fit in enumerate(fits):
+    fits = per_log(list(result.fits) + list(extra_fits))
+    for k, (name, fit) in enumerate(fits):
         if progress is not None:
             progress(k / len(fits), f"figure {k + 1} of {len(fits)}")
-        slug = _slug(fit.name)
+        slug = _slug(name)
         while slug in seen:
             slug += "_"
         seen.add(slug)
