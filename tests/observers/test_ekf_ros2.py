@@ -119,8 +119,8 @@ def test_batched_prediction_equals_looped():
         np.testing.assert_allclose(Gamma[k], G1, rtol=1e-13, atol=1e-15)
 
 
-@pytest.mark.parametrize("cls", [ExtendedKalmanFilter, ExtendedKalmanDisturbanceFilter])
-def test_streaming_equals_functional_on_the_panda(cls):
+@pytest.mark.parametrize("cls, steps", [(ExtendedKalmanFilter, 1), (ExtendedKalmanDisturbanceFilter, 1), (ExtendedKalmanFilter, 2)])
+def test_streaming_equals_functional_on_the_panda(cls, steps):
     pytest.importorskip("pinocchio")
     from rovo.models.urdf import example_robot, from_urdf
 
@@ -131,7 +131,7 @@ def test_streaming_equals_functional_on_the_panda(cls):
     t = np.r_[0.0, np.cumsum(dts)]
     q = arm.q_reference + 0.2 * np.sin(np.outer(t, rng.uniform(1, 3, n))) + THESIS_SIGMA_Q * rng.standard_normal((201, n))
     tau = arm.g(q) + rng.standard_normal((201, n))
-    stream = cls(arm, sigma_tau=0.5, prediction="ros2").stream(0.001)
+    stream = cls(arm, sigma_tau=0.5, prediction="ros2", steps_per_period=steps).stream(0.001)
     functional = stream.estimator
     state = functional.init(q[0])
     stream.reset(q[0])
@@ -154,3 +154,16 @@ def test_the_second_order_step_lowers_the_exact_model_floor():
         v = estimate_velocities(PUMA, syn.log, "ekf", sigma_tau=0.01, prediction=prediction)
         err[prediction] = np.sqrt(np.mean((v[late] - syn.v[late]) ** 2, axis=0))
     assert np.all(err["ros2"] < 0.5 * err["euler"]), err
+
+
+def test_steps_per_period_chain_the_step_and_need_ros2():
+    """Two half steps chained: the mean of two ROS2 steps of dt/2, Phi = Phi_2 Phi_1, Gamma = Phi_2 Gamma_1 + Gamma_2."""
+    x, tau = np.array([0.3, -0.8, 1.5, -2.0]), np.array([20.0, -5.0])
+    m1, P1, G1 = ros2_prediction(PUMA, x, tau, 0.002, False)
+    m2, P2, G2 = ros2_prediction(PUMA, m1, tau, 0.002, False)
+    mean, Phi, Gamma = ExtendedKalmanFilter(PUMA, steps_per_period=2).predict(x, tau, 0.004)
+    np.testing.assert_allclose(mean, m2, rtol=1e-14)
+    np.testing.assert_allclose(Phi, P2 @ P1, rtol=1e-13)
+    np.testing.assert_allclose(Gamma, P2 @ G1 + G2, rtol=1e-13)
+    with pytest.raises(ValueError, match="steps_per_period applies to prediction=ros2"):
+        ExtendedKalmanFilter(PUMA, steps_per_period=2, prediction="euler")

@@ -210,7 +210,7 @@ def test_the_ekf_rts_on_a_linear_model_is_the_conditional_mean(disturbance):
     P0 = np.diag([sigma_q**2, v0_std**2] + [d0_std**2] * disturbance)
     # the filter's start is the state at row 0 (q0 = y0 with variance sigma_q^2): y0 is not measured again
     expected = conditional_mean(Phis, Gs, Qs, m0, P0, y, sigma_q**2, first=1)
-    kw = dict(sigma_tau=sigma_tau, sigma_q=sigma_q, v0_std=v0_std)
+    kw = dict(sigma_tau=sigma_tau, sigma_q=sigma_q, v0_std=v0_std, steps_per_period=1)  # the dense model: one ROS2 step
     if disturbance:
         kw.update(sigma_d=sigma_d, d0_std=d0_std)
     name = "ekf-disturbance-rts" if disturbance else "ekf-rts"

@@ -147,6 +147,10 @@ PREDICTION = Option("prediction", ("euler", "ros2"), "ros2",
                     "the prediction over a period: euler = linearly implicit Euler (first order), "
                     "ros2 = the L-stable Rosenbrock step ROS2 (second order)")
 
+SUBSTEPS = Parameter("steps_per_period", "", "ROS2 steps per period (prediction=ros2; the torque and its error held over the period)",
+                     default=1, low=1, high=4, integer=True, log_scale=False, per_joint=False, tuned=False,
+                     minimum=1, maximum=16)
+
 #: :math:`\gamma` of ROS2 (L-stable, second order).
 ROS2_GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
 
@@ -269,6 +273,21 @@ def ros2_prediction(model: ArmModel, x, tau, dt: float, disturbance: bool) -> tu
     return ros2_mean(model.fdyn, x, tau, dt, n, np.asarray(a, dtype=float), S_inv, Jq), Phi, Gamma
 
 
+def chained(step, x, dt: float, substeps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""``substeps`` calls of ``step(x, h) -> (x, Phi, Gamma)`` over :math:`h = \Delta/k`, chained.
+
+    With the torque error held over the whole period,
+    :math:`\Phi = \Phi_k\cdots\Phi_1` and
+    :math:`\Gamma \leftarrow \Phi_j\Gamma + \Gamma_j` at each sub-step.
+    """
+    h = dt / substeps
+    x, Phi, Gamma = step(x, h)
+    for _ in range(substeps - 1):
+        x, Phi_j, Gamma_j = step(x, h)
+        Phi, Gamma = Phi_j @ Phi, Phi_j @ Gamma + Gamma_j
+    return x, Phi, Gamma
+
+
 def measurement_update(x, P, y, var_q) -> tuple[np.ndarray, np.ndarray]:
     """The Kalman update with the position measurement ``y`` of variance ``var_q`` (per joint), batched."""
     n = y.shape[-1]
@@ -304,18 +323,23 @@ class ExtendedKalmanFilter(ModelBasedEstimator):
     prediction : {"euler", "ros2"}
         The prediction over a period (module docstring): the second-order
         L-stable ROS2 (default) or the first-order linearly implicit Euler step.
+    steps_per_period : int
+        ROS2 steps per period (1 to 16; the torque and its error held over
+        the whole period): a finer step for a lower discretisation floor.
     """
 
     disturbance: ClassVar[bool] = False
-    parameters = (SIGMA_TAU, SIGMA_Q, V0_STD)
+    parameters = (SIGMA_TAU, SIGMA_Q, V0_STD, SUBSTEPS)
     options = (PREDICTION,)
 
     model: ArmModel
 
     def derive(self) -> None:
-        """Fail early, naming the model, if it has no derivatives."""
+        """Fail early, naming the model, if it has no derivatives; sub-steps only with ROS2."""
         z = np.zeros(self.n_dof)
         self.model.fdyn_damped_derivatives(z, z, z, z)
+        if self.steps_per_period != 1 and self.prediction != "ros2":
+            raise ValueError(f"steps_per_period applies to prediction=ros2, got {self.steps_per_period} with prediction={self.prediction}")
 
     @property
     def state_size(self) -> int:
@@ -350,7 +374,7 @@ class ExtendedKalmanFilter(ModelBasedEstimator):
     def predict(self, x, tau, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         r"""The predicted mean and :math:`(\Phi, \Gamma)` from the mean ``x`` over ``dt`` with ``tau`` (:math:`u + \hat d`) held."""
         if self.prediction == "ros2":
-            return ros2_prediction(self.model, x, tau, dt, self.disturbance)
+            return chained(lambda z, h: ros2_prediction(self.model, z, tau, h, self.disturbance), x, dt, self.steps_per_period)
         model, n = self.model, self.n_dof
         q_hat, v_hat = x[..., :n], x[..., n:2 * n]
         e = dt * model.friction_slope(v_hat)
@@ -394,7 +418,7 @@ class ExtendedKalmanDisturbanceFilter(ExtendedKalmanFilter):
 
     disturbance: ClassVar[bool] = True
     estimates_disturbance: ClassVar[bool] = True
-    parameters = (SIGMA_TAU, SIGMA_Q, V0_STD, SIGMA_D, D0_STD)
+    parameters = (SIGMA_TAU, SIGMA_Q, V0_STD, SUBSTEPS, SIGMA_D, D0_STD)
     options = (PREDICTION,)
 
 
@@ -527,12 +551,14 @@ class _ExtendedKalmanStream(StreamingEstimator):
     def _predict_ros2(self, x, tau, dt: float) -> None:
         """The ROS2 prediction (:func:`ros2_transition`, :func:`ros2_mean`) into ``_xp`` and ``_Phi``."""
         est, n, m = self.estimator, self.n_dof, self._m
-        a, Jq, Jv, B = (np.array(z, dtype=float) for z in
-                        est.model.fdyn_damped_derivatives_point(x[:n], x[n:2 * n], tau, self._zeros))
-        S_inv = ros2_matrix(Jq, Jv, dt)
-        Phi, Gamma = ros2_transition(Jq, Jv, B, dt, est.disturbance, S_inv)
-        self._Phi[:, :m], self._Phi[:, m:] = Phi, Gamma
-        self._xp[:] = ros2_mean(self._fdyn_point, x, tau, dt, n, a, S_inv, Jq)
+
+        def step(z, h):
+            a, Jq, Jv, B = (np.array(w, dtype=float) for w in
+                            est.model.fdyn_damped_derivatives_point(z[:n], z[n:2 * n], tau, self._zeros))
+            S_inv = ros2_matrix(Jq, Jv, h)
+            return (ros2_mean(self._fdyn_point, z, tau, h, n, a, S_inv, Jq),) + ros2_transition(Jq, Jv, B, h, est.disturbance, S_inv)
+
+        self._xp[:], self._Phi[:, :m], self._Phi[:, m:] = chained(step, x, dt, est.steps_per_period)
 
     def _fdyn_point(self, q, v, tau) -> np.ndarray:
         """The model's one-sample forward dynamics on arrays (ROS2's second stage)."""
@@ -547,6 +573,7 @@ __all__ = [
     "SIGMA_D",
     "SIGMA_Q",
     "SIGMA_TAU",
+    "SUBSTEPS",
     "THESIS_SIGMA_Q",
     "V0_STD",
     "EkfDisturbanceEstimate",
@@ -557,6 +584,7 @@ __all__ = [
     "ExtendedKalmanDisturbanceFilter",
     "ExtendedKalmanFilter",
     "measurement_update",
+    "chained",
     "predicted_mean",
     "ros2_matrix",
     "ros2_mean",

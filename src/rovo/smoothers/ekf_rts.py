@@ -24,15 +24,20 @@ with the standard deviations ``sigma_q`` and ``v0_std``.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
 
 from rovo.models.base import ArmModel
-from rovo.observers.ekf import (D0_STD, SIGMA_D, SIGMA_Q, SIGMA_TAU, V0_STD, EkfState, ExtendedKalmanDisturbanceFilter,
+from rovo.observers.ekf import (D0_STD, SIGMA_D, SIGMA_Q, SIGMA_TAU, SUBSTEPS, V0_STD, EkfState, ExtendedKalmanDisturbanceFilter,
                                 ExtendedKalmanFilter, measurement_update)
 from rovo.smoothers.base import ModelBasedSmoother, Smoothed, smoother
+
+#: Two ROS2 steps per period by default offline: the smoother's error on an exact model is then a quarter of
+#: one step's (0.0016 / 0.0054 against 0.0060 / 0.018 deg/s on the PUMA 2-DOF at 250 Hz), for twice the cost.
+STEPS = replace(SUBSTEPS, default=2)
 
 
 def rts_pass(post: np.ndarray, prior: np.ndarray, P_post: np.ndarray, P_prior: np.ndarray, Phi: np.ndarray) -> np.ndarray:
@@ -54,12 +59,12 @@ class EkfRts(ModelBasedSmoother):
     model : ArmModel
         The arm's model, with forward-dynamics derivatives (URDF arms, the
         planar arms, the servo, an identified ``model.json``).
-    sigma_tau, sigma_q, v0_std
-        As :class:`~rovo.observers.ExtendedKalmanFilter`.
+    sigma_tau, sigma_q, v0_std, steps_per_period
+        As :class:`~rovo.observers.ExtendedKalmanFilter` (``steps_per_period`` default 2).
     """
 
     filter_class: ClassVar[type] = ExtendedKalmanFilter
-    parameters = (SIGMA_TAU, SIGMA_Q, V0_STD)
+    parameters = (SIGMA_TAU, SIGMA_Q, V0_STD, STEPS)
 
     model: ArmModel
 
@@ -116,7 +121,7 @@ class EkfDisturbanceRts(EkfRts):
     """
 
     filter_class: ClassVar[type] = ExtendedKalmanDisturbanceFilter
-    parameters = (SIGMA_TAU, SIGMA_Q, V0_STD, SIGMA_D, D0_STD)
+    parameters = (SIGMA_TAU, SIGMA_Q, V0_STD, STEPS, SIGMA_D, D0_STD)
 
 
 __all__ = ["EkfDisturbanceRts", "EkfRts", "rts_pass"]
