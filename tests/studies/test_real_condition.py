@@ -1,11 +1,15 @@
 """The benchmark's real condition: the TX40 log, tuned on its first half against the reference, scored on the second."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from rovo.datasets.cases import SPLIT_S
 from rovo.logs.torque_residual import POOR_FIT, poorly_explained_joints
-from rovo.studies.benchmark.real import REAL_MODELS, RealCase, real_logs, real_model, real_scenarios
+from rovo.studies.benchmark.protocol import QUICK, ArmPlan, Task, plan_tasks, run_task
+from rovo.studies.benchmark.real import REAL_MODELS, RealCase, real_logs, real_model
+from rovo.studies.benchmark.tables import real_findings, real_table
 
 CASE = RealCase("staubli-tx40", 250.0, "noise", seed=0)
 
@@ -31,7 +35,12 @@ def test_the_identified_model_explains_the_held_out_torque_the_nominal_one_misse
 
 @pytest.fixture(scope="module")
 def scenarios():
-    return real_scenarios(CASE, ["kalman-ca", "ekf-disturbance"], n_trials=4, seed=0, max_lag=0.2)
+    """The real task as the benchmark runs it (:func:`run_task`), two methods, four trials."""
+    config = replace(QUICK, n_trials=4, real=(CASE,))
+    plan = ArmPlan(CASE.dataset, ("kalman-ca", "ekf-disturbance"), {"levant": "left out here"}, {})
+    task = Task("real", CASE.dataset, CASE.rate, config, 0, plan, case=CASE)
+    assert task in plan_tasks(config, 0, {"puma560-2dof": plan, CASE.key: plan})
+    return run_task(task)[0]
 
 
 def test_one_scenario_per_model_and_model_free_rows_shared(scenarios):
@@ -44,3 +53,14 @@ def test_one_scenario_per_model_and_model_free_rows_shared(scenarios):
 def test_the_identified_model_makes_the_model_based_estimate_better(scenarios):
     nominal, identified = (sc.rows["ekf-disturbance"].median_rms for sc in scenarios)
     assert identified < 0.7 * nominal
+
+
+def test_the_real_table_and_finding_report_the_scores(scenarios):
+    real = {(sc.arm, sc.condition, sc.rate): sc for sc in scenarios}
+    table = real_table(real)
+    assert len(table.header) == 1 + 2 * len(REAL_MODELS) and [r[0] for r in table.rows] == ["kalman-ca", "ekf-disturbance"]
+    identified = scenarios[1].rows
+    ratio = identified["ekf-disturbance"].median_rms / identified["kalman-ca"].median_rms
+    findings = real_findings(real)
+    assert len(findings) == 2 and findings[1].endswith(f"(ratio {ratio:.2f}).")
+    assert all(sc.skipped == {"levant": "left out here"} for sc in scenarios)

@@ -46,8 +46,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rovo.studies.benchmark.protocol import FULL, QUICK, README_ROW, StudyConfig, makespan, plan_arm, plan_tasks, projected_cpu, run_tasks
-from rovo.studies.benchmark.tables import DEG, arm_tables, cost_table, geometric_mean, method_order, rate_label, ratios, summary_table, window_table
+from rovo.studies.benchmark.protocol import FULL, QUICK, README_ROW, StudyConfig, makespan, plan_arm, plan_real, plan_tasks, projected_cpu, run_tasks
+from rovo.studies.benchmark.tables import DEG, arm_tables, cost_table, geometric_mean, method_order, rate_label, ratios, real_findings, real_table, summary_table, window_table
 from rovo._util.progress import ProgressCallback, silent
 from rovo.studies.result import ExperimentResult, FigureSpec
 from rovo.studies.study import Study
@@ -111,6 +111,7 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     cpu = time.process_time()
     arms = list(dict.fromkeys(config.arms + (config.sweep_arm,)))
     plans = {arm: plan_arm(arm, config, seed) for arm in arms}
+    plans.update({case.key: plan_real(case, config) for case in config.real})
     planning = time.process_time() - cpu
     for plan in plans.values():
         for m, why in plan.skipped.items():
@@ -130,30 +131,41 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     done = run_tasks(tasks, config.workers, task_done, scheduler=scheduler)
     elapsed = time.perf_counter() - start
 
-    main, sweeps = {}, {"noise-sweep": {}, "error-sweep": {}}
+    main, sweeps, real = _collect(done)
     costs = {arm: plan.costs for arm, plan in plans.items() if arm in config.arms}
-    for _, scenarios, _ in done:
-        for sc in scenarios:
-            if sc.kind == "main":
-                main[(sc.arm, sc.condition, sc.rate)] = sc
-            else:
-                sweeps[sc.kind][sc.level] = sc
-
     metrics = {}
     for sc in main.values():
         metrics.update(_metrics("main", sc, costs.get(sc.arm, {})))
-    for kind, levels in sweeps.items():
-        for sc in levels.values():
+    for kind, scenarios in (*sweeps.items(), ("real", real)):
+        for sc in scenarios.values():
             metrics.update(_metrics(kind, sc, {}))
 
     result = ExperimentResult(NAME, TITLE, [seed], {}, metrics)
     result.notes = __doc__.split("\n\n", 1)[1]
     result.findings += [f"Not run: {m} on {plan.arm}: {why}." for plan in plans.values() for m, why in plan.skipped.items()]
-    result.findings += _findings(config, main, sweeps, done, elapsed, planning, projected, scheduler)
+    planned = {(plan.arm, m) for plan in plans.values() for m in plan.skipped}
+    result.findings += [f"Not run: {m} on {sc.arm} ({sc.condition}): {why}." for sc in real.values()
+                        for m, why in sc.skipped.items() if (sc.arm, m) not in planned]
+    result.findings += _findings(config, main, sweeps, done, elapsed, planning, projected, scheduler) + real_findings(real)
     result.tables = [summary_table(main, config.conditions, costs), window_table(main), cost_table(costs)]
+    result.tables += [real_table(real)] if real else []
     result.tables += arm_tables(main, config.arms, config.conditions, config.rates)
     result.figures = _figures(config, main, sweeps)
     return result
+
+
+def _collect(done) -> tuple[dict, dict, dict]:
+    """The scenarios of the finished tasks: main ``{(arm, condition, rate): sc}``, sweeps ``{kind: {level: sc}}``, real."""
+    main, sweeps, real = {}, {"noise-sweep": {}, "error-sweep": {}}, {}
+    for _, scenarios, _ in done:
+        for sc in scenarios:
+            if sc.kind == "main":
+                main[(sc.arm, sc.condition, sc.rate)] = sc
+            elif sc.kind == "real":
+                real[(sc.arm, sc.condition, sc.rate)] = sc
+            else:
+                sweeps[sc.kind][sc.level] = sc
+    return main, sweeps, real
 
 
 def _findings(cfg, main, sweeps, done, elapsed, planning, projected, scheduler=None) -> list[str]:

@@ -47,10 +47,11 @@ import numpy as np
 from rovo.studies.benchmark.arms import get_arm
 from rovo.studies.benchmark.conditions import CONDITIONS, Condition, get_condition
 from rovo.studies.benchmark.metrics import lag, rms_per_joint
+from rovo.studies.benchmark.real import REAL_MODELS, RealCase, real_logs, real_model, real_scenarios
 from rovo.studies.benchmark.simulation import BenchLog, bench_log
 
 __all__ = ["FULL", "QUICK", "BASELINE", "README_ROW", "MethodScore", "Scenario", "StudyConfig", "Task", "ArmPlan", "check_method",
-           "first_trial", "makespan", "plan_arm", "plan_tasks", "projected_cpu", "run_task", "run_tasks", "score", "tune_and_score", "update_costs"]
+           "first_trial", "makespan", "plan_arm", "plan_real", "plan_tasks", "projected_cpu", "run_task", "run_tasks", "score", "tune_and_score", "update_costs"]
 
 #: The method every cost is divided by.
 BASELINE = "difference"
@@ -95,6 +96,8 @@ class StudyConfig:
         Largest lag searched (s).
     workers : int
         Worker processes (1: run in this process).
+    real : tuple of RealCase
+        The real logs of the real condition (:mod:`rovo.studies.benchmark.real`), ``n_trials`` each.
     """
 
     arms: tuple[str, ...] = ("puma560-2dof", "ur5", "panda", "xarm7")
@@ -111,6 +114,7 @@ class StudyConfig:
     cost_updates: int = 300
     max_lag: float = 0.2
     workers: int = 2
+    real: tuple[RealCase, ...] = (RealCase(),)
 
     def __post_init__(self):
         for a in self.arms + (self.sweep_arm,):
@@ -125,7 +129,8 @@ class StudyConfig:
 FULL = StudyConfig()
 #: The reduced study of the tests: the PUMA at 250 Hz, exact model and model error, 4 s logs, 12 trials, two levels per sweep.
 QUICK = StudyConfig(arms=("puma560-2dof",), conditions=("exact", "model-error"), rates=(250.0,), duration=4.0,
-                    n_trials=12, noise_sweep_deg=(0.03, 0.3), error_sweep=(0.0, 2.0), sweep_trials=3, workers=1)
+                    n_trials=12, noise_sweep_deg=(0.03, 0.3), error_sweep=(0.0, 2.0), sweep_trials=3, workers=1,
+                    real=())
 
 
 @dataclass
@@ -164,7 +169,7 @@ class Scenario:
 
 @dataclass(frozen=True)
 class Task:
-    """Work for one process: an arm at a rate (``kind="main"``) or one level of a sweep."""
+    """Work for one process: an arm at a rate (``kind="main"``), one level of a sweep, or a real log (``kind="real"``)."""
 
     kind: str
     arm: str
@@ -173,11 +178,22 @@ class Task:
     seed: int
     plan: "ArmPlan"
     level: float | None = None
+    case: RealCase | None = None
+
+    @property
+    def scenarios(self) -> int:
+        """How many scenarios the task tunes every method for."""
+        return {"main": len(self.config.conditions), "real": len(REAL_MODELS)}.get(self.kind, 1)
+
+    @property
+    def trials(self) -> int:
+        """Trials per method and scenario."""
+        return self.config.sweep_trials if self.kind.endswith("sweep") else self.config.n_trials
 
     @property
     def weight(self) -> float:
         """A relative cost, to start the largest tasks first: samples times trials times the methods' update costs."""
-        trials = self.config.n_trials * len(self.config.conditions) if self.kind == "main" else self.config.sweep_trials
+        trials = self.trials * self.scenarios
         per_sample = sum(self.plan.costs.get(m, 0.0) for m in self.plan.methods)
         return self.rate * trials * per_sample
 
@@ -328,12 +344,19 @@ def plan_arm(arm_name: str, cfg: StudyConfig, seed: int) -> ArmPlan:
     per arm, in one process, so that the decision holds for all the arm's
     scenarios and the costs of all arms are comparable.
     """
-    from rovo.observers import REGISTRY
-
-    arm = get_arm(arm_name)
-    model = arm.model()
     bench = bench_log(arm_name, CONDITIONS["exact"], max(cfg.rates + (cfg.sweep_rate,)), _seeds(seed)[1],
                       duration=cfg.duration, plant_seed=seed)
+    return _plan(arm_name, get_arm(arm_name).model(), bench, cfg)
+
+
+def plan_real(case: RealCase, cfg: StudyConfig) -> ArmPlan:
+    """:func:`plan_arm` for a real log: the methods checked and timed on its tuning half with the nominal model."""
+    return _plan(case.dataset, real_model(case.dataset, "nominal"), real_logs(case)[0], cfg)
+
+
+def _plan(arm_name: str, model, bench: BenchLog, cfg: StudyConfig) -> ArmPlan:
+    from rovo.observers import REGISTRY
+
     skipped, methods = {}, []
     for name in REGISTRY:
         reason = check_method(name, model, bench)
@@ -358,7 +381,9 @@ def run_task(task: Task) -> tuple[list[Scenario], float]:
     cpu = time.process_time()
     cfg, seed, methods = task.config, task.seed, list(task.plan.methods)
     scenarios = []
-    if task.kind == "main":
+    if task.kind == "real":
+        scenarios = real_scenarios(task.case, methods, cfg.n_trials, seed, cfg.max_lag)
+    elif task.kind == "main":
         for key in cfg.conditions:
             scenarios.append(_scenario("main", task.arm, CONDITIONS[key], key, task.rate, None, cfg, seed, cfg.n_trials,
                                        methods))
@@ -371,7 +396,7 @@ def run_task(task: Task) -> tuple[list[Scenario], float]:
         scenarios.append(_scenario(task.kind, task.arm, cond, cond.key, task.rate, task.level, cfg, seed,
                                    cfg.sweep_trials, methods))
     for sc in scenarios:
-        sc.skipped = dict(task.plan.skipped)
+        sc.skipped = {**task.plan.skipped, **sc.skipped}
     return scenarios, time.process_time() - cpu
 
 
@@ -382,6 +407,7 @@ def plan_tasks(cfg: StudyConfig, seed: int, plans: dict) -> list[Task]:
               for x in cfg.noise_sweep_deg]
     tasks += [Task("error-sweep", cfg.sweep_arm, cfg.sweep_rate, cfg, seed, plans[cfg.sweep_arm], float(x))
               for x in cfg.error_sweep]
+    tasks += [Task("real", c.dataset, c.rate, cfg, seed, plans[c.key], case=c) for c in cfg.real]
     return sorted(tasks, key=lambda t: -t.weight)
 
 
@@ -421,10 +447,8 @@ def projected_cpu(tasks) -> float:
     for task in tasks:
         cfg = task.config
         n = int(round(cfg.duration * task.rate)) + 1
-        scenarios = len(cfg.conditions) if task.kind == "main" else 1
-        trials = cfg.n_trials if task.kind == "main" else cfg.sweep_trials
         per_sample = sum(task.plan.costs.get(m, 0.0) * 1e-6 + LOOP_S for m in task.plan.methods)
-        total += scenarios * n * ((trials + 1) * per_sample + 2 * SIMULATION_S)
+        total += task.scenarios * n * ((task.trials + 1) * per_sample + 2 * SIMULATION_S)
     return total
 
 

@@ -19,7 +19,10 @@ second left out, as the warm-up of every log), once per model:
 * ``real-identified`` — the arm identified on the first half at 1 kHz (the
   positions as logged) with the URDF as prior and the dataset's transmission,
   physically consistent by construction
-  (:func:`rovo.identification.consistent.identify_consistent`).
+  (:func:`rovo.identification.consistent.identify_consistent`), with the
+  low-pass cut-off of the README's recipe, :data:`IDENTIFY_CUTOFF` (about 3x
+  the motion's band; the cut-off chosen from the spectrum, 172 Hz on this
+  log, follows the wrist's vibration and predicts the held-out torque worse).
 
 The model-free methods do not use the model: their rows are computed once
 and stand in both scenarios, so that each scenario ranks every method.
@@ -30,14 +33,14 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
-import numpy as np
-
 from rovo.studies.benchmark.simulation import BenchLog
 
-__all__ = ["NOMINAL_ARMATURE", "REAL_MODELS", "RealCase", "real_logs", "real_model", "real_scenarios"]
+__all__ = ["IDENTIFY_CUTOFF", "NOMINAL_ARMATURE", "REAL_MODELS", "RealCase", "real_logs", "real_model", "real_scenarios"]
 
 #: Rotor inertia (kg m²) the nominal URDF gets on every joint.
 NOMINAL_ARMATURE = 0.01
+#: Low-pass cut-off (Hz) of the identification of the ``identified`` model.
+IDENTIFY_CUTOFF = 20.0
 #: The models of the real condition, in table order.
 REAL_MODELS = ("nominal", "identified")
 
@@ -89,7 +92,7 @@ def real_model(dataset: str, which: str):
 
     first = make_case(dataset, 1000.0, "none").first.log
     arm = TransmissionArm(bodies_from_urdf(str(path(dataset, "urdf"))), transmission(dataset))
-    return identify_consistent(arm, [first], warn=False).model
+    return identify_consistent(arm, [first], cutoff=IDENTIFY_CUTOFF, warn=False).model
 
 
 def real_scenarios(case: RealCase, methods, n_trials: int, seed: int, max_lag: float) -> list:

@@ -16,7 +16,8 @@ from rovo._util.table import Table
 from rovo.studies.benchmark.conditions import CONDITIONS
 from rovo.studies.benchmark.protocol import BASELINE, README_ROW, Scenario
 
-__all__ = ["arm_tables", "cost_table", "geometric_mean", "method_order", "ratios", "summary_table", "window_table"]
+__all__ = ["KINEMATIC", "arm_tables", "cost_table", "geometric_mean", "method_order", "ratios", "real_findings", "real_table",
+           "summary_table", "window_table"]
 
 DEG = 180.0 / math.pi
 
@@ -165,3 +166,50 @@ def cost_table(costs: dict) -> Table:
                  tuple(rows), "CPU time of one update with the parameters of each method's first tuning trial: the "
                  "best of three runs over the first updates of the exact-model test log at the highest rate, every "
                  "arm in the same process.")
+
+
+#: The model-free methods the real condition compares the model-based ones with (its "best kinematic").
+KINEMATIC = ("kalman-cv", "kalman-ca", "levant", "savitzky-golay", "high-gain")
+
+
+def _median_and_worst(row) -> tuple[float, float]:
+    if row is None or not np.all(np.isfinite(row.rms)):
+        return math.nan, math.nan
+    return row.median_rms * DEG, float(np.max(row.rms)) * DEG
+
+
+def real_table(real: dict) -> Table:
+    """Per method, the median-joint and worst-joint RMS error (deg/s) on each real scenario (one column pair per model)."""
+    scs = list(real.values())
+    header = ["method"]
+    for sc in scs:
+        label = f"{sc.arm} {rate_label(sc.rate)}, {sc.condition.removeprefix('real-')} model"
+        header += [f"{label}: median (deg/s)", f"{label}: worst"]
+    rows = []
+    for name in method_order(scs):
+        cells = [name]
+        for sc in scs:
+            cells += [_num(x) for x in _median_and_worst(sc.rows.get(name))]
+        rows.append(tuple(cells))
+    return Table("Real log: tuned on its first half against the reference velocity, scored on the second",
+                 tuple(header), tuple(rows),
+                 "Errors against the reference (the derivative of the zero-phase low-pass of the 5 kHz positions; "
+                 "its own error 0.2-3 deg/s per joint bounds what can be resolved). Model-free rows are the same "
+                 "in every column pair (rovo.studies.benchmark.real).")
+
+
+def real_findings(real: dict) -> list[str]:
+    """Per real scenario: the best model-based method over the best kinematic one (:data:`KINEMATIC`), median joint."""
+    from rovo.observers import get
+
+    out = []
+    for sc in real.values():
+        errors = {n: _median_and_worst(r)[0] for n, r in sc.rows.items() if n != README_ROW}
+        based = {n: e for n, e in errors.items() if np.isfinite(e) and get(n).needs_model}
+        kinematic = {n: e for n, e in errors.items() if np.isfinite(e) and n in KINEMATIC}
+        if based and kinematic:
+            b, k = min(based, key=based.get), min(kinematic, key=kinematic.get)
+            out.append(f"{sc.arm} at {rate_label(sc.rate)}, {sc.condition}: best model-based {b} "
+                       f"{based[b]:.3g} deg/s, best kinematic {k} {kinematic[k]:.3g} deg/s on the median joint "
+                       f"(ratio {based[b] / kinematic[k]:.2f}).")
+    return out
