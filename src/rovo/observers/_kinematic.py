@@ -10,11 +10,9 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
-from numbers import Real
 
 import numpy as np
 
-from rovo._util.checks import per_joint
 
 
 @lru_cache(maxsize=None)
