@@ -30,7 +30,7 @@ def test_tasks_on_a_cluster_score_as_here():
     from rovo.studies.benchmark.protocol import StudyConfig, plan_arm, plan_tasks, run_tasks
 
     cfg = StudyConfig(arms=("puma560-2dof",), conditions=("exact",), rates=(250.0,), duration=3.0, n_trials=2,
-                      noise_sweep_deg=(0.03,), error_sweep=(2.0,), sweep_trials=1, workers=1)
+                      noise_sweep_deg=(0.03,), error_sweep=(2.0,), sweep_trials=1, workers=1, real=())
     tasks = plan_tasks(cfg, 0, {"puma560-2dof": plan_arm("puma560-2dof", cfg, 0)})
     assert len(tasks) == 3
     here = run_tasks(tasks, 1)
@@ -45,3 +45,14 @@ def test_tasks_on_a_cluster_score_as_here():
 def test_scheduler_refused_for_a_study_that_runs_here_only(one_line_error):
     res = runner.invoke(app, ["run", "fair-comparison", "--scheduler", "tcp://127.0.0.1:8786", "--json"])
     one_line_error(res, "--scheduler", "fair-comparison", "estimators")
+
+
+def test_a_main_task_is_one_arm_rate_and_condition():
+    from rovo.studies.benchmark.protocol import FULL, ArmPlan, plan_tasks
+
+    plans = {a: ArmPlan(a, ("difference",), {}, {"difference": 1.0}) for a in FULL.arms}
+    plans.update({c.key: ArmPlan(c.key, ("difference",), {}, {"difference": 1.0}) for c in FULL.real})
+    main = [t for t in plan_tasks(FULL, 0, plans) if t.kind == "main"]
+    cells = {(t.arm, t.rate, t.condition) for t in main}
+    assert len(main) == len(cells) == len(FULL.arms) * len(FULL.rates) * len(FULL.conditions)
+    assert all(t.scenarios == 1 for t in main)

@@ -30,8 +30,8 @@ little as possible on the machine and its load.)
 
 :class:`StudyConfig` holds every size of the study; :data:`FULL` is ``rovo run
 estimators``, :data:`QUICK` the reduced version the tests run. A *task*
-(:class:`Task`) is one arm at one rate (all its conditions, sharing cached
-runs), or one level of a sweep; :func:`run_tasks` runs tasks in worker
+(:class:`Task`) is one arm at one rate in one condition, or one level of a
+sweep; :func:`run_tasks` runs tasks in worker
 processes or on a Dask cluster, after :func:`plan_arm` has decided in the
 calling process which methods run on each arm.
 """
@@ -179,11 +179,13 @@ class Task:
     plan: "ArmPlan"
     level: float | None = None
     case: RealCase | None = None
+    condition: str | None = None  # a main task's one condition (None: every condition of the study)
 
     @property
     def scenarios(self) -> int:
         """How many scenarios the task tunes every method for."""
-        return {"main": len(self.config.conditions), "real": len(REAL_MODELS)}.get(self.kind, 1)
+        main = len(self.config.conditions) if self.condition is None else 1
+        return {"main": main, "real": len(REAL_MODELS)}.get(self.kind, 1)
 
     @property
     def trials(self) -> int:
@@ -384,7 +386,7 @@ def run_task(task: Task) -> tuple[list[Scenario], float]:
     if task.kind == "real":
         scenarios = real_scenarios(task.case, methods, cfg.n_trials, seed, cfg.max_lag)
     elif task.kind == "main":
-        for key in cfg.conditions:
+        for key in cfg.conditions if task.condition is None else (task.condition,):
             scenarios.append(_scenario("main", task.arm, CONDITIONS[key], key, task.rate, None, cfg, seed, cfg.n_trials,
                                        methods))
     else:
@@ -401,8 +403,14 @@ def run_task(task: Task) -> tuple[list[Scenario], float]:
 
 
 def plan_tasks(cfg: StudyConfig, seed: int, plans: dict) -> list[Task]:
-    """Every task of the study, largest first; ``plans`` maps each arm to its :class:`ArmPlan`."""
-    tasks = [Task("main", a, r, cfg, seed, plans[a]) for a in cfg.arms for r in cfg.rates]
+    """Every task of the study, largest first; ``plans`` maps each arm to its :class:`ArmPlan`.
+
+    A main task is one arm, rate and condition: the largest indivisible piece
+    of the study (an arm at 1 kHz with every condition was a quarter of the
+    full study's CPU time, longer than the whole study can take on many cores).
+    """
+    tasks = [Task("main", a, r, cfg, seed, plans[a], condition=c) for a in cfg.arms for r in cfg.rates
+             for c in cfg.conditions]
     tasks += [Task("noise-sweep", cfg.sweep_arm, cfg.sweep_rate, cfg, seed, plans[cfg.sweep_arm], float(x))
               for x in cfg.noise_sweep_deg]
     tasks += [Task("error-sweep", cfg.sweep_arm, cfg.sweep_rate, cfg, seed, plans[cfg.sweep_arm], float(x))
