@@ -16,7 +16,8 @@
    trigonometric calls alone — what the SPEC's eight RK4 sub-steps cost
    whatever the rest of the loop does.
 
-Run: ``python benchmarks/bench_core.py [--seeds 1000] [--loop-sample 10] [--dynamics-only]``.
+Run: ``python benchmarks/bench_core.py [--seeds 1000] [--loop-sample 10] [--dynamics-only] [--json]``;
+``--json`` prints one object with ``tracking_1000_seeds_s`` and ``update_over_fdyn_point_puma``.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import timeit
 import numpy as np
 
 import rovo
-from rovo.studies import chapter3, tracking
+from rovo.studies.thesis import chapter3, tracking
 from rovo.models import componentwise, load
 from rovo.models.base import ArmModel
 
@@ -39,7 +40,7 @@ def median_call_us(fn, number: int = 2000, repeat: int = 15) -> float:
     return statistics.median(t / number * 1e6 for t in timeit.repeat(fn, number=number, repeat=repeat))
 
 
-def bench_update() -> None:
+def bench_update(say=print) -> dict:
     model = rovo.models.load("puma560-2dof")
     obs = rovo.ReducedOrderObserver(model, K=[20, 20]).stream(0.004)
     q, tau = np.array([0.3, -0.2]), np.array([25.0, 5.0])
@@ -56,10 +57,11 @@ def bench_update() -> None:
     t_fdyn = median_call_us(lambda: model.fdyn(q, v, tau))
     ql, vl, tl = q.tolist(), v.tolist(), tau.tolist()
     t_point = median_call_us(lambda: model.fdyn_point(ql, vl, tl))
-    print("streaming update, PUMA 2-DOF (median of one call)")
-    print(f"  ReducedOrderObserver.update : {t_update:7.2f} us   (target <= 5 us)")
-    print(f"  model.fdyn, one sample      : {t_fdyn:7.2f} us   update/fdyn = {t_update / t_fdyn:.2f}")
-    print(f"  model.fdyn_point            : {t_point:7.2f} us   update/fdyn_point = {t_update / t_point:.2f}")
+    say("streaming update, PUMA 2-DOF (median of one call)")
+    say(f"  ReducedOrderObserver.update : {t_update:7.2f} us   (target <= 5 us)")
+    say(f"  model.fdyn, one sample      : {t_fdyn:7.2f} us   update/fdyn = {t_update / t_fdyn:.2f}")
+    say(f"  model.fdyn_point            : {t_point:7.2f} us   update/fdyn_point = {t_update / t_point:.2f}")
+    return {"update_puma_us": t_update, "fdyn_point_puma_us": t_point, "update_over_fdyn_point_puma": t_update / t_point}
 
 
 def best_call_us(fn, number: int, repeat: int = 9) -> float:
@@ -108,11 +110,16 @@ def bench_dynamics() -> None:
     print(f"  (SMALL_BATCH = {default}: batches up to it run per sample)")
 
 
-def bench_batched(n_seeds: int, loop_sample: int) -> None:
+def time_tracking(n_seeds: int) -> float:
+    """Seconds of one batched ``tracking`` run of ``n_seeds`` seeds (after a warm-up run)."""
     tracking.run([0])  # warm-up
     t0 = time.perf_counter()
     tracking.run(list(range(n_seeds)))
-    t_batch = time.perf_counter() - t0
+    return time.perf_counter() - t0
+
+
+def bench_batched(n_seeds: int, loop_sample: int) -> None:
+    t_batch = time_tracking(n_seeds)
     t0 = time.perf_counter()
     for s in range(loop_sample):
         tracking.run([s])
@@ -163,7 +170,16 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=1000)
     parser.add_argument("--loop-sample", type=int, default=10)
     parser.add_argument("--dynamics-only", action="store_true", help="only the batched forward dynamics (section 2)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object: tracking_<seeds>_seeds_s, "
+                        "update_over_fdyn_point_puma (and the times they come from)")
     args = parser.parse_args()
+    if args.json:
+        import json
+
+        out = bench_update(lambda *a, **k: None)
+        out[f"tracking_{args.seeds}_seeds_s"] = time_tracking(args.seeds)
+        print(json.dumps(out))
+        return
     if not args.dynamics_only:
         bench_update()
     bench_dynamics()

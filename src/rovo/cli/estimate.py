@@ -97,7 +97,7 @@ def estimate(
     joints: str = typer.Option(None, "--joints", help="Bag: the joint names to read, in the model's order (default the URDF's joint names)."),
     repair: bool = typer.Option(False, "--repair", help="Drop repeated samples and put the timestamps on the tick grid: snapped where the jitter is the logger's, rebuilt where a PC stamped them on receipt; the changes are reported."),
     explain: bool = typer.Option(False, "--explain", help="--method auto: print, per joint, every method's truth-free estimated RMS error, best first."),
-    trials: int = typer.Option(15, "--trials", parser=ascii_int, help="--method auto: tuning trials per method."),
+    trials: int = typer.Option(15, "--trials", parser=ascii_int, help="--method auto: parameter sets tried per model-based method (the model-free ones are searched per joint on their own grid)."),
     candidates: str = typer.Option(None, "--candidates", help="--method auto: the methods to choose from, comma-separated (default every registered one but adaptive)."),
     save_selection: Path = typer.Option(None, "--save-selection", help="--method auto: also write the choice (per joint the method, its parameters, its estimated error and bound, the log) to this JSON file."),
     selection: Path = typer.Option(None, "--selection", help="--method auto: use the choice of a --save-selection file instead of choosing again (the same estimates)."),
