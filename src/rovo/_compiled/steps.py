@@ -279,17 +279,23 @@ def kca_log(t, q, q_c, R, v0, p11, p22, out):
                 out[i, j, p] = r[1]
 
 
+def _start_chain(z, q, v0, out):
+    """A chain of integrators ``z`` ``(n, P, k)`` at rest but for ``(q_0, v_0)``; row 0 of ``out`` is ``v0``."""
+    n, P = z.shape[0], z.shape[1]
+    for j in range(n):
+        for p in range(P):
+            z[j, p, 0] = q[0, j]
+            z[j, p, 1] = v0[j]
+            out[0, j, p] = v0[j]
+
+
 def levant_log(t, q, m, gain, v0, out):
     """Levant's differentiator of order ``m`` over the log; ``gain`` ``(n, P, m + 1)`` (:func:`levant_step`)."""
     N, n = q.shape
     P = gain.shape[1]
     z = np.zeros((n, P, m + 1))
     tay = np.empty(m + 1)
-    for j in range(n):
-        for p in range(P):
-            z[j, p, 0] = q[0, j]
-            z[j, p, 1] = v0[j]
-            out[0, j, p] = v0[j]
+    _start_chain(z, q, v0, out)
     for i in range(1, N):
         dt = t[i] - t[i - 1]
         taylor_row(dt, m, tay)
@@ -304,11 +310,7 @@ def high_gain_log(t, q, r, eps, scale, terms, v0, out):
     P = eps.shape[1]
     size = r + 1
     x = np.zeros((n, P, 2 * size))
-    for j in range(n):
-        for p in range(P):
-            x[j, p, 0] = q[0, j]
-            x[j, p, 1] = v0[j]
-            out[0, j, p] = v0[j]
+    _start_chain(x, q, v0, out)
     for i in range(1, N):
         dt = t[i] - t[i - 1]
         for j in range(n):
@@ -381,4 +383,4 @@ def score_rows(out, v_ref, rows, ms):
 LOOPS = ("fd_log", "kcv_log", "kca_log", "levant_log", "high_gain_log", "sg_log", "score_rows")
 #: The steps the loops call (compiled as callees).
 STEPS = ("fd_step", "kcv_step", "_kca_predict", "kca_step", "taylor_row", "levant_step", "high_gain_step",
-         "sg_weights", "_solve")
+         "sg_weights", "_solve", "_start_chain")
