@@ -98,3 +98,21 @@ def test_a_log_split_at_gaps_is_one_figure_of_its_pieces(tmp_path):
     assert np.allclose(joined.relative_rms_error, rms)
     result = SimpleNamespace(fits=pieces + [other], history=None)
     assert sorted(p.name for p in write_figures(result, tmp_path)) == ["torque_other.png", "torque_run.png"]
+
+
+def test_one_projection_per_result_and_estimate(monkeypatch):
+    from rovo.identification import full_parameters as module
+
+    class Result:
+        def __init__(self, estimate):
+            self.estimate = estimate
+
+    calls = []
+    monkeypatch.setattr(module, "_project", lambda r: calls.append(r) or object())
+    a, b = Result(np.array([1.0, 2.0])), Result(np.array([1.0, 2.0]))
+    first = module.full_parameters(a)
+    assert module.full_parameters(a) is first and len(calls) == 1
+    assert module.full_parameters(b) is not first and len(calls) == 2  # another result
+    b.estimate = np.array([1.0, 3.0])
+    module.full_parameters(b)
+    assert len(calls) == 3  # its estimate changed

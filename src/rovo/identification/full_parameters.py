@@ -179,6 +179,10 @@ def _snapped(theta: np.ndarray, friction: list[int]) -> np.ndarray:
     return theta
 
 
+#: The last projection: (weak reference to its result, the result's estimate as bytes, FullParameters).
+_last: list = [None]
+
+
 def full_parameters(result) -> FullParameters:
     """The full parameter vector closest to the model's that reproduces ``result``'s estimates (module docstring).
 
@@ -190,7 +194,25 @@ def full_parameters(result) -> FullParameters:
     Returns
     -------
     FullParameters
+        The same object for the same result and estimate (``rovo identify``
+        checks consistency, then writes model.json: one projection).
     """
+    import weakref
+
+    estimate = np.asarray(result.estimate, dtype=float).tobytes()
+    last = _last[0]
+    if last is not None and last[0]() is result and last[1] == estimate:
+        return last[2]
+    full = _project(result)
+    try:
+        _last[0] = (weakref.ref(result), estimate, full)
+    except TypeError:  # a stand-in for a result that cannot be referred to weakly: not kept
+        _last[0] = None
+    return full
+
+
+def _project(result) -> FullParameters:
+    """:func:`full_parameters` computed."""
     model = result._model
     names = list(model.param_names)
     nominal = np.asarray(model.theta, dtype=float)
