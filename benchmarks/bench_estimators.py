@@ -105,7 +105,7 @@ def bench_per_sample(say=print, rows: int = 3000) -> dict:
                 run_savitzky_golay(t, q, [31], [2])
                 cost = seconds(lambda: run_savitzky_golay(t, q, [31], [2]))
             else:
-                est = get(name).build(None, n_dof=model.n_dof)
+                est = get(name).build(None, n_dof=model.n_dof, **required)
                 run_batch(est, t, q)  # compile (or load) once
                 cost = seconds(lambda: run_batch(est, t, q))
             compiled[name] = cost / base_pass
