@@ -148,8 +148,10 @@ def high_gain_step(x, r, q_prev, q, dt, eps, scale, terms):
         acc = 0.0
         for l in range(size):
             s = 0.0
+            power = 1.0  # tau^k by products (the NumPy form's pow: equal for k <= 2, within an ulp above)
             for k in range(size):
-                s += tau ** float(k) * terms[(k * size + i) * size + l]
+                s += power * terms[(k * size + i) * size + l]
+                power *= tau
             acc += e * s * scale[l] / scale[i] * x[size + l]
         x[i] = -acc
     x[0] += q
