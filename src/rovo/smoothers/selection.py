@@ -2,9 +2,8 @@ r"""The truth-free choice of a smoother per joint (``rovo estimate --offline --m
 
 Every candidate — a registered smoother at a point of a small grid — is
 scored per joint by criterion V (:mod:`rovo.smoothers.criterion`), and each
-joint takes the candidate of least :math:`R_V` for its velocity, and the
-candidate of least acceleration risk (the same criterion with second
-differences) for its acceleration. The grids are placed by the
+joint takes the candidate of least :math:`R_V` (velocity and acceleration
+from it). The grids are placed by the
 log itself: with :math:`f_b` the median band limit of the positions
 (:func:`~rovo.smoothers.criterion.bandlimit`), :math:`\Delta` the median
 period and :math:`R = \sigma^2` per joint,
@@ -141,14 +140,16 @@ class Selection:
         return np.stack([s.v[:, j] for j, s in enumerate(self.chosen)], axis=1)
 
     @property
-    def chosen_a(self) -> list[Scored]:
-        """Per joint, the candidate of least acceleration risk (criterion V with second differences)."""
-        return [min(self.scored, key=lambda s: s.risk_a[j]) for j in range(len(self.chosen))]
-
-    @property
     def a(self) -> np.ndarray:
-        """The acceleration estimate ``(N, n)``, each joint's column from the candidate of least acceleration risk."""
-        return np.stack([s.a[:, j] for j, s in enumerate(self.chosen_a)], axis=1)
+        """The acceleration estimate ``(N, n)``, each joint's column from the smoother chosen for its velocity.
+
+        The acceleration risk (``risk_a``, reported) is not used to choose:
+        its reference's band misses the acceleration's wide-band part that a
+        model-based smoother recovers from the torque, so it favours the
+        model-free candidates that miss it too (on an exact-model PUMA log it
+        chose a 68 deg/s^2 error over the EKF smoother's 0.02).
+        """
+        return np.stack([s.a[:, j] for j, s in enumerate(self.chosen)], axis=1)
 
     def describe(self, joint: int) -> str:
         """One line: the joint's choice and its estimated RMS velocity error."""
