@@ -16,7 +16,7 @@ from rovo.tuning.selection_file import SelectionFileError, load_selection, save_
 def chosen():
     model = rovo.models.load("puma560-2dof")
     (rec,) = synthesize_logs(model, n_logs=1, duration=6.0, rate=250.0, seed=3)
-    sel = rovo.select_estimator(model, rec.log, methods=["kalman-ca", "levant", "savitzky-golay", "observer"], n_trials=4)
+    sel = rovo.select_estimator(model, rec.log, methods=["kalman-ca", "levant", "savitzky-golay", "high-gain"])
     return model, rec.log, sel
 
 
@@ -29,10 +29,13 @@ def test_a_saved_selection_gives_the_same_estimates_to_the_last_digit(chosen, tm
     np.testing.assert_array_equal(saved.estimate(model, log), sel.estimate(log))
     # and as a stream in a loop: the selecting run's stream, sample by sample
     a, b = sel.streaming(0.004), saved.stream(model, dt=0.004)
+    offline = sel.estimate(log)  # compiled passes for the model-free joints: the stream's numbers to rounding
     np.testing.assert_array_equal(a.reset(log.q[0]), b.reset(log.q[0]))
     for i in range(1, 300):
         dt = float(log.t[i] - log.t[i - 1])
-        np.testing.assert_array_equal(a.update(log.q[i], log.tau[i - 1], dt=dt), b.update(log.q[i], log.tau[i - 1], dt=dt))
+        streamed = a.update(log.q[i], log.tau[i - 1], dt=dt)
+        np.testing.assert_array_equal(streamed, b.update(log.q[i], log.tau[i - 1], dt=dt))
+        np.testing.assert_allclose(offline[i], streamed, rtol=0, atol=1e-12)
     record = json.loads(path.read_text())
     assert record["log"] == {"source": "run.csv", "rows": len(log), "start_s": float(log.t[0]),
                              "duration_s": float(log.t[-1] - log.t[0])}

@@ -491,12 +491,15 @@ class Selection:
         return PerJointEstimator(parts, dt)
 
     def estimate(self, log: Log, v0=None) -> np.ndarray:
-        """The velocity estimate ``(N, n)`` of ``log``, each joint's column from its chosen estimator (offline)."""
-        from rovo.observers.whole_log import estimate_velocities
+        """The velocity estimate ``(N, n)`` of ``log``, each joint's column from its chosen estimator (offline).
 
+        A model-free group runs as one compiled pass over the log where numba
+        is installed (:func:`rovo.observers.batched.run_batch`: the stream's own
+        step, equal to it to rounding), else, like the others, as the stream.
+        """
         v = np.empty((len(log), self.n_dof))
         for method, kw, joints in self.groups():
-            v[:, list(joints)] = estimate_velocities(self.model, log, method, v0=v0, **kw)[:, list(joints)]
+            v[:, list(joints)] = _group_estimate(self.model, log, method, kw, v0)[:, list(joints)]
         return v
 
     def explain(self, joint_names=None) -> list:
@@ -507,6 +510,31 @@ class Selection:
                                for m, r in c.ranking)
             lines.append(f"{c.name}: {ranked}  (mrad/s)")
         return lines
+
+
+def _group_estimate(model, log: Log, method: str, keywords: dict, v0) -> np.ndarray:
+    """One group's estimate: a compiled pass for a model-free method with a kernel, else the streaming loop.
+
+    Where the pass would differ from the stream in more than rounding (a
+    non-finite estimate, an explicit gain the stream refuses on a long
+    interval), the stream runs and says what it refuses.
+    """
+    from rovo._compiled import compiled
+    from rovo.observers.base import EXPLICIT_LIMIT
+    from rovo.observers.batched import KERNELS, run_batch, run_savitzky_golay
+    from rovo.observers.whole_log import estimate_velocities
+
+    if compiled() and method in KERNELS and v0 is None and len(log) > 1:
+        if method == "savitzky-golay":
+            out = run_savitzky_golay(log.t, log.q, [keywords["window"]], [keywords["degree"]])[:, :, 0]
+        else:
+            est = get(method).build(None, n_dof=log.n_dof, **keywords)
+            gains = est.explicit_gains().values()
+            out = None if any(np.max(g) * np.max(np.diff(log.t)) >= EXPLICIT_LIMIT for g in gains) else \
+                run_batch(est, log.t, log.q)[:, :, 0]
+        if out is not None and np.all(np.isfinite(out)):
+            return out
+    return estimate_velocities(model, log, method, v0=v0, **keywords)
 
 
 def _per_joint(spec, name: str) -> bool:
