@@ -7,11 +7,19 @@ exclude_docs: |
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - Logs as robots write them: logs.md
+  - Estimators: estimators.md
   - Choosing an estimator: choosing-an-estimator.md
+  - Offline smoothers: smoothers.md
+  - Any arm (URDF): urdf-arms.md
   - Identification: identification.md
   - In a control loop: control-loop.md
+  - Many logs, and a cluster: many-logs.md
+  - A real arm's log: datasets.md
   - Thesis reproduction: thesis.md
   - Benchmarks: benchmarks.md
+  - Errors and guarantees: errors.md
+  - Conventions and layout: conventions.md
   - CLI reference: cli.md
   - API reference: api.md
 theme:

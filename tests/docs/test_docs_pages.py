@@ -11,6 +11,17 @@ DOCS = ROOT / "docs"
 PAGES = sorted(DOCS.glob("*.md"))
 
 
+@pytest.fixture
+def registry_kept():
+    """A page may register an estimator (docs/estimators.md does): the registry is put back as it was."""
+    from rovo.observers import REGISTRY
+
+    kept = dict(REGISTRY)
+    yield
+    REGISTRY.clear()
+    REGISTRY.update(kept)
+
+
 def test_every_page_is_in_the_sites_navigation():
     nav = (ROOT / "mkdocs.yml").read_text(encoding="utf-8")
     assert PAGES and all(f" {page.name}" in nav for page in PAGES), [p.name for p in PAGES if f" {p.name}" not in nav]
@@ -25,7 +36,7 @@ def test_the_pages_hold_only_blocks_that_run_or_are_shown():
 @pytest.mark.slow  # the pages' commands start rovo (the getting-started page: about 15 s)
 @pytest.mark.parametrize("page", [p for p in PAGES if any(b.language != "text" for b in blocks(p.read_text(encoding="utf-8")))],
                          ids=lambda p: p.stem)
-def test_the_code_blocks_of_a_page_run_as_printed(page, tmp_path):
+def test_the_code_blocks_of_a_page_run_as_printed(page, tmp_path, registry_kept):
     pytest.importorskip("rosbags")
     (tmp_path / "examples").symlink_to(ROOT / "examples")
     for block in blocks(page.read_text(encoding="utf-8")):

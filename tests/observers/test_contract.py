@@ -5,8 +5,8 @@ functional form and its streaming form (to 1e-12 over 1,000 samples with
 jittered periods); refuse bad input with a ``ValueError`` naming the
 argument; estimate a real log to within a sane error of the truth; list its
 parameters in ``rovo estimate --list-methods``; and be tunable by
-:func:`rovo.tuning.tune_estimator`. A user's estimator (the README's
-example) registers and passes the same checks with nothing else touched.
+:func:`rovo.tuning.tune_estimator`. A user's estimator (the example of
+docs/estimators.md) registers and passes the same checks with nothing else touched.
 """
 
 from __future__ import annotations
@@ -184,12 +184,12 @@ def test_missing_and_unknown_keywords_name_the_parameter(name, model):
         spec.build(model, **typical(spec), bogus=1.0)
 
 
-# -- a user's estimator, exactly as in the README ------------------------------------------
+# -- a user's estimator, exactly as in the docs ------------------------------------------
 
 
 def readme_example() -> str:
-    """The code block of the README that follows "Adding an estimator is one file and one line"."""
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    """The code block of docs/estimators.md that follows "Adding an estimator is one file and one line"."""
+    text = (ROOT / "docs" / "estimators.md").read_text(encoding="utf-8")
     after = text.split("**Adding an estimator is one file and one line.**", 1)[1]
     return after.split("```python\n", 1)[1].split("```", 1)[0]
 
@@ -197,7 +197,7 @@ def readme_example() -> str:
 @pytest.fixture
 def user_estimator():
     namespace = {}
-    exec(compile(readme_example(), "README.md", "exec"), namespace)  # registers "ema-difference"
+    exec(compile(readme_example(), "docs/estimators.md", "exec"), namespace)  # registers "ema-difference"
     yield REGISTRY["ema-difference"], namespace["ExponentialDifference"]
     del REGISTRY["ema-difference"]
 
