@@ -22,7 +22,6 @@ def print_smoothers() -> None:
 
 def offline_keywords(method: str, params: list[str] | None) -> dict:
     """The smoother's keywords from ``--param NAME=VALUE`` (none with ``auto``), checked."""
-    from rovo.cli.estimate import estimator_keywords
     from rovo.smoothers import get
 
     if method == "auto":
@@ -31,7 +30,14 @@ def offline_keywords(method: str, params: list[str] | None) -> dict:
         return {}
     try:
         spec = get(method)
-        return spec.check_keywords(estimator_keywords(spec, params, {}))
+        given = {}
+        for name, sep, value in (item.partition("=") for item in params or []):
+            if not sep or not name.strip():
+                fail(f"--param must be NAME=VALUE[,VALUE...], got {name + sep + value!r}")
+            if name.strip() in given:
+                fail(f"{name.strip()} is given twice: give it once")
+            given[name.strip()] = spec.parse(name.strip(), value, f"--param {name.strip()}")
+        return spec.check_keywords(given)
     except ValueError as exc:
         fail(str(exc).replace("an offline method", "--method with --offline"))
 
