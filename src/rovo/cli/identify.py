@@ -100,6 +100,7 @@ def identify_command(
     quiet: Quiet = False,
     transmission: TransmissionFile = None,
     prior_weight: float = typer.Option(None, "--prior-weight", parser=ascii_float, help="--transmission: weight of the distance from the URDF's bodies, >= 0 (default 0.03; rovo.identification.consistent)."),
+    velocities: str = typer.Option("filter", "--velocities", help="filter (the filter's derivatives) | offline (the truth-free offline smoother's, rovo estimate --offline) | offline-refined (then once more with the EKF smoother of the model identified); the held-out error of each is reported."),
 ) -> None:
     """Identify a model's parameters from logs of positions and torques (or synthesize logs to try it on).
 
@@ -112,6 +113,8 @@ def identify_command(
     if transmission is not None:
         if synthesize:
             fail("--synthesize simulates an arm without a transmission: give no --transmission with it")
+        if velocities != "filter":
+            fail("--velocities applies to the least-squares identification (without --transmission)")
         arm = driven_arm(transmission, model, urdf, damping, armature)
         require_logs(logs, synthesis)
         _refuse_with_transmission({"--params": params, "--forgetting": forgetting}, method)
@@ -126,7 +129,12 @@ def identify_command(
             return
         require_logs(logs, synthesis)
         _check_identification_options(arm, params, method, forgetting)
-        result, held_fits = _identify_logs(arm, logs, holdout, params, method, cutoff, forgetting, topic, joints, quiet)
+        if velocities == "filter":
+            result, held_fits = _identify_logs(arm, logs, holdout, params, method, cutoff, forgetting, topic, joints, quiet)
+        else:  # rovo.cli.offline: the offline smoother's derivatives
+            from rovo.cli.offline import identify_with_offline
+
+            result, held_fits = identify_with_offline(arm, logs, holdout, params, method, cutoff, topic, joints, velocities)
         violations = _violations(result)
     _report(arm, result, held_fits, violations, out, as_json, _FORCE.get())
 

@@ -114,4 +114,36 @@ def offline(log, output, model, model_file, urdf, damping, armature, locked_join
                              explain, all_joints)
 
 
-__all__ = ["estimate_offline_command", "offline", "print_smoothers"]
+def identify_with_offline(arm, logs: list[Path], holdout, params: str, method: str, cutoff, topic, joints, velocities: str):
+    """``rovo identify --velocities offline[-refined]``: :func:`rovo.identification.offline_derivatives.identify_offline`.
+
+    Returns the offline (or refined) identification and its held-out fits;
+    the held-out error of each variant against the filter's derivatives goes
+    to stderr (so ``--json`` stays one object).
+    """
+    import sys
+
+    from rovo.cli.arms import read_input
+    from rovo.identification import IdentificationError, predict
+    from rovo.identification.offline_derivatives import identify_offline
+    from rovo.logs.log import LogError
+
+    if velocities not in ("offline", "offline-refined"):
+        fail(f"--velocities must be filter, offline or offline-refined, got {velocities!r}")
+    if method != "batch":
+        fail("--velocities offline applies to --method batch")
+    try:
+        data = [read_input(p, arm, topic, joints) for p in logs]
+        held = [read_input(p, arm, topic, joints) for p in holdout or []]
+        out = identify_offline(arm, data, params, holdout=held, refine=velocities == "offline-refined", cutoff=cutoff,
+                               log_names=[str(p) for p in logs])
+        result = out.refined if out.refined is not None else out.offline
+        held_fits = predict(result, held, log_names=[str(p) for p in holdout]) if held else []
+    except (IdentificationError, LogError, ValueError) as exc:
+        fail(str(exc))
+    for line in out.report() or ["no --holdout log: the held-out error is not compared"]:
+        sys.stderr.write(f"velocities {line}\n")
+    return result, held_fits
+
+
+__all__ = ["estimate_offline_command", "identify_with_offline", "offline", "print_smoothers"]
