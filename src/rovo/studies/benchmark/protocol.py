@@ -47,11 +47,11 @@ import numpy as np
 from rovo.studies.benchmark.arms import get_arm
 from rovo.studies.benchmark.conditions import CONDITIONS, Condition, get_condition
 from rovo.studies.benchmark.metrics import lag, rms_per_joint
-from rovo.studies.benchmark.real import REAL_MODELS, RealCase, real_logs, real_model, real_scenarios
+from rovo.studies.benchmark.real import REAL_MODELS, RealCase, real_logs, real_model
 from rovo.studies.benchmark.simulation import BenchLog, bench_log
 
 __all__ = ["FULL", "QUICK", "BASELINE", "README_ROW", "MethodScore", "Scenario", "StudyConfig", "Task", "ArmPlan", "check_method",
-           "first_trial", "makespan", "plan_arm", "plan_real", "plan_tasks", "projected_cpu", "run_task", "run_tasks", "score", "tune_and_score", "update_costs"]
+           "first_trial", "makespan", "plan_arm", "plan_real", "real_scenarios", "plan_tasks", "projected_cpu", "run_task", "run_tasks", "score", "tune_and_score", "update_costs"]
 
 #: The method every cost is divided by.
 BASELINE = "difference"
@@ -349,6 +349,38 @@ def plan_arm(arm_name: str, cfg: StudyConfig, seed: int) -> ArmPlan:
     bench = bench_log(arm_name, CONDITIONS["exact"], max(cfg.rates + (cfg.sweep_rate,)), _seeds(seed)[1],
                       duration=cfg.duration, plant_seed=seed)
     return _plan(arm_name, get_arm(arm_name).model(), bench, cfg)
+
+
+def real_scenarios(case: RealCase, methods, n_trials: int, seed: int, max_lag: float) -> list:
+    """One :class:`Scenario` per model of :data:`~rovo.studies.benchmark.real.REAL_MODELS` (:mod:`rovo.studies.benchmark.real`).
+
+    Every method tuned on the case's first half against its reference and
+    scored on the second (:func:`tune_and_score`); the model-free methods do
+    not use the model, so their rows are computed once and stand in every
+    scenario, and each scenario ranks every method. A method that cannot run
+    on a model (the adaptive observer on one without unknown parameters) is
+    left out of that scenario with the reason.
+    """
+    from rovo.observers import get
+
+    tune, test = real_logs(case)
+    out, free = [], {}
+    for which in REAL_MODELS:
+        model = real_model(case.dataset, which)
+        sc = Scenario("real", case.dataset, f"real-{which}", case.rate, None)
+        for name in methods:
+            if not get(name).needs_model and name in free:
+                sc.rows[name] = free[name]
+                continue
+            reason = check_method(name, model, tune)
+            if reason is not None:  # e.g. the adaptive observer on a model without unknown parameters
+                sc.skipped[name] = reason
+                continue
+            sc.rows[name] = tune_and_score(name, model, tune, test, n_trials, seed, max_lag)
+            if not get(name).needs_model:
+                free[name] = sc.rows[name]
+        out.append(sc)
+    return out
 
 
 def plan_real(case: RealCase, cfg: StudyConfig) -> ArmPlan:

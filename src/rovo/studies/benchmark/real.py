@@ -24,8 +24,8 @@ second left out, as the warm-up of every log), once per model:
   the motion's band; the cut-off chosen from the spectrum, 172 Hz on this
   log, follows the wrist's vibration and predicts the held-out torque worse).
 
-The model-free methods do not use the model: their rows are computed once
-and stand in both scenarios, so that each scenario ranks every method.
+The scenarios themselves are run by
+:func:`rovo.studies.benchmark.protocol.real_scenarios`.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 from rovo.studies.benchmark.simulation import BenchLog
 
-__all__ = ["IDENTIFY_CUTOFF", "NOMINAL_ARMATURE", "REAL_MODELS", "RealCase", "real_logs", "real_model", "real_scenarios"]
+__all__ = ["IDENTIFY_CUTOFF", "NOMINAL_ARMATURE", "REAL_MODELS", "RealCase", "real_logs", "real_model"]
 
 #: Rotor inertia (kg m²) the nominal URDF gets on every joint.
 NOMINAL_ARMATURE = 0.01
@@ -93,29 +93,4 @@ def real_model(dataset: str, which: str):
     first = make_case(dataset, 1000.0, "none").first.log
     arm = TransmissionArm(bodies_from_urdf(str(path(dataset, "urdf"))), transmission(dataset))
     return identify_consistent(arm, [first], cutoff=IDENTIFY_CUTOFF, warn=False).model
-
-
-def real_scenarios(case: RealCase, methods, n_trials: int, seed: int, max_lag: float) -> list:
-    """One :class:`~rovo.studies.benchmark.protocol.Scenario` per model of :data:`REAL_MODELS` (module docstring)."""
-    from rovo.observers import get
-    from rovo.studies.benchmark.protocol import Scenario, check_method, tune_and_score
-
-    tune, test = real_logs(case)
-    out, free = [], {}
-    for which in REAL_MODELS:
-        model = real_model(case.dataset, which)
-        sc = Scenario("real", case.dataset, f"real-{which}", case.rate, None)
-        for name in methods:
-            if not get(name).needs_model and name in free:
-                sc.rows[name] = free[name]
-                continue
-            reason = check_method(name, model, tune)
-            if reason is not None:  # e.g. the adaptive observer on a model without unknown parameters
-                sc.skipped[name] = reason
-                continue
-            sc.rows[name] = tune_and_score(name, model, tune, test, n_trials, seed, max_lag)
-            if not get(name).needs_model:
-                free[name] = sc.rows[name]
-        out.append(sc)
-    return out
 
