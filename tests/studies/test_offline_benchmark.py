@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rovo.studies.benchmark.offline import OfflineCase, offline_ranking, offline_table, peer_rows, simulated_case
+from rovo.studies.benchmark.offline import (OfflineCase, offline_ranking, offline_section, offline_table, peer_rows,
+                                            simulated_case)
+from rovo.studies.benchmark.protocol import FULL, QUICK
 
 
 @pytest.fixture(scope="module")
@@ -26,6 +28,13 @@ def test_the_ranking_scores_each_family_and_auto_against_the_truth(case):
     assert all(0.05 < np.median(r.v_err) < 5.0 for r in rows)  # deg/s: model-free smoothers of a 0.0818 deg log
     table = offline_table(rows)
     assert table.count("\n") == len(rows) + 1 and "| auto |" in table
+
+
+def test_the_benchmark_has_an_offline_section_in_the_full_study_only(case):
+    assert FULL.offline and not QUICK.offline
+    table = offline_section([case], peers=False, families=["butterworth"])
+    assert [row[1] for row in table.rows] in (["auto", "butterworth"], ["butterworth", "auto"])
+    assert all(row[0] == case.name for row in table.rows) and len(table.header) == 5
 
 
 @pytest.mark.slow  # PyNumDiff's optimize: about 8 minutes for 2 joints x 750 rows on 2 cores

@@ -149,9 +149,17 @@ def run(seeds: Sequence[int] = (0,), *, quick: bool = False, progress: ProgressC
     result.findings += _findings(config, main, sweeps, done, elapsed, planning, projected, scheduler) + real_findings(real)
     result.tables = [summary_table(main, config.conditions, costs), window_table(main), cost_table(costs)]
     result.tables += [real_table(real)] if real else []
+    result.tables += [_offline(config)] if config.offline else []
     result.tables += arm_tables(main, config.arms, config.conditions, config.rates)
     result.figures = _figures(config, main, sweeps)
     return result
+
+
+def _offline(config):
+    """The offline section: the smoothers on the PUMA's exact-model log and on each real case's second half."""
+    from rovo.studies.benchmark.offline import offline_section, real_case, simulated_case
+
+    return offline_section([simulated_case()] + [real_case(c) for c in config.real])
 
 
 def _collect(done) -> tuple[dict, dict, dict]:

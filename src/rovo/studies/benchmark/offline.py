@@ -132,6 +132,31 @@ def offline_table(rows: list[OfflineRow]) -> str:
     return "\n".join(lines)
 
 
+def real_case(case=None) -> OfflineCase:
+    """The second half of a real case (:class:`~rovo.studies.benchmark.real.RealCase`, default the TX40 at 250 Hz with
+    noise), its reference velocity as the truth (no acceleration reference), and the model identified on the first half."""
+    from rovo.studies.benchmark.real import RealCase, real_logs, real_model
+
+    case = case or RealCase()
+    _, test = real_logs(case)
+    return OfflineCase(f"{case.key}, second half", test.log, test.v_true, np.full_like(test.v_true, np.nan),
+                       real_model(case.dataset, "identified"))
+
+
+def offline_section(cases, *, peers: bool = True, families=None):
+    """The offline section of ``rovo run estimators``: :func:`offline_ranking` of ``cases`` as a :class:`~rovo._util.table.Table`."""
+    from rovo._util.table import Table
+
+    rows = offline_ranking(cases, peers=peers, families=families)
+    return Table("Offline (whole-log smoothers): chosen per joint by criterion V, no truth; PyNumDiff's methods as peers",
+                 ("log", "method", "velocity error (deg/s): median / worst joint",
+                  "acceleration error (deg/s²): median / worst", "cost (µs per sample and joint)"),
+                 tuple(tuple(row.cells()) for row in rows),
+                 "rovo.studies.benchmark.offline: errors over the rows criterion V evaluates (3/f0 from each end); "
+                 "PyNumDiff rows only when it is installed (rovo[offline-peers]), its optimize given the same log "
+                 "and a band limit read from its spectrum; on the real log the truth is the reference velocity.")
+
+
 def simulated_case(model_name: str = "puma560-2dof", duration: float = 10.0, rate: float = 250.0,
                    sigma_deg: float = 0.0818, seed: int = 0) -> OfflineCase:
     """An exact-model excitation log of a catalogue arm (:func:`rovo.studies.excitation.synthesize_logs`), its truth and the model."""
@@ -144,5 +169,5 @@ def simulated_case(model_name: str = "puma560-2dof", duration: float = 10.0, rat
     return OfflineCase(f"{model_name} exact model, {rate:g} Hz", syn.log, syn.v, a, model)
 
 
-__all__ = ["PEER_METHODS", "OfflineCase", "OfflineRow", "offline_ranking", "offline_table", "peer_rows", "simulated_case",
-           "smoother_rows"]
+__all__ = ["PEER_METHODS", "OfflineCase", "OfflineRow", "offline_ranking", "offline_section", "offline_table", "peer_rows",
+           "real_case", "simulated_case", "smoother_rows"]

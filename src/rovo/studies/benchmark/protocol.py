@@ -98,6 +98,9 @@ class StudyConfig:
         Worker processes (1: run in this process).
     real : tuple of RealCase
         The real logs of the real condition (:mod:`rovo.studies.benchmark.real`), ``n_trials`` each.
+    offline : bool
+        Also rank the offline smoothers (:mod:`rovo.studies.benchmark.offline`) on the PUMA's exact-model
+        log and the second half of each real case.
     """
 
     arms: tuple[str, ...] = ("puma560-2dof", "ur5", "panda", "xarm7")
@@ -115,6 +118,7 @@ class StudyConfig:
     max_lag: float = 0.2
     workers: int = 2
     real: tuple[RealCase, ...] = (RealCase(),)
+    offline: bool = True
 
     def __post_init__(self):
         for a in self.arms + (self.sweep_arm,):
@@ -130,7 +134,7 @@ FULL = StudyConfig()
 #: The reduced study of the tests: the PUMA at 250 Hz, exact model and model error, 4 s logs, 12 trials, two levels per sweep.
 QUICK = StudyConfig(arms=("puma560-2dof",), conditions=("exact", "model-error"), rates=(250.0,), duration=4.0,
                     n_trials=12, noise_sweep_deg=(0.03, 0.3), error_sweep=(0.0, 2.0), sweep_trials=3, workers=1,
-                    real=())
+                    real=(), offline=False)
 
 
 @dataclass
