@@ -178,6 +178,7 @@ def _sphere(n_points=4000):
     return np.stack((r * np.cos(phi), r * np.sin(phi), z), -1)
 
 
+@pytest.mark.slow
 def test_cartesian_bounds_against_direct_computation():
     from rovo.analysis.bounds import cartesian_bounds, nonsingular_samples
 

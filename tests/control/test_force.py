@@ -193,14 +193,17 @@ def test_halving_the_plant_substep_changes_the_contact_force_by_under_one_percen
 
 @pytest.fixture(scope="module")
 def experiment():
+    """The force experiment on 10 seeds (about a minute), for the two tests marked slow below."""
     return force.run(list(range(10)))
 
 
+@pytest.mark.slow
 def test_observer_force_settles_within_two_seconds_and_stays(experiment):
     settle = np.median(experiment.metrics["observer"]["force_settle_time_s"])
     assert np.isfinite(settle) and settle <= 2.0
 
 
+@pytest.mark.slow
 def test_observer_force_error_at_least_twice_below_hogan_and_less_torque(experiment):
     m = experiment.metrics
     assert np.median(m["hogan"]["force_err_mean_n"]) >= 2 * np.median(m["observer"]["force_err_mean_n"])
