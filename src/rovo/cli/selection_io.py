@@ -25,10 +25,13 @@ class Keep(NamedTuple):
 
 def _selected(arm, data, names, trials: int, methods):
     from rovo._util.progress import Progress, choose_mode
+    from rovo.logs.inspection import inspect_log
     from rovo.tuning.truth_free import select_estimator
 
+    inspection = inspect_log(data)  # a log that cannot be measured is refused before the progress starts
     with Progress(choose_mode()) as progress, progress.task("auto: choosing each joint's estimator") as report:
-        return select_estimator(arm, data, n_trials=trials, methods=methods, joint_names=names, report=report)
+        return select_estimator(arm, data, n_trials=trials, methods=methods, joint_names=names, report=report,
+                                inspection=inspection)
 
 
 def _loaded(path: Path, arm, data):
