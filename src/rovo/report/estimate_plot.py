@@ -78,7 +78,11 @@ def _ranking_panel(ax, ranking) -> None:
     """
     from matplotlib.patches import Patch
 
+    import matplotlib
+
     methods = list(dict.fromkeys(m for _, entries, _, _ in ranking for m, _ in entries))
+    palette = matplotlib.colormaps["tab20"]  # twenty distinct colours: every registered method its own
+    colour = {m: palette(k % 20) for k, m in enumerate(methods)}
     width = 0.8 / max(len(methods), 1)
     for k, method in enumerate(methods):
         for j, (_, entries, chosen, resolution) in enumerate(ranking):
@@ -86,7 +90,7 @@ def _ranking_panel(ax, ranking) -> None:
             if value is None or not np.isfinite(value):
                 continue
             below = not value >= resolution
-            ax.bar(j + (k - (len(methods) - 1) / 2) * width, 1e3 * max(value, resolution), width, color=f"C{k % 10}",
+            ax.bar(j + (k - (len(methods) - 1) / 2) * width, 1e3 * max(value, resolution), width, color=colour[method],
                    edgecolor="black" if method == chosen else "white", lw=1.5 if method == chosen else 0.5,
                    hatch="//" if below else None)
     ax.set_yscale("log")
@@ -97,7 +101,7 @@ def _ranking_panel(ax, ranking) -> None:
                  "resolves (drawn at it)", loc="left", fontsize=10)
     low = min((p.get_height() for p in ax.patches), default=1.0)
     ax.set_ylim(bottom=0.5 * low)
-    handles = [Patch(color=f"C{k % 10}", label=m) for k, m in enumerate(methods)]
+    handles = [Patch(color=colour[m], label=m) for m in methods]
     ax.legend(handles=handles, fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
     ax.grid(alpha=0.3, axis="y")
 
