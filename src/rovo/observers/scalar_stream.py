@@ -18,6 +18,8 @@ velocities) and :meth:`ScalarStream._arrays` (the functional state).
 
 from __future__ import annotations
 
+from abc import ABCMeta, abstractmethod
+
 import numpy as np
 
 from rovo.observers.streaming import (POSITION_LIMIT, TORQUE_LIMIT, StreamingEstimator, broken_state,
@@ -36,7 +38,7 @@ def _finite(values) -> bool:
     return total - total == 0.0
 
 
-class ScalarStream(StreamingEstimator):
+class ScalarStream(StreamingEstimator, metaclass=ABCMeta):
     """A streaming estimator that runs a step of :mod:`rovo._compiled.steps` per joint on floats (module docstring)."""
 
     def __init__(self, estimator, dt: float):
@@ -44,17 +46,17 @@ class ScalarStream(StreamingEstimator):
         self._joints = None
         self._v = None
 
+    @abstractmethod
     def _start(self, q0: list, v0: list | None) -> list:
         """The per-joint states at ``q0`` (rad) with the velocity guess ``v0`` (rad/s, ``None``: not given)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def _advance(self, joints: list, q: list, dt: float) -> tuple[list, list]:
         """The per-joint states after the sample ``q`` over ``dt``, and the velocities; ``joints`` left unchanged."""
-        raise NotImplementedError
 
+    @abstractmethod
     def _arrays(self, joints: list):
         """The functional estimator's state (arrays) of the per-joint states."""
-        raise NotImplementedError
 
     def _flat(self, joints: list) -> list:
         """Every float of the per-joint states (checked finite)."""
