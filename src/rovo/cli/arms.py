@@ -9,18 +9,19 @@ from pathlib import Path
 from rovo.cli.common import (console, fail, in_option_terms, parse_floats, parse_names)
 
 
-def warn_armature_from_log(arm, log) -> None:
+def warn_armature_from_log(arm, log, residual=None) -> None:
     """For a URDF arm loaded without ``--armature``: a warning where the log's torques look motor-side.
 
     The log decides (:func:`rovo.logs.armature.armature_evidence`): where a
     motor inertia removes a fifth or more of a joint's torque residual, the
     warning names the joints and the fitted values to give as ``--armature``;
     where the log cannot tell (too short, barely accelerating), it says so
-    once with how to silence it; a link-side log gets no warning.
+    once with how to silence it; a link-side log gets no warning. ``residual``:
+    the log's torque residual, if the caller has it already.
     """
     from rovo.logs.armature import armature_evidence
 
-    found = armature_evidence(arm, log)
+    found = armature_evidence(arm, log, residual=residual)
     names = arm.joint_names or tuple(f"q{k}" for k in range(1, arm.n_dof + 1))
     if found is None:
         sys.stderr.write("warning: no --armature, and the log cannot tell whether its torques include the motors' "

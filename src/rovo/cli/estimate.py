@@ -220,13 +220,16 @@ def estimate_named(log: Path, out: Outputs, arm, spec, keywords: dict, start, to
     from rovo.observers.whole_log import check_model_on_log, estimate_log
 
     try:
-        source = read_for_estimate(log, arm, topic, joints, repair, all_joints, out.armature_check and spec.needs_model)
+        source = read_for_estimate(log, arm, topic, joints, repair, all_joints, armature_check=False)
         data = source.log
         if arm is None and start:
             start = parse_v0(start, data.n_dof)
-        if spec.needs_model:
+        if spec.needs_model:  # one torque residual serves both warnings
+            residual = measured_residual(arm, data)
+            if out.armature_check:
+                warn_armature_from_log(arm, data, residual)
             check_model_on_log(arm, data)
-            warn_if_model_misses_torque(arm, data, spec)
+            warn_if_model_misses_torque(arm, data, spec, residual)
         result = estimate_log(arm, data, spec.create(arm, data.n_dof, keywords), v0=start or None)
         columns = parameter_columns(spec, arm, result.extras)
         written = write_estimate(out.output, source, result.v_hat, extra=columns, topic=out.topic)
@@ -238,7 +241,17 @@ def estimate_named(log: Path, out: Outputs, arm, spec, keywords: dict, start, to
     console.print(f"wrote {written}{also}", highlight=False)
 
 
-def warn_if_model_misses_torque(arm, data, spec) -> None:
+def measured_residual(arm, data):
+    """The log's torque residual under ``arm`` (:func:`rovo.logs.torque_residual.torque_residual`), ``None`` if it cannot be measured."""
+    from rovo.logs.torque_residual import torque_residual
+
+    try:
+        return torque_residual(arm, data)
+    except ValueError:  # too short to filter: the warnings say what they can without it
+        return None
+
+
+def warn_if_model_misses_torque(arm, data, spec, residual=None) -> None:
     """A warning on stderr when the model explains less than ``1 − POOR_FIT`` of a joint's logged torque.
 
     A model-based estimate is then set by the model's error, whatever the gain
@@ -250,7 +263,7 @@ def warn_if_model_misses_torque(arm, data, spec) -> None:
 
     from rovo.logs.torque_residual import POOR_FIT, poorly_explained_joints
 
-    missed = poorly_explained_joints(arm, data)
+    missed = poorly_explained_joints(arm, data, residual=residual)
     if not missed:
         return
     names = arm.joint_names or tuple(f"joint {j + 1}" for j in range(arm.n_dof))

@@ -65,7 +65,7 @@ class ArmatureEvidence:
         return self.share >= MOTOR_SIDE_SHARE
 
 
-def armature_evidence(model, log: Log, *, name: str = "log") -> ArmatureEvidence | None:
+def armature_evidence(model, log: Log, *, name: str = "log", residual=None) -> ArmatureEvidence | None:
     """The armature ``log``'s torque residual asks of ``model`` (module docstring); ``None`` if the log cannot tell.
 
     Parameters
@@ -76,19 +76,18 @@ def armature_evidence(model, log: Log, *, name: str = "log") -> ArmatureEvidence
         The run, with its measured torques.
     name : str
         The log's name in messages.
+    residual : TorqueResidual, optional
+        :func:`~rovo.logs.torque_residual.torque_residual` of ``model`` on ``log``, if already computed.
     """
-    from scipy import signal
+    from rovo.logs.torque_residual import torque_residual
 
-    from rovo.logs.smoothing import SmoothingError, choose_cutoff, smooth_segments
-
-    try:
-        cutoff, reason, _ = choose_cutoff([log], [name])
-        pieces, _ = smooth_segments(log, float(cutoff), name=name, reason=reason, errors=False)
-    except (SmoothingError, ValueError):
-        return None
-    residual = np.concatenate([sm.tau - signal.sosfiltfilt(sm.sos, model.inverse_dynamics(*sm.full), axis=0)[sm.keep]
-                               for sm in pieces])
-    accel = np.concatenate([signal.sosfiltfilt(sm.sos, sm.full[2], axis=0)[sm.keep] for sm in pieces])
+    found = residual
+    if found is None:
+        try:
+            found = torque_residual(model, log, name=name)
+        except ValueError:  # a log too short to filter (SmoothingError), or one that does not fit the model
+            return None
+    residual, accel = found.fit.measured - found.fit.predicted, found.acceleration
     power = np.sum(accel**2, axis=0)
     if not np.all(np.isfinite(residual)) or not np.any(power > 0):
         return None

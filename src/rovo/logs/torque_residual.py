@@ -68,11 +68,14 @@ class TorqueResidual(NamedTuple):
 
     A log with gaps is filtered segment by segment (:func:`~rovo.logs.smoothing.smooth_segments`);
     ``fit`` then holds the rows of every segment and ``notes`` say where it was split.
+    ``acceleration`` is the smoothed acceleration filtered by the same :math:`L`,
+    at ``fit``'s rows (rad/s²): what a missing inertia's torque is proportional to.
     """
 
     fit: Fit
     settings: FilterSettings
     notes: tuple = ()
+    acceleration: np.ndarray | None = None
 
 
 def torque_residual(model, log: Log, *, cutoff: float | None = None, name: str = "log") -> TorqueResidual:
@@ -110,22 +113,26 @@ def torque_residual(model, log: Log, *, cutoff: float | None = None, name: str =
         reason = "given"
     pieces, notes = smooth_segments(log, float(cutoff), name=name, reason=reason, errors=False)
     predicted = [signal.sosfiltfilt(sm.sos, model.inverse_dynamics(*sm.full), axis=0)[sm.keep] for sm in pieces]
+    accel = [signal.sosfiltfilt(sm.sos, sm.full[2], axis=0)[sm.keep] for sm in pieces]
     fit = Fit(name, *(np.concatenate(x) for x in ([sm.t for sm in pieces], [sm.tau for sm in pieces], predicted)))
-    return TorqueResidual(fit, pieces[0].settings, tuple(notes))
+    return TorqueResidual(fit, pieces[0].settings, tuple(notes), np.concatenate(accel))
 
 
-def poorly_explained_joints(model, log: Log, *, limit: float = POOR_FIT) -> dict[int, float]:
+def poorly_explained_joints(model, log: Log, *, limit: float = POOR_FIT,
+                            residual: TorqueResidual | None = None) -> dict[int, float]:
     """The joints whose torque the model misses: ``{joint index: relative RMS residual}`` above ``limit``.
 
     The residual is :func:`torque_residual`'s, ``‖Lτ − τ_model‖ / ‖Lτ‖`` per joint
-    (:attr:`Fit.relative_rms_error`). A model-based estimator trusts
+    (:attr:`Fit.relative_rms_error`; ``residual``, if already computed). A model-based estimator trusts
     :math:`\tau_{model}`: where it misses a quarter of the torque, the
     estimate's error is set by the model rather than by the gain. Empty when
     the log is too short to filter (nothing can be said) or its torque is zero.
     """
-    try:
-        relative = torque_residual(model, log).fit.relative_rms_error
-    except SmoothingError:
-        return {}
+    if residual is None:
+        try:
+            residual = torque_residual(model, log)
+        except SmoothingError:
+            return {}
+    relative = residual.fit.relative_rms_error
     with np.errstate(invalid="ignore"):
         return {j: float(r) for j, r in enumerate(relative) if np.isfinite(r) and r > limit}
