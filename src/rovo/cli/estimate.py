@@ -12,7 +12,7 @@ from rovo.cli.common import (app, console, fail, in_option_terms, parse_floats, 
                              UrdfArmature, UrdfDamping)
 from rovo.cli.arms import (report_repair, warn_armature_from_log)
 from rovo.cli.batch import plan_batch, run_batch
-from rovo.cli.estimate_io import check_plot, draw_estimate, output_is_folder, read_estimate_input, write_estimate
+from rovo.cli.estimate_io import check_also_written, check_plot, draw_estimate, output_is_folder, read_estimate_input, write_estimate
 from rovo.cli.selection_io import Keep, choose, print_json
 from rovo.cli.transmission import TransmissionFile, estimate_arm_or_driven
 
@@ -133,7 +133,8 @@ def estimate(
         refuse_named_options(param, K, K_f, discretisation, v0)
         arm, all_joints = estimate_arm_or_driven(transmission, model_file, model, urdf, damping, armature, locked, payload) if given else (None, None)
         return estimate_auto(log, out, arm, topic, joints, repair, explain, trials, candidates, all_joints,
-                             Keep(save_selection, selection, as_json))
+                             Keep(check_also_written("--save-selection", save_selection,
+                                                     (log, urdf, model_file, output, plot, selection)), selection, as_json))
     if explain or candidates is not None or save_selection or selection or as_json:
         fail("--explain, --candidates, --save-selection, --selection and --json apply only with --method auto")
     if not given:

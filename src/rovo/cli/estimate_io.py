@@ -48,19 +48,34 @@ def output_is_folder(kwargs: dict) -> bool:
     return bag_format(kwargs["output"], log is not None and is_bag(log)) == "folder"
 
 
+def check_also_written(option: str, path: Path | None, inputs) -> Path | None:
+    """An output besides ``-o`` (``--plot``, ``--save-selection``): checked before the work, as ``-o`` is.
+
+    :func:`rovo._util.atomic.check_output_path`: none of ``inputs`` (nor inside
+    an input folder), and nothing but a regular file or an absent path.
+    """
+    if path is None:
+        return None
+    from rovo._util.atomic import OutputError, check_output_path
+    from rovo.cli.common import _files
+
+    try:
+        return check_output_path(path, _files(inputs))
+    except OutputError as exc:
+        fail(f"{option}: {exc}")
+
+
 def check_plot(plot: Path | None, inputs) -> Path | None:
     """``--plot FILE``: a ``.png``, ``.svg`` or ``.html`` path that is none of the inputs, checked before the work."""
     if plot is None:
         return None
-    from rovo._util.atomic import OutputError, check_output_path
-    from rovo.cli.common import _files
     from rovo.report.plots import check_plot_path
 
     try:
         check_plot_path(plot)
-        return check_output_path(plot, _files(inputs))
-    except (ValueError, OutputError) as exc:
+    except ValueError as exc:
         fail(f"--plot: {exc}" if not str(exc).startswith("--plot") else str(exc))
+    return check_also_written("--plot", plot, inputs)
 
 
 def _bag_joints(path: Path, arm, joints: str | None, topic: str | None):
